@@ -1,0 +1,7 @@
+# Filter core: C++17 + Eigen behind the C API in include/ht_filter.h. Pure (no I/O).
+add_library(ht_filter_core STATIC src/filter.cpp src/params.cpp src/stillness.cpp src/bias.cpp)
+target_include_directories(ht_filter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ht_filter_core PRIVATE Eigen3::Eigen ht_warnings)
+target_compile_options(ht_filter_core PRIVATE -fno-exceptions -fno-rtti)
+set_target_properties(ht_filter_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

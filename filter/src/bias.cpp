@@ -1,0 +1,72 @@
+#include "bias.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace ht {
+
+void BiasRegression::init(double forget_tau, double min_span, bool extrap, double max_extrap)
+{
+    std::memset(this, 0, sizeof *this);
+    forget_tau_s = forget_tau;
+    min_span_s = min_span;
+    extrapolate = extrap;
+    max_extrapolate_s = max_extrap;
+}
+
+void BiasRegression::add(double t_abs_s, const double b[3])
+{
+    if (n == 0) {
+        t_origin_s = t_abs_s;
+    }
+    const double t = t_abs_s - t_origin_s;
+    if (forget_tau_s > 0.0 && n > 0) {
+        const double decay = std::exp(-(t - last_t_s) / forget_tau_s);
+        W *= decay;
+        S_tt *= decay;
+        for (int j = 0; j < 3; j++) {
+            S_tb[j] *= decay;
+        }
+    }
+    const double W_new = W + 1.0;
+    const double dt = t - t_mean;
+    t_mean += dt / W_new;
+    for (int j = 0; j < 3; j++) {
+        const double db = b[j] - b_mean[j];
+        b_mean[j] += db / W_new;
+        S_tb[j] += dt * (b[j] - b_mean[j]);
+    }
+    S_tt += dt * (t - t_mean);
+    W = W_new;
+    last_t_s = t;
+    n++;
+}
+
+void BiasRegression::slope(double out[3]) const
+{
+    const bool spans = W > 1.0 && S_tt > 0.0 && S_tt / W >= min_span_s * min_span_s;
+    for (int j = 0; j < 3; j++) {
+        out[j] = spans ? S_tb[j] / S_tt : 0.0;
+    }
+}
+
+void BiasRegression::predict(double t_abs_s, double out[3]) const
+{
+    if (n == 0) {
+        out[0] = out[1] = out[2] = 0.0;
+        return;
+    }
+    double t = t_abs_s - t_origin_s;
+    if (!extrapolate) {
+        t = last_t_s; // hold the last static-period prediction
+    } else if (t > last_t_s + max_extrapolate_s) {
+        t = last_t_s + max_extrapolate_s;
+    }
+    double beta1[3];
+    slope(beta1);
+    for (int j = 0; j < 3; j++) {
+        out[j] = b_mean[j] + beta1[j] * (t - t_mean); // = beta0 + beta1 t
+    }
+}
+
+} // namespace ht

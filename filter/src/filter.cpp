@@ -1,0 +1,467 @@
+// The filter: per-sample orchestration of the units (stillness, bias,
+// integration, corrections, alpha/mu, SLERP) and the C API.
+#include <cmath>
+#include <cstring>
+#include <new>
+#include <type_traits>
+
+#include "bias.hpp"
+#include "ht_filter.h"
+#include "quat.hpp"
+#include "stillness.hpp"
+#include "trust.hpp"
+
+namespace {
+
+using namespace ht;
+
+constexpr uint32_t kMagic = 0x48544631u; // "HTF1"
+constexpr double kG = 9.80665;           // m/s^2 per g (alpha thresholds are in g)
+
+struct Counters {
+    int64_t n_samples, n_nonfinite, n_range, n_dt_nonpos, n_gaps, n_jumps;
+};
+
+} // namespace
+
+struct ht_filter {
+    uint32_t magic;
+    uint32_t size;
+    ht_filter_params p;
+
+    double q[4];                 // q_OUT (w,x,y,z), fed back as q0
+    Stillness still;
+    BiasRegression bias;
+    double bias_motion[3];       // robust: in-motion bias correction, rad/s
+    AlphaSeed alpha_seed;
+    AlphaGamma alpha_gamma;
+    AlphaAccel alpha_accel;
+    MuGmvd mu_gmvd;
+    MuK mu_k;
+    TrailingMean3<3> acc3, mag3;
+
+    double A_int[3], M_int[3];   // reference gravity (specific force) and field, reference frame
+    double A_sum[3], M_sum[3];
+    int init_n, init_mag_n;
+    bool initialized;
+
+    double filter_time_s;        // sum of the dt used: monotonic, immune to clock jumps
+    int64_t last_t_us;
+    bool have_t;
+    double last_good_dt_s;
+    double mag_disturbed_s;
+
+    Counters c;
+    ht_filter_diag last_diag;
+    ht_filter_output last_out;
+};
+
+static_assert(std::is_trivially_copyable<ht_filter>::value, "state must be a plain blob");
+
+namespace {
+
+Quaterniond getq(const double q[4]) { return Quaterniond(q[0], q[1], q[2], q[3]); }
+void putq(double q[4], const Quaterniond &v)
+{
+    q[0] = v.w();
+    q[1] = v.x();
+    q[2] = v.y();
+    q[3] = v.z();
+}
+Vector3d v3(const double a[3]) { return Vector3d(a[0], a[1], a[2]); }
+void put3(double o[3], const Vector3d &v)
+{
+    o[0] = v.x();
+    o[1] = v.y();
+    o[2] = v.z();
+}
+
+bool finite3(const double v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+double norm3(const double v[3]) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+void reset_state(ht_filter *f)
+{
+    const ht_filter_params p = f->p;
+    std::memset(f, 0, sizeof *f);
+    f->magic = kMagic;
+    f->size = sizeof *f;
+    f->p = p;
+    putq(f->q, Quaterniond::Identity());
+    f->still.init(p.gyro_avg_window, p.static_count, p.gyro_threshold_rad_s);
+    f->bias.init(p.bias_forget_tau_s, p.bias_min_span_s, p.bias_extrapolate != 0, p.bias_max_extrapolate_s);
+    f->last_good_dt_s = p.nominal_dt_s;
+    f->last_diag.mu = 1.0;
+    putq(f->last_out.q_wxyz, Quaterniond::Identity());
+    f->last_out.flags = HT_FILTER_FLAG_INITIALIZING;
+}
+
+// 0 = accept; otherwise which counter.
+int classify_sample(const ht_filter_params &p, const ht_filter_sample &s)
+{
+    if (!finite3(s.gyro_rad_s) || !finite3(s.accel_m_s2) || (s.has_mag && !finite3(s.mag_ut)) ||
+        (s.has_confidence && !std::isfinite(s.confidence))) {
+        return 1;
+    }
+    if (norm3(s.gyro_rad_s) > p.max_gyro_rad_s || norm3(s.accel_m_s2) > p.max_accel_m_s2 ||
+        (s.has_mag && norm3(s.mag_ut) > p.max_mag_ut)) {
+        return 2;
+    }
+    return 0;
+}
+
+// dt from the sample clock, with faults counted. Returns the dt to integrate with.
+double step_dt(ht_filter *f, int64_t t_us, bool *fault)
+{
+    *fault = false;
+    double dt = f->p.nominal_dt_s;
+    if (f->have_t) {
+        const double d = (double)(t_us - f->last_t_us) * 1e-6;
+        if (d <= 0.0) {
+            f->c.n_dt_nonpos++;
+            if (d < -f->p.max_dt_s) {
+                f->c.n_jumps++;
+            }
+            dt = f->last_good_dt_s;
+            *fault = true;
+        } else if (d > f->p.clock_jump_s) {
+            f->c.n_jumps++;
+            dt = f->last_good_dt_s;
+            *fault = true;
+        } else if (d > f->p.max_dt_s) {
+            f->c.n_gaps++;
+            dt = f->last_good_dt_s;
+            *fault = true;
+        } else {
+            dt = d;
+            f->last_good_dt_s = d;
+        }
+    }
+    f->last_t_us = t_us;
+    f->have_t = true;
+    return dt;
+}
+
+double compute_alpha(ht_filter *f, const ht_filter_sample &s, const Vector3d &accel)
+{
+    const Vector3d accel_g = accel / kG;
+    // Keep every estimator fed so that switching sources mid-run stays consistent.
+    const double a_acc = f->alpha_accel.update(accel_g);
+    const bool conf = s.has_confidence && f->p.alpha_source != HT_ALPHA_ACCEL;
+    double c = s.has_confidence ? s.confidence : 0.0;
+    c = c < 0.0 ? 0.0 : (c > 1.0 ? 1.0 : c);
+    const double a_seed = f->alpha_seed.update(c);
+    const double a_gamma = f->alpha_gamma.update(c);
+    if (f->p.alpha_source == HT_ALPHA_CONFIDENCE && !s.has_confidence) {
+        return 0.0;
+    }
+    if (!conf || f->p.mode == HT_MODE_GMVDMK) {
+        return f->p.alpha_source == HT_ALPHA_CONFIDENCE ? a_seed : a_acc;
+    }
+    return f->p.mode == HT_MODE_GMV_D ? a_gamma : a_seed;
+}
+
+} // namespace
+
+static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_output *out)
+{
+    const ht_filter_params &p = f->p;
+    ht_filter_diag &dg = f->last_diag;
+    uint32_t flags = 0;
+
+    bool dt_fault = false;
+    const double dt = step_dt(f, s.t_us, &dt_fault);
+    if (dt_fault) {
+        flags |= HT_FILTER_FLAG_DT_FAULT;
+    }
+    f->filter_time_s += dt;
+    const double t = f->filter_time_s;
+
+    // 1. stillness and bias (Eqs. 1-3).
+    double bias_now[3];
+    f->bias.predict(t, bias_now);
+    const bool robust = p.mode == HT_MODE_ROBUST;
+    double g_still[3];
+    for (int j = 0; j < 3; j++) {
+        // robust: detect stillness on the bias-corrected rate (a large bias cannot hide rest)
+        g_still[j] = robust ? s.gyro_rad_s[j] - bias_now[j] - f->bias_motion[j] : s.gyro_rad_s[j];
+    }
+    const bool is_static = f->still.push(g_still);
+    if (is_static) {
+        f->bias.add(t, s.gyro_rad_s);
+        f->bias.predict(t, bias_now);
+        if (robust) {
+            f->bias_motion[0] = f->bias_motion[1] = f->bias_motion[2] = 0.0;
+        }
+        flags |= HT_FILTER_FLAG_STATIC;
+    }
+    Vector3d omega = v3(s.gyro_rad_s) - v3(bias_now) - v3(f->bias_motion);
+
+    // 2. integration (Eqs. 4-5).
+    const Quaterniond q0 = getq(f->q);
+    const Quaterniond qG = integrate_eq5(q0, omega, dt);
+
+    const Vector3d acc = v3(s.accel_m_s2);
+    const Vector3d mag = v3(s.mag_ut);
+    f->acc3.push(s.accel_m_s2);
+    if (s.has_mag) {
+        f->mag3.push(s.mag_ut);
+    }
+    const double alpha = compute_alpha(f, s, acc);
+
+    Quaterniond qOut = qG;
+    double mu = 1.0;
+    double acc_angle = 0.0, mag_angle = 0.0;
+
+    if (!f->initialized) {
+        // Reference vectors: the first ref_init_samples, each rotated into the
+        // reference frame with the gyro-only orientation, averaged.
+        put3(f->A_sum, v3(f->A_sum) + to_ref(qG, acc));
+        f->init_n++;
+        if (s.has_mag) {
+            put3(f->M_sum, v3(f->M_sum) + to_ref(qG, mag));
+            f->init_mag_n++;
+        }
+        if (f->init_n >= p.ref_init_samples) {
+            put3(f->A_int, v3(f->A_sum) / f->init_n);
+            if (f->init_mag_n > 0) {
+                put3(f->M_int, v3(f->M_sum) / f->init_mag_n);
+            }
+            f->initialized = true;
+        }
+        flags |= HT_FILTER_FLAG_INITIALIZING;
+    } else if (p.mode != HT_MODE_GYRO) {
+        const Vector3d A_int = v3(f->A_int), M_int = v3(f->M_int);
+        const bool mag_ok = s.has_mag && f->init_mag_n > 0;
+        const bool smooth = p.mode == HT_MODE_GMV_D || p.mode == HT_MODE_GMVDMK;
+        const Vector3d a_meas = smooth ? f->acc3.mean() : acc;
+        const Vector3d m_meas = smooth ? f->mag3.mean() : mag;
+
+        // 3. gravity correction (Eqs. 7-11).
+        const Vector3d a_pred = to_sensor(qG, A_int);
+        acc_angle = vec_angle(a_meas, a_pred);
+        const Quaterniond dqA = vector_alignment(a_meas, a_pred);
+        const Quaterniond qGA = normalized_or_identity(qG * dqA);
+        // 4. magnetic correction (Eqs. 12-16).
+        Quaterniond qGM = qG;
+        if (mag_ok) {
+            const Vector3d m_pred = to_sensor(qG, M_int);
+            mag_angle = vec_angle(m_meas, m_pred);
+            qGM = normalized_or_identity(qG * vector_alignment(m_meas, m_pred));
+        }
+
+        switch (p.mode) {
+        case HT_MODE_GMV: // 5. Eq. 19
+            qOut = slerp(qGM, qGA, alpha);
+            if (!mag_ok) {
+                flags |= HT_FILTER_FLAG_MAG_DISTURBED;
+            }
+            break;
+        case HT_MODE_GMV_D:
+        case HT_MODE_GMVDMK: {
+            if (!mag_ok) {
+                mu = 0.0;
+            } else if (p.mode == HT_MODE_GMV_D) {
+                mu = f->mu_gmvd.update(m_meas, to_sensor(qGA, M_int));
+            } else {
+                mu = f->mu_k.update(to_ref(q0, m_meas), M_int, alpha);
+            }
+            const Quaterniond qSA = slerp(qG, qGA, alpha);
+            const Quaterniond qSM = slerp(qG, qGM, mu);
+            qOut = slerp(qSM, qSA, alpha);
+            if (mu < 0.5) {
+                flags |= HT_FILTER_FLAG_MAG_DISTURBED;
+            }
+            break;
+        }
+        case HT_MODE_ROBUST: {
+            // Tilt: a fraction dt/tilt_tau of the full gravity correction, only
+            // while |a| is close to the reference magnitude (no linear acceleration).
+            Quaterniond q = qG;
+            if (std::fabs(acc.norm() - A_int.norm()) < p.acc_reject_m_s2) {
+                double k = dt / p.tilt_tau_s;
+                if (is_static) {
+                    k *= 4.0; // at rest the accelerometer is pure gravity: converge faster
+                }
+                k = k > 1.0 ? 1.0 : k;
+                const Quaterniond dq = slerp(Quaterniond::Identity(), dqA, k);
+                q = normalized_or_identity(qG * dq);
+                if (p.bias_motion_tau_s > 0.0 && !is_static) {
+                    // integral action on the tilt error: observable bias in motion
+                    const Vector3d e = rotvec(dqA);
+                    put3(f->bias_motion, v3(f->bias_motion) - e * (dt / (p.tilt_tau_s * p.bias_motion_tau_s)));
+                }
+            } else {
+                flags |= HT_FILTER_FLAG_ACC_REJECTED;
+            }
+            // Heading: rotate about the reference vertical only, so magnetic errors
+            // never move the inclination; skip when norm or dip disagree with M_int.
+            if (mag_ok) {
+                const Vector3d up = A_int.normalized();
+                const Vector3d m_ref = to_ref(q, mag);
+                const double mn = m_ref.norm(), Mn = M_int.norm();
+                const double dip = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
+                const double dip_ref = std::asin(std::fmax(-1.0, std::fmin(1.0, -M_int.dot(up) / Mn)));
+                const bool clean = std::fabs(mn / Mn - 1.0) < p.mag_norm_tol && std::fabs(dip - dip_ref) < p.mag_dip_tol_rad;
+                if (clean) {
+                    f->mag_disturbed_s = 0.0;
+                    const Vector3d mh = m_ref - m_ref.dot(up) * up;
+                    const Vector3d Mh = M_int - M_int.dot(up) * up;
+                    const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
+                    const double k = std::fmin(1.0, dt / p.heading_tau_s);
+                    const Quaterniond r(Eigen::AngleAxisd(k * psi, up));
+                    q = normalized_or_identity(r * q);
+                    mu = 1.0;
+                } else {
+                    f->mag_disturbed_s += dt;
+                    mu = 0.0;
+                    flags |= HT_FILTER_FLAG_MAG_DISTURBED;
+                    if (p.mag_reaccept_s > 0.0 && f->mag_disturbed_s > p.mag_reaccept_s && is_static) {
+                        put3(f->M_int, m_ref); // accept the new field as the reference
+                        f->mag_disturbed_s = 0.0;
+                    }
+                }
+            } else {
+                mu = 0.0;
+            }
+            qOut = q;
+            break;
+        }
+        default:
+            break;
+        }
+    }
+
+    qOut = normalized_or_identity(qOut);
+    if (qOut.w() < 0) { // canonical sign: w >= 0
+        qOut.coeffs() *= -1.0;
+    }
+    putq(f->q, qOut);
+    if (f->initialized) {
+        flags |= HT_FILTER_FLAG_VALID;
+    }
+    if (alpha <= 0.0 && p.mode != HT_MODE_ROBUST && p.mode != HT_MODE_GYRO) {
+        flags |= HT_FILTER_FLAG_ACC_REJECTED;
+    }
+
+    f->c.n_samples++;
+    double slope[3];
+    f->bias.slope(slope);
+    for (int j = 0; j < 3; j++) {
+        dg.gyro_bias_rad_s[j] = bias_now[j] + f->bias_motion[j];
+        dg.gyro_bias_slope_rad_s2[j] = slope[j];
+    }
+    dg.bias_n_samples = f->bias.n;
+    dg.gyro_max_avg_rad_s = f->still.max_avg;
+    dg.is_static = is_static;
+    dg.alpha = p.mode == HT_MODE_ROBUST ? (flags & HT_FILTER_FLAG_ACC_REJECTED ? 0.0 : 1.0) : alpha;
+    dg.mu = mu;
+    dg.acc_corr_angle_rad = acc_angle;
+    dg.mag_corr_angle_rad = mag_angle;
+    if (s.has_mag && f->init_n > 0) {
+        const Vector3d up = f->initialized ? v3(f->A_int).normalized() : v3(f->A_sum).normalized();
+        const Vector3d m_ref = to_ref(qOut, mag);
+        const double mn = m_ref.norm();
+        dg.mag_norm_ut = mn;
+        dg.mag_dip_rad = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
+    }
+    dg.dt_s = dt;
+    putq(out->q_wxyz, qOut);
+    out->flags = flags;
+    f->last_out = *out;
+}
+
+static void fill_counters(const ht_filter *f, ht_filter_diag *d)
+{
+    *d = f->last_diag;
+    d->n_samples = f->c.n_samples;
+    d->n_rejected_nonfinite = f->c.n_nonfinite;
+    d->n_rejected_range = f->c.n_range;
+    d->n_dt_nonpositive = f->c.n_dt_nonpos;
+    d->n_gaps = f->c.n_gaps;
+    d->n_clock_jumps = f->c.n_jumps;
+}
+
+extern "C" {
+
+ht_filter *ht_filter_create(const ht_filter_params *params, ht_filter_err *err, char *msg, size_t msglen)
+{
+    ht_filter_err e = params ? ht_filter_params_validate(params, msg, msglen) : HT_FILTER_ERR_ARG;
+    ht_filter *f = nullptr;
+    if (e == HT_FILTER_OK) {
+        f = new (std::nothrow) ht_filter;
+        if (!f) {
+            e = HT_FILTER_ERR_NOMEM;
+        } else {
+            f->p = *params;
+            reset_state(f);
+        }
+    }
+    if (err) {
+        *err = e;
+    }
+    return f;
+}
+
+void ht_filter_destroy(ht_filter *f) { delete f; }
+
+void ht_filter_reset(ht_filter *f)
+{
+    if (f) {
+        reset_state(f);
+    }
+}
+
+ht_filter_err ht_filter_step(ht_filter *f, const ht_filter_sample *s, ht_filter_output *out, ht_filter_diag *diag)
+{
+    if (!f || !s || !out) {
+        return HT_FILTER_ERR_ARG;
+    }
+    const int bad = classify_sample(f->p, *s);
+    if (bad) {
+        if (bad == 1) {
+            f->c.n_nonfinite++;
+        } else {
+            f->c.n_range++;
+        }
+        *out = f->last_out;
+        out->flags = (f->last_out.flags & ~(uint32_t)HT_FILTER_FLAG_DT_FAULT) | HT_FILTER_FLAG_SAMPLE_REJECTED;
+        if (diag) {
+            fill_counters(f, diag);
+        }
+        return HT_FILTER_REJECTED;
+    }
+    filter_step(f, *s, out);
+    if (diag) {
+        fill_counters(f, diag);
+    }
+    return HT_FILTER_OK;
+}
+
+size_t ht_filter_state_size(void) { return sizeof(ht_filter); }
+
+ht_filter_err ht_filter_get_state(const ht_filter *f, void *buf, size_t len)
+{
+    if (!f || !buf || len != sizeof(ht_filter)) {
+        return HT_FILTER_ERR_ARG;
+    }
+    std::memcpy(buf, f, sizeof *f);
+    return HT_FILTER_OK;
+}
+
+ht_filter_err ht_filter_set_state(ht_filter *f, const void *buf, size_t len)
+{
+    if (!f || !buf || len != sizeof(ht_filter)) {
+        return HT_FILTER_ERR_ARG;
+    }
+    ht_filter tmp;
+    std::memcpy(&tmp, buf, sizeof tmp);
+    if (tmp.magic != kMagic || tmp.size != sizeof tmp || std::memcmp(&tmp.p, &f->p, sizeof tmp.p) != 0) {
+        return HT_FILTER_ERR_STATE;
+    }
+    *f = tmp;
+    return HT_FILTER_OK;
+}
+
+const ht_filter_params *ht_filter_get_params(const ht_filter *f) { return f ? &f->p : nullptr; }
+
+} // extern "C"

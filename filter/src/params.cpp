@@ -1,0 +1,139 @@
+// Parameter defaults and validation.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "ht_filter.h"
+#include "stillness.hpp"
+
+static const char *const kModeNames[HT_MODE_COUNT_] = {"gmv", "gmv-d", "gmvdmk", "gyro", "robust"};
+
+extern "C" const char *ht_filter_mode_name(ht_filter_mode mode)
+{
+    if ((int)mode < 0 || mode >= HT_MODE_COUNT_) {
+        return "unknown";
+    }
+    return kModeNames[mode];
+}
+
+extern "C" int ht_filter_mode_parse(const char *name, ht_filter_mode *mode)
+{
+    if (!name || !mode) {
+        return -1;
+    }
+    for (int i = 0; i < HT_MODE_COUNT_; i++) {
+        if (std::strcmp(name, kModeNames[i]) == 0) {
+            *mode = (ht_filter_mode)i;
+            return 0;
+        }
+    }
+    if (std::strcmp(name, "gmvd") == 0) {
+        *mode = HT_MODE_GMV_D;
+        return 0;
+    }
+    return -1;
+}
+
+extern "C" const char *ht_filter_strerror(ht_filter_err err)
+{
+    switch (err) {
+    case HT_FILTER_OK: return "ok";
+    case HT_FILTER_ERR_ARG: return "invalid argument";
+    case HT_FILTER_ERR_PARAM: return "invalid parameter";
+    case HT_FILTER_ERR_NOMEM: return "out of memory";
+    case HT_FILTER_ERR_STATE: return "state blob does not match this filter";
+    case HT_FILTER_REJECTED: return "sample rejected";
+    }
+    return "unknown error";
+}
+
+extern "C" void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mode)
+{
+    if (!p) {
+        return;
+    }
+    std::memset(p, 0, sizeof *p);
+    p->mode = mode;
+    p->alpha_source = HT_ALPHA_AUTO;
+    p->gyro_avg_window = 50;
+    p->static_count = 25;
+    p->gyro_threshold_rad_s = 0.0232;
+    p->bias_forget_tau_s = 0.0;
+    p->bias_min_span_s = 2.0;
+    p->bias_extrapolate = 1;
+    p->bias_max_extrapolate_s = 60.0;
+    p->ref_init_samples = 25;
+    p->nominal_dt_s = 0.01;
+    p->max_dt_s = 0.25;
+    p->clock_jump_s = 5.0;
+    p->max_gyro_rad_s = 70.0;
+    p->max_accel_m_s2 = 500.0;
+    p->max_mag_ut = 5000.0;
+    p->tilt_tau_s = 3.0;
+    p->heading_tau_s = 10.0;
+    p->acc_reject_m_s2 = 2.0;
+    p->mag_norm_tol = 0.10;
+    p->mag_dip_tol_rad = 0.10;
+    p->mag_reaccept_s = 0.0;
+    p->bias_motion_tau_s = 0.0;
+    if (mode == HT_MODE_ROBUST) {
+        // Robust mode: bias from recent rests only, held (not extrapolated) in motion.
+        p->bias_forget_tau_s = 120.0;
+        p->bias_extrapolate = 0;
+    }
+}
+
+#define CHECK(cond, ...)                                                                                   \
+    do {                                                                                                   \
+        if (!(cond)) {                                                                                     \
+            if (msg && msglen) {                                                                           \
+                std::snprintf(msg, msglen, __VA_ARGS__);                                                   \
+            }                                                                                              \
+            return HT_FILTER_ERR_PARAM;                                                                    \
+        }                                                                                                  \
+    } while (0)
+
+static bool pos(double v) { return std::isfinite(v) && v > 0.0; }
+static bool nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+
+extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, char *msg, size_t msglen)
+{
+    if (!p) {
+        return HT_FILTER_ERR_ARG;
+    }
+    CHECK((int)p->mode >= 0 && p->mode < HT_MODE_COUNT_, "mode: unknown value %d", (int)p->mode);
+    CHECK((int)p->alpha_source >= 0 && p->alpha_source <= HT_ALPHA_ACCEL, "alpha_source: unknown value %d",
+          (int)p->alpha_source);
+    CHECK(p->gyro_avg_window >= 1 && p->gyro_avg_window <= ht::kMaxAvgWindow,
+          "gyro_avg_window: %d not in [1, %d] samples", p->gyro_avg_window, ht::kMaxAvgWindow);
+    CHECK(p->static_count >= 1 && p->static_count <= 1000000, "static_count: %d not in [1, 1e6] samples",
+          p->static_count);
+    CHECK(pos(p->gyro_threshold_rad_s), "gyro_threshold_rad_s: %g must be > 0", p->gyro_threshold_rad_s);
+    CHECK(nonneg(p->bias_forget_tau_s), "bias_forget_tau_s: %g must be >= 0 (0 = never forget)",
+          p->bias_forget_tau_s);
+    CHECK(nonneg(p->bias_min_span_s), "bias_min_span_s: %g must be >= 0", p->bias_min_span_s);
+    CHECK(p->bias_extrapolate == 0 || p->bias_extrapolate == 1, "bias_extrapolate: must be 0 or 1");
+    CHECK(nonneg(p->bias_max_extrapolate_s), "bias_max_extrapolate_s: %g must be >= 0", p->bias_max_extrapolate_s);
+    CHECK(p->ref_init_samples >= 1 && p->ref_init_samples <= 100000, "ref_init_samples: %d not in [1, 100000]",
+          p->ref_init_samples);
+    CHECK(pos(p->nominal_dt_s) && p->nominal_dt_s <= 1.0, "nominal_dt_s: %g not in (0, 1] s", p->nominal_dt_s);
+    CHECK(pos(p->max_dt_s) && p->max_dt_s >= p->nominal_dt_s, "max_dt_s: %g must be >= nominal_dt_s (%g)",
+          p->max_dt_s, p->nominal_dt_s);
+    CHECK(pos(p->clock_jump_s) && p->clock_jump_s >= p->max_dt_s, "clock_jump_s: %g must be >= max_dt_s (%g)",
+          p->clock_jump_s, p->max_dt_s);
+    CHECK(pos(p->max_gyro_rad_s), "max_gyro_rad_s: %g must be > 0", p->max_gyro_rad_s);
+    CHECK(pos(p->max_accel_m_s2), "max_accel_m_s2: %g must be > 0", p->max_accel_m_s2);
+    CHECK(pos(p->max_mag_ut), "max_mag_ut: %g must be > 0", p->max_mag_ut);
+    CHECK(pos(p->tilt_tau_s), "tilt_tau_s: %g must be > 0", p->tilt_tau_s);
+    CHECK(pos(p->heading_tau_s), "heading_tau_s: %g must be > 0", p->heading_tau_s);
+    CHECK(pos(p->acc_reject_m_s2), "acc_reject_m_s2: %g must be > 0", p->acc_reject_m_s2);
+    CHECK(pos(p->mag_norm_tol) && p->mag_norm_tol < 1.0, "mag_norm_tol: %g not in (0, 1)", p->mag_norm_tol);
+    CHECK(pos(p->mag_dip_tol_rad) && p->mag_dip_tol_rad < 1.6, "mag_dip_tol_rad: %g not in (0, 1.6) rad",
+          p->mag_dip_tol_rad);
+    CHECK(nonneg(p->mag_reaccept_s), "mag_reaccept_s: %g must be >= 0", p->mag_reaccept_s);
+    CHECK(nonneg(p->bias_motion_tau_s), "bias_motion_tau_s: %g must be >= 0", p->bias_motion_tau_s);
+    if (msg && msglen) {
+        msg[0] = 0;
+    }
+    return HT_FILTER_OK;
+}

@@ -1,0 +1,150 @@
+// Quaternion helpers for the filter core. Hamilton product, Eigen's
+// Quaterniond (constructor order w,x,y,z; memory order x,y,z,w).
+// q maps sensor vectors into the reference frame: v_ref = q v q*.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace ht {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+inline Quaterniond pure(const Vector3d &v) { return Quaterniond(0.0, v.x(), v.y(), v.z()); }
+
+// Reference-frame vector seen in the sensor frame: w = q* (x) v (x) q (paper Eq. 6).
+inline Vector3d to_sensor(const Quaterniond &q, const Vector3d &v_ref)
+{
+    return (q.conjugate() * pure(v_ref) * q).vec();
+}
+
+// Sensor-frame vector in the reference frame: q (x) v (x) q*.
+inline Vector3d to_ref(const Quaterniond &q, const Vector3d &v_sensor)
+{
+    return (q * pure(v_sensor) * q.conjugate()).vec();
+}
+
+// exp of the pure quaternion [0, v]: [cos|v|, sin|v| v/|v|] (a rotation by 2|v|).
+// Second-order Taylor terms below 1e-8 keep it exact near zero.
+inline Quaterniond exp_pure(const Vector3d &v)
+{
+    const double n = v.norm();
+    if (n < 1e-8) {
+        return Quaterniond(1.0 - 0.5 * n * n, v.x(), v.y(), v.z());
+    }
+    const double s = std::sin(n) / n;
+    return Quaterniond(std::cos(n), s * v.x(), s * v.y(), s * v.z());
+}
+
+// Rotation vector (axis * angle, rad) of a unit quaternion, shortest way.
+inline Vector3d rotvec(const Quaterniond &q_in)
+{
+    Quaterniond q = q_in.w() < 0 ? Quaterniond(-q_in.w(), -q_in.x(), -q_in.y(), -q_in.z()) : q_in;
+    const double vn = q.vec().norm();
+    if (vn < 1e-12) {
+        return 2.0 * q.vec();
+    }
+    return (2.0 * std::atan2(vn, q.w()) / vn) * q.vec();
+}
+
+// Angle between two vectors, rad, in [0, pi]; 0 if either is zero.
+inline double vec_angle(const Vector3d &a, const Vector3d &b)
+{
+    const double c = a.cross(b).norm();
+    const double d = a.dot(b);
+    if (c == 0.0 && d == 0.0) {
+        return 0.0;
+    }
+    return std::atan2(c, d);
+}
+
+// Angle of the rotation between two unit quaternions, rad, sign-invariant.
+inline double quat_angle(const Quaterniond &a, const Quaterniond &b)
+{
+    double d = std::fabs(a.dot(b));
+    if (d > 1.0) {
+        d = 1.0;
+    }
+    return 2.0 * std::acos(d);
+}
+
+inline Quaterniond normalized_or_identity(const Quaterniond &q)
+{
+    const double n = q.norm();
+    if (!(n > 1e-300) || !std::isfinite(n)) {
+        return Quaterniond::Identity();
+    }
+    return Quaterniond(q.w() / n, q.x() / n, q.y() / n, q.z() / n);
+}
+
+// Paper Eqs. 8-10 (and 13-15): dq = normalize([u x v, |u||v| + u.v]).
+// This quaternion rotates u onto v (dq u dq* is parallel to v). With
+// u = measured, v = predicted, q (x) dq then predicts the measurement
+// (proved in tests/test_filter_equations.c). Opposite vectors get a
+// rotation by pi about an axis perpendicular to u; a zero vector gives identity.
+inline Quaterniond vector_alignment(const Vector3d &u, const Vector3d &v)
+{
+    const double nu = u.norm();
+    const double nv = v.norm();
+    if (!(nu > 0.0) || !(nv > 0.0)) {
+        return Quaterniond::Identity();
+    }
+    const Vector3d c = u.cross(v);
+    const double w = nu * nv + u.dot(v);
+    if (w <= 1e-12 * nu * nv) {
+        // antiparallel: any axis perpendicular to u
+        Vector3d axis = u.cross(Vector3d::UnitX());
+        if (axis.squaredNorm() < 1e-12 * nu * nu) {
+            axis = u.cross(Vector3d::UnitY());
+        }
+        axis.normalize();
+        return Quaterniond(0.0, axis.x(), axis.y(), axis.z());
+    }
+    return normalized_or_identity(Quaterniond(w, c.x(), c.y(), c.z()));
+}
+
+// Paper Eq. 17-18: SLERP(q0, q1, h), h in [0,1] (0 gives q0, 1 gives q1).
+// Shortest path (q1 negated when q0.q1 < 0) and normalized linear
+// interpolation when the arc is too small for sin(Omega) to be trusted.
+inline Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, double h)
+{
+    if (h <= 0.0) {
+        return q0;
+    }
+    double d = q0.dot(q1_in);
+    Quaterniond q1 = q1_in;
+    if (d < 0.0) {
+        d = -d;
+        q1 = Quaterniond(-q1_in.w(), -q1_in.x(), -q1_in.y(), -q1_in.z());
+    }
+    if (h >= 1.0) {
+        return q1;
+    }
+    double k0, k1;
+    if (d > 0.9999995) { // Omega < 1e-3 rad: lerp is exact to ~1e-13
+        k0 = 1.0 - h;
+        k1 = h;
+    } else {
+        const double omega = std::acos(d);
+        const double s = std::sin(omega);
+        k0 = std::sin((1.0 - h) * omega) / s;
+        k1 = std::sin(h * omega) / s;
+    }
+    Quaterniond r(k0 * q0.w() + k1 * q1.w(), k0 * q0.x() + k1 * q1.x(), k0 * q0.y() + k1 * q1.y(),
+                  k0 * q0.z() + k1 * q1.z());
+    return normalized_or_identity(r);
+}
+
+// Paper Eqs. 4-5: qdot = 1/2 q0 (x) omega; q_G = exp(dt qdot (x) q0*) (x) q0.
+// (Equal to the body-rate update q0 (x) exp(1/2 omega dt).)
+inline Quaterniond integrate_eq5(const Quaterniond &q0, const Vector3d &omega_rad_s, double dt_s)
+{
+    Quaterniond qdot = q0 * pure(omega_rad_s);
+    qdot.coeffs() *= 0.5;                                   // Eq. 4
+    Quaterniond w = qdot * q0.conjugate();                  // pure: 1/2 q0 omega q0*
+    const Vector3d v = dt_s * w.vec();
+    return normalized_or_identity(exp_pure(v) * q0);        // Eq. 5
+}
+
+} // namespace ht

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Install what handtrack needs on Debian 12: idempotent, fast when everything is present.
+# Usage: scripts/deps.sh [--with-java] [--with-python] [--with-gui] [--with-fuzz]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+
+pkgs=(liblcm-dev liblcm-bin libglib2.0-dev libserialport-dev libeigen3-dev libcmocka-dev
+      cmake ninja-build pkg-config socat iproute2 util-linux gcc g++)
+want_java=1; want_py=1; want_gui=0; want_fuzz=0
+for a in "$@"; do
+  case "$a" in
+    --no-java) want_java=0 ;;
+    --no-python) want_py=0 ;;
+    --with-gui) want_gui=1 ;;
+    --with-fuzz) want_fuzz=1 ;;
+    -h|--help) sed -n 2,3p "$0"; exit 0 ;;
+    *) echo "deps.sh: error: unknown option '$a'" >&2; exit 2 ;;
+  esac
+done
+[ "$want_java" = 1 ] && pkgs+=(liblcm-java libjchart2d-java default-jdk-headless)
+[ "$want_gui" = 1 ] && pkgs+=(xvfb imagemagick x11-apps)
+[ "$want_fuzz" = 1 ] && pkgs+=(clang libclang-rt-14-dev)
+
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+# a JDK may come from elsewhere (the machine's own); accept any working javac
+if [ "$want_java" = 1 ] && command -v javac >/dev/null 2>&1; then
+  tmp=(); for p in "${missing[@]}"; do [ "$p" = default-jdk-headless ] || tmp+=("$p"); done
+  missing=("${tmp[@]+"${tmp[@]}"}")
+fi
+
+if [ "${#missing[@]}" -gt 0 ]; then
+  if [ "$(id -u)" != 0 ]; then
+    echo "deps.sh: error: missing Debian packages: ${missing[*]}" >&2
+    echo "deps.sh: run as root:  sudo apt-get update && sudo apt-get install -y --no-install-recommends ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "deps.sh: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+if [ "$want_py" = 1 ]; then
+  venv="$here/.venv"
+  stamp="$venv/.deps-stamp"
+  req="$here/scripts/requirements.txt"
+  if [ ! -x "$venv/bin/python" ]; then
+    echo "deps.sh: creating Python venv in .venv" >&2
+    python3 -m venv "$venv" 2>/dev/null || {
+      if [ "$(id -u)" = 0 ]; then apt-get install -y -qq python3-venv >/dev/null; python3 -m venv "$venv"
+      else echo "deps.sh: error: python3 -m venv failed; install python3-venv" >&2; exit 1; fi; }
+  fi
+  if [ ! -f "$stamp" ] || [ "$req" -nt "$stamp" ]; then
+    echo "deps.sh: installing Python tools (scripts/requirements.txt)" >&2
+    "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$req"
+    touch "$stamp"
+  fi
+fi
+exit 0
