@@ -47,7 +47,7 @@ add_subdirectory(common)
 add_subdirectory(filter)
 #add_subdirectory(drivers/yost)
 #add_subdirectory(logger)
-#add_subdirectory(tools)
+add_subdirectory(tools)
 #add_subdirectory(bench)
 
 enable_testing()

@@ -60,13 +60,11 @@ inline double vec_angle(const Vector3d &a, const Vector3d &b)
 }
 
 // Angle of the rotation between two unit quaternions, rad, sign-invariant.
+// atan2 form: accurate for tiny angles, where acos(|a.b|) is not.
 inline double quat_angle(const Quaterniond &a, const Quaterniond &b)
 {
-    double d = std::fabs(a.dot(b));
-    if (d > 1.0) {
-        d = 1.0;
-    }
-    return 2.0 * std::acos(d);
+    const Quaterniond d = a.conjugate() * b;
+    return 2.0 * std::atan2(d.vec().norm(), std::fabs(d.w()));
 }
 
 inline Quaterniond normalized_or_identity(const Quaterniond &q)

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# ./ht test: every test. Installs what is missing, builds the release and the
+# ASan/UBSan presets, runs ctest on both. Multi-process LCM tests run inside a
+# private network namespace (multicast routed on lo) when this user may create
+# one; otherwise on the host's own network, and the script says so.
+set -euo pipefail
+. "$(dirname "$0")/common.sh"
+bash "$root/scripts/deps.sh"
+ht_build release
+ht_build asan
+
+run_ctest() { # run_ctest PRESET [ctest args...]
+  local preset=$1; shift
+  echo "== ctest ($preset) =="
+  (cd "$root/build/$preset" && ctest --output-on-failure -j 2 --timeout 600 "$@")
+}
+
+inner="$root/scripts/test-inner.sh"
+if [ "${HT_TEST_IN_NETNS:-}" = 1 ]; then
+  exec bash "$inner"
+fi
+if unshare -n true 2>/dev/null; then
+  echo "test: running inside a private network namespace (multicast route on lo)"
+  exec unshare -n env HT_TEST_NETNS=1 bash -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec bash "$0"' "$inner"
+elif unshare -rn true 2>/dev/null; then
+  echo "test: running inside a private user+network namespace (multicast route on lo)"
+  exec unshare -rn env HT_TEST_NETNS=1 bash -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec bash "$0"' "$inner"
+else
+  echo "test: WARNING: cannot create a network namespace here; multi-process LCM tests use this host's network (ttl=0, nothing leaves the host)"
+  exec bash "$inner"
+fi

@@ -1,0 +1,390 @@
+/* Filter core through its C API: properties, hostile input, determinism, goldens. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cmocka_wrap.h"
+#include "ht_filter.h"
+#include "ht_sim.h"
+
+static double qangle(const double a[4], const double b[4])
+{
+    /* angle of a* b, sign-invariant */
+    double w = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    double x = a[0] * b[1] - a[1] * b[0] - a[2] * b[3] + a[3] * b[2];
+    double y = a[0] * b[2] + a[1] * b[3] - a[2] * b[0] - a[3] * b[1];
+    double z = a[0] * b[3] - a[1] * b[2] + a[2] * b[1] - a[3] * b[0];
+    return 2.0 * atan2(sqrt(x * x + y * y + z * z), fabs(w));
+}
+
+static ht_filter *make(ht_filter_mode mode)
+{
+    ht_filter_params p;
+    ht_filter_params_default(&p, mode);
+    ht_filter_err err;
+    char msg[200];
+    ht_filter *f = ht_filter_create(&p, &err, msg, sizeof msg);
+    assert_non_null(f);
+    return f;
+}
+
+static void sim_to_sample(const struct ht_sim_sample *s, ht_filter_sample *o)
+{
+    memset(o, 0, sizeof *o);
+    o->t_us = s->t_us;
+    memcpy(o->gyro_rad_s, s->gyro_rad_s, sizeof o->gyro_rad_s);
+    memcpy(o->accel_m_s2, s->accel_m_s2, sizeof o->accel_m_s2);
+    memcpy(o->mag_ut, s->mag_ut, sizeof o->mag_ut);
+    o->has_mag = 1;
+    o->has_confidence = 1;
+    o->confidence = s->confidence;
+}
+
+static void test_params_validation(void **st)
+{
+    (void)st;
+    ht_filter_params p;
+    ht_filter_params_default(&p, HT_MODE_GMV);
+    char msg[200];
+    assert_int_equal(ht_filter_params_validate(&p, msg, sizeof msg), HT_FILTER_OK);
+    p.gyro_avg_window = 0;
+    ht_filter_err err = HT_FILTER_OK;
+    assert_null(ht_filter_create(&p, &err, msg, sizeof msg));
+    assert_int_equal(err, HT_FILTER_ERR_PARAM);
+    assert_non_null(strstr(msg, "gyro_avg_window"));
+    ht_filter_params_default(&p, HT_MODE_GMV);
+    p.gyro_threshold_rad_s = NAN;
+    assert_int_equal(ht_filter_params_validate(&p, msg, sizeof msg), HT_FILTER_ERR_PARAM);
+    assert_non_null(strstr(msg, "gyro_threshold_rad_s"));
+    ht_filter_params_default(&p, HT_MODE_GMV);
+    p.mode = (ht_filter_mode)99;
+    assert_int_equal(ht_filter_params_validate(&p, msg, sizeof msg), HT_FILTER_ERR_PARAM);
+    ht_filter_mode m;
+    assert_int_equal(ht_filter_mode_parse("gmvdmk", &m), 0);
+    assert_int_equal(m, HT_MODE_GMVDMK);
+    assert_int_equal(ht_filter_mode_parse("kalman", &m), -1);
+    assert_int_equal(ht_filter_step(NULL, NULL, NULL, NULL), HT_FILTER_ERR_ARG);
+}
+
+/* Constant rate about z for 2 s integrates to 2 rad (gyro mode, no bias yet). */
+static void test_constant_rate_integrates(void **st)
+{
+    (void)st;
+    ht_filter *f = make(HT_MODE_GYRO);
+    ht_filter_sample s = {0};
+    ht_filter_output o;
+    s.accel_m_s2[2] = 9.81;
+    s.gyro_rad_s[2] = 1.0;
+    for (int i = 0; i <= 200; i++) { /* first sample uses nominal dt = 0.01 */
+        s.t_us = i * 10000;
+        assert_int_equal(ht_filter_step(f, &s, &o, NULL), HT_FILTER_OK);
+    }
+    /* 201 steps of 0.01 s */
+    assert_near(2.0 * atan2(o.q_wxyz[3], o.q_wxyz[0]), 2.01, 1e-9);
+    ht_filter_destroy(f);
+}
+
+/* Static sensor, bias = b0 + b1 t: beta0/beta1 recovered, no drift. */
+static void test_static_bias_recovered_no_drift(void **st)
+{
+    (void)st;
+    ht_filter *f = make(HT_MODE_GYRO);
+    const double b0[3] = {0.008, -0.005, 0.003}, b1[3] = {1.0e-4, -5e-5, 2e-5};
+    ht_filter_sample s = {0};
+    ht_filter_output o;
+    ht_filter_diag d;
+    unsigned seed = 7;
+    for (int i = 0; i < 12000; i++) { /* 120 s at 100 Hz */
+        double t = i * 0.01;
+        s.t_us = i * 10000;
+        for (int j = 0; j < 3; j++) {
+            seed = seed * 1103515245u + 12345u;
+            double noise = ((double)(seed >> 8) / (double)(1u << 24) - 0.5) * 0.004;
+            s.gyro_rad_s[j] = b0[j] + b1[j] * t + noise;
+        }
+        s.accel_m_s2[2] = 9.81;
+        ht_filter_step(f, &s, &o, &d);
+    }
+    double t_last = 11999 * 0.01;
+    for (int j = 0; j < 3; j++) {
+        assert_near(d.gyro_bias_slope_rad_s2[j], b1[j], 2e-6);
+        assert_near(d.gyro_bias_rad_s[j], b0[j] + b1[j] * t_last, 2e-4);
+    }
+    assert_true(d.is_static);
+    /* uncorrected, the bias would integrate to ~1.5 rad; corrected it stays small */
+    const double ident[4] = {1, 0, 0, 0};
+    assert_true(qangle(o.q_wxyz, ident) < 0.02);
+    ht_filter_destroy(f);
+}
+
+/* NaN/Inf/absurd samples are rejected and leave the state untouched. */
+static void test_hostile_sample_leaves_state(void **st)
+{
+    (void)st;
+    for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
+        ht_filter *a = make((ht_filter_mode)mode), *b = make((ht_filter_mode)mode);
+        struct ht_sim_params sp;
+        ht_sim_params_default(&sp);
+        struct ht_sim sim;
+        ht_sim_init(&sim, &sp);
+        ht_filter_output oa, ob;
+        ht_filter_diag da;
+        for (int i = 0; i < 700; i++) {
+            struct ht_sim_sample ss;
+            ht_sim_next(&sim, &ss);
+            ht_filter_sample s;
+            sim_to_sample(&ss, &s);
+            if (i % 50 == 7) {
+                ht_filter_sample bad = s;
+                bad.gyro_rad_s[i % 3] = (i % 100 == 7) ? NAN : INFINITY;
+                assert_int_equal(ht_filter_step(a, &bad, &oa, &da), HT_FILTER_REJECTED);
+                assert_true(oa.flags & HT_FILTER_FLAG_SAMPLE_REJECTED);
+                bad = s;
+                bad.accel_m_s2[0] = 1e9;
+                assert_int_equal(ht_filter_step(a, &bad, &oa, &da), HT_FILTER_REJECTED);
+            }
+            ht_filter_step(a, &s, &oa, &da);
+            ht_filter_step(b, &s, &ob, NULL);
+            assert_memory_equal(oa.q_wxyz, ob.q_wxyz, sizeof oa.q_wxyz);
+        }
+        assert_int_equal(da.n_rejected_nonfinite, 14);
+        assert_int_equal(da.n_rejected_range, 14);
+        ht_filter_destroy(a);
+        ht_filter_destroy(b);
+    }
+}
+
+/* dt <= 0, gaps and clock jumps are counted and never break the output. */
+static void test_time_faults_counted(void **st)
+{
+    (void)st;
+    ht_filter *f = make(HT_MODE_GMV);
+    ht_filter_sample s = {0};
+    ht_filter_output o;
+    ht_filter_diag d;
+    s.accel_m_s2[2] = 9.81;
+    s.mag_ut[1] = 20;
+    s.mag_ut[2] = -40;
+    s.has_mag = 1;
+    int64_t t = 0;
+    for (int i = 0; i < 100; i++) {
+        t += 10000;
+        s.t_us = t;
+        ht_filter_step(f, &s, &o, &d);
+    }
+    s.t_us = t; /* repeated */
+    ht_filter_step(f, &s, &o, &d);
+    s.t_us = t - 2000000; /* backwards 2 s */
+    ht_filter_step(f, &s, &o, &d);
+    t = s.t_us + 500000; /* gap 0.5 s */
+    s.t_us = t;
+    ht_filter_step(f, &s, &o, &d);
+    assert_true(o.flags & HT_FILTER_FLAG_DT_FAULT);
+    t += 3600LL * 1000000; /* jump 1 h */
+    s.t_us = t;
+    ht_filter_step(f, &s, &o, &d);
+    assert_int_equal(d.n_dt_nonpositive, 2);
+    assert_int_equal(d.n_gaps, 1);
+    assert_int_equal(d.n_clock_jumps, 2);
+    assert_near(d.dt_s, 0.01, 1e-12); /* fault: last good dt used */
+    ht_filter_destroy(f);
+}
+
+/* 10^6 random samples, some hostile: the output is always finite and unit norm. */
+static void test_random_never_nan(void **st)
+{
+    (void)st;
+    uint64_t r = 12345;
+#define RND() (r = r * 6364136223846793005ull + 1442695040888963407ull, (double)(r >> 11) / 9007199254740992.0)
+    for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
+        ht_filter *f = make((ht_filter_mode)mode);
+        ht_filter_sample s = {0};
+        ht_filter_output o;
+        int64_t t = 0;
+        for (int i = 0; i < 200000; i++) {
+            double k = RND();
+            t += (int64_t)(k < 0.01 ? -50000 : (k < 0.02 ? 900000 : 1 + RND() * 20000));
+            s.t_us = t;
+            double scale = RND() < 0.05 ? 1e4 : 5.0;
+            for (int j = 0; j < 3; j++) {
+                s.gyro_rad_s[j] = (RND() - 0.5) * scale;
+                s.accel_m_s2[j] = (RND() - 0.5) * scale * 4;
+                s.mag_ut[j] = (RND() - 0.5) * scale * 20;
+            }
+            if (RND() < 0.01)
+                s.accel_m_s2[0] = s.accel_m_s2[1] = s.accel_m_s2[2] = 0; /* degenerate */
+            if (RND() < 0.01)
+                s.mag_ut[1] = NAN;
+            s.has_mag = RND() < 0.9;
+            s.has_confidence = RND() < 0.5;
+            s.confidence = RND() * 1.4 - 0.2;
+            ht_filter_step(f, &s, &o, NULL);
+            double n = 0;
+            for (int j = 0; j < 4; j++) {
+                assert_true(isfinite(o.q_wxyz[j]));
+                n += o.q_wxyz[j] * o.q_wxyz[j];
+            }
+            assert_near(n, 1.0, 1e-9);
+        }
+        ht_filter_destroy(f);
+    }
+}
+
+/* A run split in two with the state copied into a fresh filter is bit-identical. */
+static void test_split_run_bit_identical(void **st)
+{
+    (void)st;
+    for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
+        ht_filter *whole = make((ht_filter_mode)mode), *first = make((ht_filter_mode)mode),
+                  *second = make((ht_filter_mode)mode);
+        struct ht_sim_params sp;
+        ht_sim_params_default(&sp);
+        struct ht_sim sim;
+        ht_sim_init(&sim, &sp);
+        size_t n = ht_filter_state_size();
+        void *blob = malloc(n);
+        ht_filter_output ow, os;
+        for (int i = 0; i < 6000; i++) {
+            struct ht_sim_sample ss;
+            ht_sim_next(&sim, &ss);
+            ht_filter_sample s;
+            sim_to_sample(&ss, &s);
+            if (i == 3000) {
+                assert_int_equal(ht_filter_get_state(first, blob, n), HT_FILTER_OK);
+                assert_int_equal(ht_filter_set_state(second, blob, n), HT_FILTER_OK);
+            }
+            ht_filter_step(whole, &s, &ow, NULL);
+            ht_filter_step(i < 3000 ? first : second, &s, &os, NULL);
+            assert_memory_equal(ow.q_wxyz, os.q_wxyz, sizeof ow.q_wxyz);
+        }
+        /* a state from another mode is refused */
+        ht_filter *other = make((ht_filter_mode)((mode + 1) % HT_MODE_COUNT_));
+        assert_int_equal(ht_filter_set_state(other, blob, n), HT_FILTER_ERR_STATE);
+        assert_int_equal(ht_filter_set_state(other, blob, n - 1), HT_FILTER_ERR_ARG);
+        free(blob);
+        ht_filter_destroy(whole);
+        ht_filter_destroy(first);
+        ht_filter_destroy(second);
+        ht_filter_destroy(other);
+    }
+}
+
+static double run_sim_rmse_deg(ht_filter_mode mode, int disturbance)
+{
+    ht_filter *f = make(mode);
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.disturbance = disturbance;
+    struct ht_sim sim;
+    ht_sim_init(&sim, &sp);
+    ht_filter_output o;
+    double se = 0;
+    int n = 0;
+    for (int i = 0; i < 12000; i++) {
+        struct ht_sim_sample ss;
+        ht_sim_next(&sim, &ss);
+        ht_filter_sample s;
+        sim_to_sample(&ss, &s);
+        ht_filter_step(f, &s, &o, NULL);
+        if (i > 100) {
+            double e = qangle(o.q_wxyz, ss.q_true_wxyz) * 57.29577951308232;
+            se += e * e;
+            n++;
+        }
+    }
+    ht_filter_destroy(f);
+    return sqrt(se / n);
+}
+
+/* Every mode tracks the simulator's truth in a clean field (the simulator
+ * starts at identity, so the start frame is the truth frame); with the
+ * magnetic disturbance, robust stays accurate and beats the paper's modes,
+ * which follow the disturbed field (a known weakness, seed-followups 7). */
+static void test_modes_track_truth(void **st)
+{
+    (void)st;
+    const double clean_bound_deg[HT_MODE_COUNT_] = {4.5, 10, 7.5, 4.5, 2.8}; /* measured x1.5 */
+    for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
+        double clean = run_sim_rmse_deg((ht_filter_mode)mode, 0);
+        double dist = run_sim_rmse_deg((ht_filter_mode)mode, 1);
+        print_message("mode %-7s rmse vs truth: clean field %.2f deg, disturbed %.2f deg\n",
+                      ht_filter_mode_name((ht_filter_mode)mode), clean, dist);
+        assert_true(clean < clean_bound_deg[mode]);
+        if (mode == HT_MODE_ROBUST)
+            assert_true(dist < 3.0);
+        else if (mode != HT_MODE_GYRO)
+            assert_true(dist > run_sim_rmse_deg(HT_MODE_ROBUST, 1));
+    }
+}
+
+/* Golden outputs: each mode on the simulator's synthetic input reproduces the
+ * committed tests/golden/filter_<mode>.csv (every 50th sample, 1e-9 tolerance).
+ * HT_REGOLDEN=1 rewrites them (say why in the commit). */
+static void test_golden_outputs(void **st)
+{
+    (void)st;
+    const char *src = getenv("HT_SOURCE_DIR");
+    assert_non_null(src);
+    int regolden = getenv("HT_REGOLDEN") && strcmp(getenv("HT_REGOLDEN"), "1") == 0;
+    for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/tests/golden/filter_%s.csv", src, ht_filter_mode_name((ht_filter_mode)mode));
+        FILE *fp = fopen(path, regolden ? "w" : "r");
+        if (!fp) {
+            print_error("cannot open %s (run with HT_REGOLDEN=1 to create)\n", path);
+            fail();
+        }
+        ht_filter *f = make((ht_filter_mode)mode);
+        struct ht_sim_params sp;
+        ht_sim_params_default(&sp);
+        sp.seed = 2024;
+        struct ht_sim sim;
+        ht_sim_init(&sim, &sp);
+        ht_filter_output o;
+        int compared = 0;
+        for (int i = 0; i < 8000; i++) {
+            struct ht_sim_sample ss;
+            ht_sim_next(&sim, &ss);
+            ht_filter_sample s;
+            sim_to_sample(&ss, &s);
+            ht_filter_step(f, &s, &o, NULL);
+            if (i % 50 != 0)
+                continue;
+            if (regolden) {
+                fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%u\n", i, o.q_wxyz[0], o.q_wxyz[1], o.q_wxyz[2], o.q_wxyz[3],
+                        o.flags);
+            } else {
+                int gi;
+                double g[4];
+                unsigned gf;
+                assert_int_equal(fscanf(fp, "%d,%lf,%lf,%lf,%lf,%u\n", &gi, &g[0], &g[1], &g[2], &g[3], &gf), 6);
+                assert_int_equal(gi, i);
+                for (int j = 0; j < 4; j++)
+                    assert_near(o.q_wxyz[j], g[j], 1e-9);
+                assert_int_equal(o.flags, gf);
+                compared++;
+            }
+        }
+        if (!regolden)
+            assert_int_equal(compared, 160);
+        fclose(fp);
+        ht_filter_destroy(f);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_params_validation),
+        cmocka_unit_test(test_constant_rate_integrates),
+        cmocka_unit_test(test_static_bias_recovered_no_drift),
+        cmocka_unit_test(test_hostile_sample_leaves_state),
+        cmocka_unit_test(test_time_faults_counted),
+        cmocka_unit_test(test_random_never_nan),
+        cmocka_unit_test(test_split_run_bit_identical),
+        cmocka_unit_test(test_modes_track_truth),
+        cmocka_unit_test(test_golden_outputs),
+    };
+    return cmocka_run_group_tests_name("filter_api", tests, NULL, NULL);
+}

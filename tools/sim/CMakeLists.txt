@@ -1,0 +1,4 @@
+# Motion + sensor model: pure library shared by the emulator and the tests.
+add_library(ht_sim STATIC ht_sim.c)
+target_include_directories(ht_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ht_sim PRIVATE ht_warnings PUBLIC m)
