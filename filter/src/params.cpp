@@ -101,9 +101,13 @@ extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, ch
     if (!p) {
         return HT_FILTER_ERR_ARG;
     }
-    CHECK((int)p->mode >= 0 && p->mode < HT_MODE_COUNT_, "mode: unknown value %d", (int)p->mode);
-    CHECK((int)p->alpha_source >= 0 && p->alpha_source <= HT_ALPHA_ACCEL, "alpha_source: unknown value %d",
-          (int)p->alpha_source);
+    // read the enums as integers: a C caller may store any int there
+    int mode_i, alpha_i;
+    static_assert(sizeof(mode_i) == sizeof(p->mode) && sizeof(alpha_i) == sizeof(p->alpha_source), "enum size");
+    std::memcpy(&mode_i, &p->mode, sizeof mode_i);
+    std::memcpy(&alpha_i, &p->alpha_source, sizeof alpha_i);
+    CHECK(mode_i >= 0 && mode_i < HT_MODE_COUNT_, "mode: unknown value %d", mode_i);
+    CHECK(alpha_i >= 0 && alpha_i <= HT_ALPHA_ACCEL, "alpha_source: unknown value %d", alpha_i);
     CHECK(p->gyro_avg_window >= 1 && p->gyro_avg_window <= ht::kMaxAvgWindow,
           "gyro_avg_window: %d not in [1, %d] samples", p->gyro_avg_window, ht::kMaxAvgWindow);
     CHECK(p->static_count >= 1 && p->static_count <= 1000000, "static_count: %d not in [1, 1e6] samples",
