@@ -49,10 +49,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_subdirectory(lcmtypes)
 add_subdirectory(common)
-add_subdirectory(filter)
 #add_subdirectory(drivers/yost)
 #add_subdirectory(logger)
 add_subdirectory(tools)
+add_subdirectory(filter)
 #add_subdirectory(bench)
 
 enable_testing()

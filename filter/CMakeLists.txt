@@ -5,3 +5,7 @@ target_include_directories(ht_filter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(ht_filter_core PRIVATE Eigen3::Eigen ht_warnings)
 target_compile_options(ht_filter_core PRIVATE -fno-exceptions -fno-rtti)
 set_target_properties(ht_filter_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(ht-filter-offline offline_main.c)
+target_include_directories(ht-filter-offline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ht-filter-offline PRIVATE ht_filter_core ht_dataset ht_lcmtypes ht_common ht_warnings)
