@@ -53,7 +53,7 @@ add_subdirectory(common)
 #add_subdirectory(logger)
 add_subdirectory(tools)
 add_subdirectory(filter)
-#add_subdirectory(bench)
+add_subdirectory(bench)
 
 enable_testing()
 add_subdirectory(tests)

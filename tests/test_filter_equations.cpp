@@ -83,6 +83,18 @@ static void test_eq5_integration_matches_matrices(void **)
     }
 }
 
+// The per-sample form q0 (x) exp(1/2 omega dt) equals the literal Eq. 5.
+static void test_eq5_fast_form_equals_literal(void **)
+{
+    for (int i = 0; i < 1000; i++) {
+        const Quaterniond q0 = rand_quat();
+        const Vector3d w = rand_vec(10);
+        const double dt = urand(1e-4, 0.05);
+        assert_near(std::fabs(integrate_eq5(q0, w, dt).dot(integrate_body(q0, w, dt))), 1.0, 1e-15);
+        assert_true((to_sensor(q0, w) - (q0.conjugate() * pure(w) * q0).vec()).norm() < 1e-12);
+    }
+}
+
 // Eq. 5 over many steps: constant rate integrates to angle = rate * time.
 static void test_eq5_constant_rate_angle(void **)
 {
@@ -359,6 +371,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_eq4_matrix_form),
         cmocka_unit_test(test_eq5_integration_matches_matrices),
+        cmocka_unit_test(test_eq5_fast_form_equals_literal),
         cmocka_unit_test(test_eq5_constant_rate_angle),
         cmocka_unit_test(test_eq7_rotation_into_sensor),
         cmocka_unit_test(test_eq8_11_correction_reduces_angle),

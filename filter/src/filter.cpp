@@ -50,6 +50,9 @@ struct ht_filter {
     bool have_t;
     double last_good_dt_s;
     double mag_disturbed_s;
+    double last_mag[3];          // for the lazily computed diagnostics
+    int last_has_mag;
+    double dqA[4], dqM[4];       // last corrections, for the diagnostics' angles
 
     Counters c;
     ht_filter_diag last_diag;
@@ -141,23 +144,20 @@ double step_dt(ht_filter *f, int64_t t_us, bool *fault)
     return dt;
 }
 
+// alpha per mode and source (filter/README.md); only the estimator in use is fed.
 double compute_alpha(ht_filter *f, const ht_filter_sample &s, const Vector3d &accel)
 {
-    const Vector3d accel_g = accel / kG;
-    // Keep every estimator fed so that switching sources mid-run stays consistent.
-    const double a_acc = f->alpha_accel.update(accel_g);
-    const bool conf = s.has_confidence && f->p.alpha_source != HT_ALPHA_ACCEL;
-    double c = s.has_confidence ? s.confidence : 0.0;
-    c = c < 0.0 ? 0.0 : (c > 1.0 ? 1.0 : c);
-    const double a_seed = f->alpha_seed.update(c);
-    const double a_gamma = f->alpha_gamma.update(c);
-    if (f->p.alpha_source == HT_ALPHA_CONFIDENCE && !s.has_confidence) {
-        return 0.0;
+    const ht_alpha_source src = f->p.alpha_source;
+    const bool use_conf = src == HT_ALPHA_CONFIDENCE || (src == HT_ALPHA_AUTO && s.has_confidence &&
+                                                         f->p.mode != HT_MODE_GMVDMK);
+    if (!use_conf) {
+        return f->alpha_accel.update(accel / kG);
     }
-    if (!conf || f->p.mode == HT_MODE_GMVDMK) {
-        return f->p.alpha_source == HT_ALPHA_CONFIDENCE ? a_seed : a_acc;
+    if (!s.has_confidence) {
+        return 0.0; // CONFIDENCE asked for, none in this sample: do not trust the accelerometer
     }
-    return f->p.mode == HT_MODE_GMV_D ? a_gamma : a_seed;
+    const double c = s.confidence < 0.0 ? 0.0 : (s.confidence > 1.0 ? 1.0 : s.confidence);
+    return f->p.mode == HT_MODE_GMV_D ? f->alpha_gamma.update(c) : f->alpha_seed.update(c);
 }
 
 } // namespace
@@ -178,7 +178,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
 
     // 1. stillness and bias (Eqs. 1-3).
     double bias_now[3];
-    f->bias.predict(t, bias_now);
+    f->bias.predict(t, bias_now); // before this sample (robust's stillness uses it)
     const bool robust = p.mode == HT_MODE_ROBUST;
     double g_still[3];
     for (int j = 0; j < 3; j++) {
@@ -198,7 +198,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
 
     // 2. integration (Eqs. 4-5).
     const Quaterniond q0 = getq(f->q);
-    const Quaterniond qG = integrate_eq5(q0, omega, dt);
+    const Quaterniond qG = integrate_body(q0, omega, dt); // Eq. 5 (same value, fewer products)
 
     const Vector3d acc = v3(s.accel_m_s2);
     const Vector3d mag = v3(s.mag_ut);
@@ -210,7 +210,8 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
 
     Quaterniond qOut = qG;
     double mu = 1.0;
-    double acc_angle = 0.0, mag_angle = 0.0;
+    putq(f->dqA, Quaterniond::Identity());
+    putq(f->dqM, Quaterniond::Identity());
 
     if (!f->initialized) {
         // Reference vectors: the first ref_init_samples, each rotated into the
@@ -238,15 +239,16 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
 
         // 3. gravity correction (Eqs. 7-11).
         const Vector3d a_pred = to_sensor(qG, A_int);
-        acc_angle = vec_angle(a_meas, a_pred);
         const Quaterniond dqA = vector_alignment(a_meas, a_pred);
+        putq(f->dqA, dqA);
         const Quaterniond qGA = normalized_or_identity(qG * dqA);
         // 4. magnetic correction (Eqs. 12-16).
         Quaterniond qGM = qG;
         if (mag_ok) {
             const Vector3d m_pred = to_sensor(qG, M_int);
-            mag_angle = vec_angle(m_meas, m_pred);
-            qGM = normalized_or_identity(qG * vector_alignment(m_meas, m_pred));
+            const Quaterniond dqM = vector_alignment(m_meas, m_pred);
+            putq(f->dqM, dqM);
+            qGM = normalized_or_identity(qG * dqM);
         }
 
         switch (p.mode) {
@@ -355,24 +357,27 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
     dg.is_static = is_static;
     dg.alpha = p.mode == HT_MODE_ROBUST ? (flags & HT_FILTER_FLAG_ACC_REJECTED ? 0.0 : 1.0) : alpha;
     dg.mu = mu;
-    dg.acc_corr_angle_rad = acc_angle;
-    dg.mag_corr_angle_rad = mag_angle;
-    if (s.has_mag && f->init_n > 0) {
-        const Vector3d up = f->initialized ? v3(f->A_int).normalized() : v3(f->A_sum).normalized();
-        const Vector3d m_ref = to_ref(qOut, mag);
-        const double mn = m_ref.norm();
-        dg.mag_norm_ut = mn;
-        dg.mag_dip_rad = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
-    }
+    put3(f->last_mag, mag);
+    f->last_has_mag = s.has_mag;
     dg.dt_s = dt;
     putq(out->q_wxyz, qOut);
     out->flags = flags;
     f->last_out = *out;
 }
 
+// Diagnostics that cost trigonometry are computed only when asked for.
 static void fill_counters(const ht_filter *f, ht_filter_diag *d)
 {
     *d = f->last_diag;
+    d->acc_corr_angle_rad = quat_angle(Quaterniond::Identity(), getq(f->dqA));
+    d->mag_corr_angle_rad = quat_angle(Quaterniond::Identity(), getq(f->dqM));
+    if (f->last_has_mag && f->init_n > 0) {
+        const Vector3d up = f->initialized ? v3(f->A_int).normalized() : v3(f->A_sum).normalized();
+        const Vector3d m_ref = to_ref(getq(f->q), v3(f->last_mag));
+        const double mn = m_ref.norm();
+        d->mag_norm_ut = mn;
+        d->mag_dip_rad = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
+    }
     d->n_samples = f->c.n_samples;
     d->n_rejected_nonfinite = f->c.n_nonfinite;
     d->n_rejected_range = f->c.n_range;

@@ -14,15 +14,16 @@ using Eigen::Vector3d;
 inline Quaterniond pure(const Vector3d &v) { return Quaterniond(0.0, v.x(), v.y(), v.z()); }
 
 // Reference-frame vector seen in the sensor frame: w = q* (x) v (x) q (paper Eq. 6).
+// (Eigen's optimised vector rotation; equal to the triple product, see tests.)
 inline Vector3d to_sensor(const Quaterniond &q, const Vector3d &v_ref)
 {
-    return (q.conjugate() * pure(v_ref) * q).vec();
+    return q.conjugate()._transformVector(v_ref);
 }
 
 // Sensor-frame vector in the reference frame: q (x) v (x) q*.
 inline Vector3d to_ref(const Quaterniond &q, const Vector3d &v_sensor)
 {
-    return (q * pure(v_sensor) * q.conjugate()).vec();
+    return q._transformVector(v_sensor);
 }
 
 // exp of the pure quaternion [0, v]: [cos|v|, sin|v| v/|v|] (a rotation by 2|v|).
@@ -73,7 +74,8 @@ inline Quaterniond normalized_or_identity(const Quaterniond &q)
     if (!(n > 1e-300) || !std::isfinite(n)) {
         return Quaterniond::Identity();
     }
-    return Quaterniond(q.w() / n, q.x() / n, q.y() / n, q.z() / n);
+    const double k = 1.0 / n;
+    return Quaterniond(q.w() * k, q.x() * k, q.y() * k, q.z() * k);
 }
 
 // Paper Eqs. 8-10 (and 13-15): dq = normalize([u x v, |u||v| + u.v]).
@@ -125,9 +127,9 @@ inline Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, double
         k1 = h;
     } else {
         const double omega = std::acos(d);
-        const double s = std::sin(omega);
-        k0 = std::sin((1.0 - h) * omega) / s;
-        k1 = std::sin(h * omega) / s;
+        const double inv_s = 1.0 / std::sqrt(1.0 - d * d); // 1/sin(Omega), d < 1 here
+        k0 = std::sin((1.0 - h) * omega) * inv_s;
+        k1 = std::sin(h * omega) * inv_s;
     }
     Quaterniond r(k0 * q0.w() + k1 * q1.w(), k0 * q0.x() + k1 * q1.x(), k0 * q0.y() + k1 * q1.y(),
                   k0 * q0.z() + k1 * q1.z());
@@ -143,6 +145,14 @@ inline Quaterniond integrate_eq5(const Quaterniond &q0, const Vector3d &omega_ra
     Quaterniond w = qdot * q0.conjugate();                  // pure: 1/2 q0 omega q0*
     const Vector3d v = dt_s * w.vec();
     return normalized_or_identity(exp_pure(v) * q0);        // Eq. 5
+}
+
+// The same update in one product: q0 (x) exp(1/2 omega dt) (equal to Eq. 5
+// because exp(q0 v q0*) = q0 exp(v) q0*; tests/test_filter_equations.cpp
+// checks the two agree to 1e-15). Used per sample: a third of the products.
+inline Quaterniond integrate_body(const Quaterniond &q0, const Vector3d &omega_rad_s, double dt_s)
+{
+    return normalized_or_identity(q0 * exp_pure((0.5 * dt_s) * omega_rad_s));
 }
 
 } // namespace ht

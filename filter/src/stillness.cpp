@@ -26,7 +26,9 @@ bool Stillness::push(const double g[3])
         buf[head][j] = g[j];
         sum[j] += g[j];
     }
-    head = (head + 1) % window;
+    if (++head == window) {
+        head = 0;
+    }
     // Re-add from the buffer once per window so rounding cannot accumulate.
     if (++since_resum >= window) {
         since_resum = 0;

@@ -2,3 +2,5 @@
 add_library(ht_sim STATIC ht_sim.c)
 target_include_directories(ht_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ht_sim PRIVATE ht_warnings PUBLIC m)
+add_executable(ht-sim-log sim_log_main.c)
+target_link_libraries(ht-sim-log PRIVATE ht_sim ht_lcmtypes ht_common ht_warnings)

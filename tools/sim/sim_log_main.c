@@ -1,0 +1,126 @@
+/* ht-sim-log: writes an LCM log of an emulated glove (IMU_<SENSOR> and
+ * TRUTH_<SENSOR> for each sensor) from the ht_sim motion + sensor model.
+ * Deterministic for a given seed. */
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lcm/eventlog.h>
+
+#include "ht_ground_truth_t.h"
+#include "ht_imu_t.h"
+#include "ht_lcm.h"
+#include "ht_log.h"
+#include "ht_sim.h"
+
+static int put(lcm_eventlog_t *log, int64_t ts, const char *chan, const void *buf, int len)
+{
+    lcm_eventlog_event_t ev = {0};
+    ev.timestamp = ts;
+    ev.channellen = (int32_t)strlen(chan);
+    ev.channel = (char *)chan;
+    ev.datalen = len;
+    ev.data = (void *)buf;
+    return lcm_eventlog_write_event(log, &ev);
+}
+
+int main(int argc, char **argv)
+{
+    ht_log_init(argv[0]);
+    double seconds = 60, rate = 100;
+    unsigned long seed = 1;
+    const char *sensors = "HAND,INDEX";
+    static const struct option opts[] = {{"seconds", required_argument, 0, 't'}, {"rate", required_argument, 0, 'r'},
+                                         {"seed", required_argument, 0, 'S'},    {"sensors", required_argument, 0, 's'},
+                                         {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+    int c;
+    while ((c = getopt_long(argc, argv, "t:r:s:vqh", opts, NULL)) != -1) {
+        char *end = NULL;
+        switch (c) {
+        case 't': seconds = strtod(optarg, &end); break;
+        case 'r': rate = strtod(optarg, &end); break;
+        case 'S': seed = strtoul(optarg, &end, 10); break;
+        case 's': sensors = optarg; break;
+        case 'v': ht_log_adjust(1); break;
+        case 'q': ht_log_adjust(-1); break;
+        case 'h':
+            printf("usage: ht-sim-log [--seconds S] [--rate HZ] [--seed N] [--sensors A,B] OUT.lcm\n"
+                   "Writes IMU_<SENSOR> and TRUTH_<SENSOR> events of an emulated glove.\n");
+            return 0;
+        default: return 2;
+        }
+        if (end && *end) {
+            HT_ERROR("option -%c: '%s' is not a number", c, optarg);
+            return 2;
+        }
+    }
+    if (optind != argc - 1 || !(seconds > 0) || !(rate > 0 && rate <= 10000)) {
+        HT_ERROR("need one OUT file, seconds > 0 and 0 < rate <= 10000 (try --help)");
+        return 2;
+    }
+    lcm_eventlog_t *log = lcm_eventlog_create(argv[optind], "w");
+    if (!log) {
+        HT_ERROR("%s: %s", argv[optind], strerror(errno));
+        return 1;
+    }
+    char names[8][32];
+    int ns = 0;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", sensors);
+    for (char *t = strtok(buf, ","); t && ns < 8; t = strtok(NULL, ","))
+        snprintf(names[ns++], sizeof names[0], "%s", t);
+    struct ht_sim sims[8];
+    for (int i = 0; i < ns; i++) {
+        struct ht_sim_params p;
+        ht_sim_params_default(&p);
+        p.rate_hz = rate;
+        p.seed = seed * 100 + (uint64_t)i;
+        p.phase_offset_s = 0.37 * i; /* the index moves a little out of step with the hand */
+        ht_sim_init(&sims[i], &p);
+    }
+    int64_t n = (int64_t)(seconds * rate);
+    const int64_t t0 = 1700000000000000LL; /* fixed epoch: deterministic logs */
+    for (int64_t k = 0; k < n; k++) {
+        for (int i = 0; i < ns; i++) {
+            struct ht_sim_sample s;
+            ht_sim_next(&sims[i], &s);
+            ht_imu_t m = {0};
+            m.utime = t0 + s.t_us;
+            m.device_utime = s.t_us;
+            m.seq = k;
+            m.sensor = names[i];
+            memcpy(m.gyro_rad_s, s.gyro_rad_s, sizeof m.gyro_rad_s);
+            memcpy(m.accel_m_s2, s.accel_m_s2, sizeof m.accel_m_s2);
+            memcpy(m.mag_ut, s.mag_ut, sizeof m.mag_ut);
+            m.has_mag = 1;
+            m.has_confidence = 1;
+            m.confidence = (float)s.confidence;
+            char chan[64], enc[1024];
+            int len = ht_imu_t_encode(enc, 0, sizeof enc, &m);
+            ht_channel_name(chan, sizeof chan, "IMU_", names[i], "");
+            if (len < 0 || put(log, m.utime, chan, enc, len) != 0) {
+                HT_ERROR("write failed: %s", strerror(errno));
+                return 1;
+            }
+            ht_ground_truth_t g = {0};
+            g.utime = m.utime;
+            g.seq = k;
+            g.sensor = names[i];
+            g.source = "emulator";
+            g.valid = 1;
+            memcpy(g.q_wxyz, s.q_true_wxyz, sizeof g.q_wxyz);
+            g.segment = (int8_t)s.segment;
+            len = ht_ground_truth_t_encode(enc, 0, sizeof enc, &g);
+            ht_channel_name(chan, sizeof chan, "TRUTH_", names[i], "");
+            if (len < 0 || put(log, m.utime, chan, enc, len) != 0) {
+                HT_ERROR("write failed: %s", strerror(errno));
+                return 1;
+            }
+        }
+    }
+    lcm_eventlog_destroy(log);
+    HT_INFO("wrote %lld samples x %d sensors to %s", (long long)n, ns, argv[optind]);
+    return 0;
+}
