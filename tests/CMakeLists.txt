@@ -31,3 +31,4 @@ string(REPLACE ";" " " _types "${HT_LCMTYPES_LIST}")
 add_test(NAME bindings_java_python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_bindings.sh ${_jar} ${HT_PYTHONPATH}
          "${_types}" ${PROJECT_SOURCE_DIR}/.venv/bin/python $<TARGET_FILE:encode_imu>)
 set_tests_properties(bindings_java_python PROPERTIES LABELS unit TIMEOUT 60)
+ht_cmocka_test(test_yost_proto SOURCES test_yost_proto.c LIBS ht_yost_proto LABELS unit)

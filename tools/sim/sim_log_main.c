@@ -107,6 +107,7 @@ int main(int argc, char **argv)
             ht_ground_truth_t g = {0};
             g.utime = m.utime;
             g.seq = k;
+            g.device_utime = s.t_us;
             g.sensor = names[i];
             g.source = "emulator";
             g.valid = 1;

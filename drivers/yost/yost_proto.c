@@ -1,0 +1,408 @@
+#include "yost_proto.h"
+
+#include <math.h>
+#include <string.h>
+
+const char *ht_yost_strerror(ht_yost_err e)
+{
+    switch (e) {
+    case HT_YOST_OK: return "ok";
+    case HT_YOST_ERR_ARG: return "invalid argument";
+    case HT_YOST_ERR_PROTO: return "protocol error";
+    case HT_YOST_ERR_IO: return "I/O error";
+    case HT_YOST_ERR_TIMEOUT: return "timeout";
+    case HT_YOST_ERR_NOTYOST: return "not a Yost 3-Space sensor";
+    case HT_YOST_ERR_SUPP: return "command refused by the sensor";
+    }
+    return "unknown error";
+}
+
+uint8_t ht_yost_checksum(const uint8_t *p, size_t n)
+{
+    unsigned s = 0;
+    for (size_t i = 0; i < n; i++)
+        s += p[i];
+    return (uint8_t)(s & 0xFF);
+}
+
+size_t ht_yost_encode_command(uint8_t *out, size_t cap, uint8_t start, uint8_t lid, uint8_t cmd, const uint8_t *params,
+                              size_t nparams)
+{
+    int wireless = start == HT_YOST_START_WL || start == HT_YOST_START_WL_HDR;
+    if (!out || (nparams && !params) ||
+        (start != HT_YOST_START_WIRED && start != HT_YOST_START_WIRED_HDR && !wireless) || (wireless && lid > 14))
+        return 0;
+    size_t len = 1 + (size_t)wireless + 1 + nparams + 1;
+    if (cap < len)
+        return 0;
+    size_t k = 0;
+    out[k++] = start;
+    if (wireless)
+        out[k++] = lid;
+    out[k++] = cmd;
+    if (nparams)
+        memcpy(out + k, params, nparams);
+    k += nparams;
+    out[k] = ht_yost_checksum(out + 1, k - 1);
+    return k + 1;
+}
+
+uint32_t ht_yost_be_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | (uint32_t)p[3];
+}
+
+float ht_yost_be_f32(const uint8_t *p)
+{
+    uint32_t u = ht_yost_be_u32(p);
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+void ht_yost_put_u32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v >> 24);
+    p[1] = (uint8_t)(v >> 16);
+    p[2] = (uint8_t)(v >> 8);
+    p[3] = (uint8_t)v;
+}
+
+void ht_yost_put_f32(uint8_t *p, float v)
+{
+    uint32_t u;
+    memcpy(&u, &v, sizeof u);
+    ht_yost_put_u32(p, u);
+}
+
+static const uint8_t k_field_size[7] = {1, 4, 1, 1, 1, 4, 1};
+
+size_t ht_yost_header_size(uint32_t bits)
+{
+    size_t n = 0;
+    for (int b = 0; b < 7; b++)
+        if (bits & (1u << b))
+            n += k_field_size[b];
+    return n;
+}
+
+ht_yost_err ht_yost_header_decode(uint32_t bits, const uint8_t *p, size_t n, struct ht_yost_header *h)
+{
+    if (!p || !h || (bits & ~0x7Fu))
+        return HT_YOST_ERR_ARG;
+    if (n < ht_yost_header_size(bits))
+        return HT_YOST_ERR_PROTO;
+    memset(h, 0, sizeof *h);
+    h->bits = bits;
+    size_t k = 0;
+    if (bits & HT_YOST_HDR_SUCCESS)
+        h->status = p[k++];
+    if (bits & HT_YOST_HDR_TIMESTAMP) {
+        h->timestamp_us = ht_yost_be_u32(p + k);
+        k += 4;
+    }
+    if (bits & HT_YOST_HDR_ECHO)
+        h->echo = p[k++];
+    if (bits & HT_YOST_HDR_CHECKSUM)
+        h->checksum = p[k++];
+    if (bits & HT_YOST_HDR_LID)
+        h->lid = p[k++];
+    if (bits & HT_YOST_HDR_SERIAL) {
+        h->serial = ht_yost_be_u32(p + k);
+        k += 4;
+    }
+    if (bits & HT_YOST_HDR_LENGTH)
+        h->length = p[k++];
+    return HT_YOST_OK;
+}
+
+size_t ht_yost_header_encode(const struct ht_yost_header *h, uint8_t *out, size_t cap)
+{
+    size_t need = ht_yost_header_size(h->bits);
+    if (cap < need || (h->bits & ~0x7Fu))
+        return 0;
+    size_t k = 0;
+    if (h->bits & HT_YOST_HDR_SUCCESS)
+        out[k++] = h->status;
+    if (h->bits & HT_YOST_HDR_TIMESTAMP) {
+        ht_yost_put_u32(out + k, h->timestamp_us);
+        k += 4;
+    }
+    if (h->bits & HT_YOST_HDR_ECHO)
+        out[k++] = h->echo;
+    if (h->bits & HT_YOST_HDR_CHECKSUM)
+        out[k++] = h->checksum;
+    if (h->bits & HT_YOST_HDR_LID)
+        out[k++] = h->lid;
+    if (h->bits & HT_YOST_HDR_SERIAL) {
+        ht_yost_put_u32(out + k, h->serial);
+        k += 4;
+    }
+    if (h->bits & HT_YOST_HDR_LENGTH)
+        out[k++] = h->length;
+    return k;
+}
+
+int ht_yost_slot_data_len(uint8_t cmd)
+{
+    switch (cmd) {
+    case 0x00: case 0x05: case 0x06: return 16;           /* quaternions */
+    case 0x01: case 0x07: return 12;                      /* Euler */
+    case 0x02: case 0x08: return 36;                      /* matrices */
+    case 0x03: case 0x09: return 16;                      /* axis-angle */
+    case 0x04: case 0x0A: case 0x0B: case 0x0C: return 24; /* two-vector */
+    case 0x20: case 0x25: case 0x40: return 36;
+    case 0x21: case 0x22: case 0x23: case 0x26: case 0x27: case 0x28: case 0x29: case 0x41: case 0x42: case 0x43:
+        return 12;
+    case 0x2B: case 0x2C: case 0x2D: case 0xC9: return 4;
+    case 0xCA: case 0xCB: case 0xFA: return 1;
+    case 0xFF: return 0;
+    default: return -1;
+    }
+}
+
+void ht_yost_slots_driver(struct ht_yost_slots *s)
+{
+    memset(s->cmd, 0xFF, sizeof s->cmd);
+    s->cmd[0] = HT_YOST_CMD_CORRECTED_ALL;
+    s->cmd[1] = HT_YOST_CMD_TARED_QUAT;
+    s->cmd[2] = HT_YOST_CMD_CONFIDENCE;
+}
+
+int ht_yost_slots_data_len(const struct ht_yost_slots *s)
+{
+    int n = 0;
+    for (int i = 0; i < 8; i++) {
+        int l = ht_yost_slot_data_len(s->cmd[i]);
+        if (l < 0)
+            return -1;
+        n += l;
+    }
+    return n;
+}
+
+static void get3(const uint8_t *p, float v[3])
+{
+    for (int j = 0; j < 3; j++)
+        v[j] = ht_yost_be_f32(p + 4 * j);
+}
+static void put3f(uint8_t *p, const float v[3])
+{
+    for (int j = 0; j < 3; j++)
+        ht_yost_put_f32(p + 4 * j, v[j]);
+}
+
+ht_yost_err ht_yost_decode_slots(const struct ht_yost_slots *s, const uint8_t *data, size_t n, struct ht_yost_data *out)
+{
+    if (!s || !out || (n && !data))
+        return HT_YOST_ERR_ARG;
+    int total = ht_yost_slots_data_len(s);
+    if (total < 0 || (size_t)total != n)
+        return HT_YOST_ERR_PROTO;
+    memset(out, 0, sizeof *out);
+    size_t k = 0;
+    for (int i = 0; i < 8; i++) {
+        uint8_t c = s->cmd[i];
+        const uint8_t *p = data + k;
+        switch (c) {
+        case HT_YOST_CMD_CORRECTED_ALL:
+            get3(p, out->gyro_rad_s);
+            get3(p + 12, out->accel_g);
+            get3(p + 24, out->mag_gauss);
+            out->has_gyro = out->has_accel = out->has_mag = 1;
+            break;
+        case HT_YOST_CMD_CORRECTED_GYRO: get3(p, out->gyro_rad_s); out->has_gyro = 1; break;
+        case HT_YOST_CMD_CORRECTED_ACCEL: get3(p, out->accel_g); out->has_accel = 1; break;
+        case HT_YOST_CMD_CORRECTED_COMPASS: get3(p, out->mag_gauss); out->has_mag = 1; break;
+        case HT_YOST_CMD_TARED_QUAT:
+            for (int j = 0; j < 4; j++)
+                out->quat_xyzw[j] = ht_yost_be_f32(p + 4 * j);
+            out->has_quat = 1;
+            break;
+        case HT_YOST_CMD_CONFIDENCE: out->confidence = ht_yost_be_f32(p); out->has_confidence = 1; break;
+        default: break; /* other slot data is skipped */
+        }
+        k += (size_t)ht_yost_slot_data_len(c);
+    }
+    return HT_YOST_OK;
+}
+
+size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_data *in, uint8_t *out, size_t cap)
+{
+    int total = ht_yost_slots_data_len(s);
+    if (total < 0 || (size_t)total > cap)
+        return 0;
+    memset(out, 0, (size_t)total);
+    size_t k = 0;
+    for (int i = 0; i < 8; i++) {
+        uint8_t c = s->cmd[i];
+        uint8_t *p = out + k;
+        switch (c) {
+        case HT_YOST_CMD_CORRECTED_ALL:
+            put3f(p, in->gyro_rad_s);
+            put3f(p + 12, in->accel_g);
+            put3f(p + 24, in->mag_gauss);
+            break;
+        case HT_YOST_CMD_CORRECTED_GYRO: put3f(p, in->gyro_rad_s); break;
+        case HT_YOST_CMD_CORRECTED_ACCEL: put3f(p, in->accel_g); break;
+        case HT_YOST_CMD_CORRECTED_COMPASS: put3f(p, in->mag_gauss); break;
+        case HT_YOST_CMD_TARED_QUAT:
+            for (int j = 0; j < 4; j++)
+                ht_yost_put_f32(p + 4 * j, in->quat_xyzw[j]);
+            break;
+        case HT_YOST_CMD_CONFIDENCE: ht_yost_put_f32(p, in->confidence); break;
+        default: break;
+        }
+        k += (size_t)ht_yost_slot_data_len(c);
+    }
+    return k;
+}
+
+static int finite_norm_below(const float *v, int n, double max, double *norm)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(v[i]))
+            return 0;
+        s += (double)v[i] * v[i];
+    }
+    *norm = sqrt(s);
+    return *norm <= max;
+}
+
+int ht_yost_data_plausible(const struct ht_yost_data *d)
+{
+    double nrm;
+    /* gyro range up to 2000 deg/s (35 rad/s), accel up to 8 g, compass up to 8.1 G; margin x2 */
+    if (d->has_gyro && !finite_norm_below(d->gyro_rad_s, 3, 70.0, &nrm))
+        return 0;
+    if (d->has_accel && !finite_norm_below(d->accel_g, 3, 16.0 * 1.733, &nrm))
+        return 0;
+    if (d->has_mag && !finite_norm_below(d->mag_gauss, 3, 16.2 * 1.733, &nrm))
+        return 0;
+    if (d->has_quat && (!finite_norm_below(d->quat_xyzw, 4, 1.01, &nrm) || nrm < 0.99))
+        return 0;
+    if (d->has_confidence && !(d->confidence >= 0.0f && d->confidence <= 1.0f))
+        return 0;
+    return 1;
+}
+
+void ht_yost_to_si_rh(const struct ht_yost_data *d, double g[3], double a[3], double m[3], double q[4])
+{
+    const double G = 9.80665;
+    g[0] = -(double)d->gyro_rad_s[0];
+    g[1] = -(double)d->gyro_rad_s[1];
+    g[2] = (double)d->gyro_rad_s[2];
+    a[0] = d->accel_g[0] * G;
+    a[1] = d->accel_g[1] * G;
+    a[2] = -(double)d->accel_g[2] * G;
+    m[0] = d->mag_gauss[0] * 100.0;
+    m[1] = d->mag_gauss[1] * 100.0;
+    m[2] = -(double)d->mag_gauss[2] * 100.0;
+    q[0] = d->quat_xyzw[3];
+    q[1] = -(double)d->quat_xyzw[0];
+    q[2] = -(double)d->quat_xyzw[1];
+    q[3] = d->quat_xyzw[2];
+}
+
+int64_t ht_yost_unwrap_push(struct ht_yost_unwrap *u, uint32_t ts)
+{
+    if (u->have && ts < u->last && u->last - ts > 0x80000000u)
+        u->high += (int64_t)1 << 32; /* wrapped forwards */
+    u->have = 1;
+    u->last = ts;
+    return u->high + ts;
+}
+
+ht_yost_err ht_yost_framer_init(struct ht_yost_framer *f, uint32_t bits, int expect_stream_len)
+{
+    const uint32_t need = HT_YOST_HDR_SUCCESS | HT_YOST_HDR_ECHO | HT_YOST_HDR_CHECKSUM | HT_YOST_HDR_LENGTH;
+    if (!f || (bits & need) != need || (bits & ~0x7Fu))
+        return HT_YOST_ERR_ARG;
+    memset(f, 0, sizeof *f);
+    f->bits = bits;
+    f->hdr = ht_yost_header_size(bits);
+    f->expect_stream_len = expect_stream_len;
+    f->in_sync = 1;
+    return HT_YOST_OK;
+}
+
+void ht_yost_framer_reset(struct ht_yost_framer *f)
+{
+    f->n = 0;
+    f->consumed = 0;
+    f->in_sync = 1;
+}
+
+static void drop(struct ht_yost_framer *f, size_t k)
+{
+    memmove(f->buf, f->buf + k, f->n - k);
+    f->n -= k;
+}
+
+size_t ht_yost_framer_feed(struct ht_yost_framer *f, const uint8_t *p, size_t n)
+{
+    if (f->consumed) {
+        drop(f, f->consumed);
+        f->consumed = 0;
+    }
+    size_t room = sizeof f->buf - f->n;
+    size_t k = n < room ? n : room;
+    memcpy(f->buf + f->n, p, k);
+    f->n += k;
+    return k;
+}
+
+/* Skip one byte: counts it, and counts a resync when sync was lost. */
+static void slide(struct ht_yost_framer *f)
+{
+    if (f->in_sync) {
+        f->resyncs++;
+        f->in_sync = 0;
+    }
+    f->bytes_dropped++;
+    drop(f, 1);
+}
+
+int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out)
+{
+    if (f->consumed) {
+        drop(f, f->consumed);
+        f->consumed = 0;
+    }
+    while (f->n >= f->hdr) {
+        struct ht_yost_header h;
+        ht_yost_header_decode(f->bits, f->buf, f->n, &h);
+        /* cheap structural checks first: success byte 0 or 1, stream length */
+        if (h.status > 1 || (h.echo == 0xFF && f->expect_stream_len >= 0 && h.length != f->expect_stream_len) ||
+            (h.status != 0 && h.length != 0)) {
+            if (h.echo == 0xFF && f->expect_stream_len >= 0 && h.length != f->expect_stream_len)
+                f->length_errors++;
+            slide(f);
+            continue;
+        }
+        /* while streaming, only streamed packets (echo 0xFF) and the bare
+         * start/stop replies are expected: anything else is garbage */
+        if (f->expect_stream_len >= 0 && h.echo != 0xFF &&
+            !(h.length == 0 && (h.echo == HT_YOST_CMD_START_STREAM || h.echo == HT_YOST_CMD_STOP_STREAM))) {
+            slide(f);
+            continue;
+        }
+        if (f->n < f->hdr + h.length)
+            return 0; /* need more */
+        const uint8_t *data = f->buf + f->hdr;
+        if (ht_yost_checksum(data, h.length) != h.checksum) {
+            f->checksum_errors++;
+            slide(f);
+            continue;
+        }
+        out->h = h;
+        out->data = data;
+        out->len = h.length;
+        f->consumed = f->hdr + h.length;
+        f->frames++;
+        f->in_sync = 1;
+        return 1;
+    }
+    return 0;
+}
