@@ -1,2 +1,3 @@
 add_subdirectory(sim)
 add_subdirectory(datasets)
+add_subdirectory(yost-emulator)

@@ -1,0 +1,113 @@
+/* ht-yost-driver: one Yost 3-Space sensor on a serial port -> LCM. */
+#include <getopt.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ht_lcm.h"
+#include "ht_log.h"
+#include "yost_driver.h"
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int s)
+{
+    (void)s;
+    g_stop = 1;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: ht-yost-driver [options]\n"
+            "Streams one Yost Labs 3-Space sensor to LCM (IMU_<SENSOR>, DRIVER_STATUS_<SENSOR>).\n"
+            "  -p, --port PATH       serial port, or 'auto' = first USB device with vendor id 0x2476 (default auto)\n"
+            "      --serial S        with --port auto: the sensor whose USB serial is S\n"
+            "  -s, --sensor NAME     sensor name for the channels (default HAND)\n"
+            "  -r, --rate HZ         streaming rate, 1..1000 (default 100)\n"
+            "  -b, --baud N          baud rate (default 115200; USB sensors ignore it)\n"
+            "  -w, --wait            keep waiting for the port / a sensor instead of exiting 2\n"
+            "      --stall-timeout S seconds without data before re-initialising (default max(1, 20/rate))\n"
+            "      --termios         open with termios only (skip libserialport)\n"
+            "      --lcm-url URL     LCM URL (default $LCM_DEFAULT_URL or " HT_LCM_DEFAULT_URL ")\n"
+            "  -v, -q                more / less logging\n"
+            "  -h, --help\n"
+            "Exit: 0 after SIGINT/SIGTERM (stream stopped), 2 bad option, port or not a Yost sensor.\n");
+}
+
+static int parse_double(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    double v = strtod(s, &end);
+    if (end == s || *end || !(v >= lo && v <= hi))
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    ht_log_init(argv[0]);
+    struct ht_yost_driver_cfg cfg;
+    ht_yost_driver_cfg_default(&cfg);
+    const char *url = NULL;
+    static const struct option opts[] = {
+        {"port", required_argument, 0, 'p'},  {"serial", required_argument, 0, 'S'},
+        {"sensor", required_argument, 0, 's'}, {"rate", required_argument, 0, 'r'},
+        {"baud", required_argument, 0, 'b'},  {"wait", no_argument, 0, 'w'},
+        {"stall-timeout", required_argument, 0, 'T'}, {"termios", no_argument, 0, 'M'},
+        {"lcm-url", required_argument, 0, 'U'}, {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0}};
+    int c;
+    double v;
+    while ((c = getopt_long(argc, argv, "p:s:r:b:wvqh", opts, NULL)) != -1) {
+        switch (c) {
+        case 'p': cfg.port = optarg; break;
+        case 'S': cfg.serial_filter = optarg; break;
+        case 's': cfg.sensor = optarg; break;
+        case 'r':
+            if (parse_double(optarg, 1, 1000, &cfg.rate_hz)) {
+                HT_ERROR("--rate: '%s' is not a rate in 1..1000 Hz", optarg);
+                return 2;
+            }
+            break;
+        case 'b':
+            if (parse_double(optarg, 1200, 921600, &v)) {
+                HT_ERROR("--baud: '%s' is not a baud rate", optarg);
+                return 2;
+            }
+            cfg.baud = (int)v;
+            break;
+        case 'w': cfg.wait = 1; break;
+        case 'T':
+            if (parse_double(optarg, 0.01, 3600, &cfg.stall_timeout_s)) {
+                HT_ERROR("--stall-timeout: '%s' is not a number of seconds", optarg);
+                return 2;
+            }
+            break;
+        case 'M': cfg.open_path = HT_SERIAL_TERMIOS; break;
+        case 'U': url = optarg; break;
+        case 'v': ht_log_adjust(1); break;
+        case 'q': ht_log_adjust(-1); break;
+        case 'h': usage(stdout); return 0;
+        default: usage(stderr); return 2;
+        }
+    }
+    if (optind < argc) {
+        HT_ERROR("unexpected argument '%s' (try --help)", argv[optind]);
+        return 2;
+    }
+    lcm_t *lcm = ht_lcm_create(url);
+    if (!lcm)
+        return 1;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    HT_INFO("sensor %s on %s at %.1f Hz, LCM %s", cfg.sensor, cfg.port, cfg.rate_hz, ht_lcm_url(url));
+    int rc = ht_yost_driver_run(&cfg, lcm, &g_stop);
+    lcm_destroy(lcm);
+    return rc;
+}

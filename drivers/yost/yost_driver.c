@@ -1,0 +1,453 @@
+#include "yost_driver.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ht_driver_status_t.h"
+#include "ht_imu_t.h"
+#include "ht_lcm.h"
+#include "ht_log.h"
+#include "ht_time.h"
+
+struct drv {
+    const struct ht_yost_driver_cfg *cfg;
+    lcm_t *lcm;
+    volatile sig_atomic_t *stop;
+    struct ht_serial port;
+    int open;
+    char port_path[512];
+    char imu_chan[96], status_chan[96];
+    struct ht_yost_framer framer;
+    struct ht_yost_slots slots;
+    int stream_len;
+    struct ht_yost_unwrap unwrap;
+    int64_t last_dev_us;      /* device time of the last published sample */
+    int have_last_dev;
+    int64_t cand_dev_us;      /* a jumped time stamp waiting for confirmation */
+    int have_cand;
+    int64_t seq;
+    int8_t state;
+    int64_t serial_number;
+    char firmware[16], hardware[40], last_error[1024];
+    struct ht_yost_driver_stats st;
+    uint64_t fr_checksum0, fr_resync0, fr_dropped0; /* framer counters at the start of this connection */
+    int64_t last_status_us, samples_at_status;
+    int64_t last_data_mono;
+    double measured_rate;
+};
+
+void ht_yost_driver_cfg_default(struct ht_yost_driver_cfg *c)
+{
+    memset(c, 0, sizeof *c);
+    c->port = "auto";
+    c->sensor = "HAND";
+    c->rate_hz = 100.0;
+    c->baud = 115200;
+    c->status_period_s = 1.0;
+    c->open_path = HT_SERIAL_AUTO;
+}
+
+static void set_error(struct drv *d, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void set_error(struct drv *d, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(d->last_error, sizeof d->last_error, fmt, ap);
+    va_end(ap);
+}
+
+static void publish_status(struct drv *d)
+{
+    int64_t now = ht_now_us();
+    double dt = (double)(now - d->last_status_us) * 1e-6;
+    if (d->last_status_us && dt > 0)
+        d->measured_rate = (double)(d->st.n_samples - d->samples_at_status) / dt;
+    d->last_status_us = now;
+    d->samples_at_status = d->st.n_samples;
+    ht_driver_status_t m = {0};
+    m.utime = now;
+    m.sensor = (char *)d->cfg->sensor;
+    m.port = d->port_path;
+    m.serial_number = d->serial_number;
+    m.firmware = d->firmware;
+    m.hardware = d->hardware;
+    m.state = d->state;
+    m.configured_rate_hz = d->cfg->rate_hz;
+    m.measured_rate_hz = d->measured_rate;
+    /* framer counters of the current connection + the totals of earlier ones */
+    m.n_samples = d->st.n_samples;
+    m.n_checksum_errors = d->st.n_checksum_errors + (int64_t)(d->framer.checksum_errors - d->fr_checksum0);
+    m.n_resyncs = d->st.n_resyncs + (int64_t)(d->framer.resyncs - d->fr_resync0);
+    m.n_bytes_dropped = d->st.n_bytes_dropped + (int64_t)(d->framer.bytes_dropped - d->fr_dropped0);
+    m.n_reconnects = d->st.n_reconnects;
+    m.n_stalls = d->st.n_stalls;
+    m.n_rejected = d->st.n_rejected;
+    m.last_error = d->last_error;
+    if (ht_driver_status_t_publish(d->lcm, d->status_chan, &m) != 0)
+        HT_WARN("publish %s failed", d->status_chan);
+}
+
+static void set_state(struct drv *d, int8_t s)
+{
+    if (d->state != s) {
+        d->state = s;
+        publish_status(d);
+    }
+}
+
+/* fold this connection's framer counters into the totals */
+static void bank_framer(struct drv *d)
+{
+    d->st.n_checksum_errors += (int64_t)(d->framer.checksum_errors - d->fr_checksum0);
+    d->st.n_resyncs += (int64_t)(d->framer.resyncs - d->fr_resync0);
+    d->st.n_bytes_dropped += (int64_t)(d->framer.bytes_dropped - d->fr_dropped0);
+    d->fr_checksum0 = d->framer.checksum_errors;
+    d->fr_resync0 = d->framer.resyncs;
+    d->fr_dropped0 = d->framer.bytes_dropped;
+}
+
+static int send_cmd(struct drv *d, uint8_t start, uint8_t cmd, const uint8_t *params, size_t np)
+{
+    uint8_t pkt[64];
+    size_t n = ht_yost_encode_command(pkt, sizeof pkt, start, 0, cmd, params, np);
+    return n && ht_serial_write_all(&d->port, pkt, n, 500) == 0 ? 0 : -1;
+}
+
+/* Read and discard until the line is quiet for quiet_ms (max max_ms). -1 if the port is gone. */
+static int drain(struct drv *d, int quiet_ms, int max_ms)
+{
+    uint8_t buf[512];
+    int64_t end = ht_mono_us() + (int64_t)max_ms * 1000;
+    while (ht_mono_us() < end) {
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, quiet_ms);
+        if (k < 0)
+            return -1;
+        if (k == 0)
+            return 0;
+    }
+    return 1; /* still talking */
+}
+
+/* One F9 transaction: the reply frame with echo == cmd. */
+static ht_yost_err txn(struct drv *d, uint8_t cmd, const uint8_t *params, size_t np, uint8_t *out, size_t want,
+                       int timeout_ms)
+{
+    if (send_cmd(d, HT_YOST_START_WIRED_HDR, cmd, params, np) != 0)
+        return HT_YOST_ERR_IO;
+    ht_yost_framer_reset(&d->framer);
+    d->framer.expect_stream_len = -1;
+    int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
+    uint8_t buf[256];
+    while (!*d->stop) {
+        int left = (int)((end - ht_mono_us()) / 1000);
+        if (left <= 0)
+            return HT_YOST_ERR_TIMEOUT;
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, left);
+        if (k < 0)
+            return HT_YOST_ERR_IO;
+        for (ssize_t off = 0; off < k;) {
+            off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
+            struct ht_yost_frame fr;
+            while (ht_yost_framer_next(&d->framer, &fr)) {
+                if (fr.h.echo != cmd)
+                    continue;
+                if (fr.h.status != 0)
+                    return HT_YOST_ERR_SUPP;
+                if (fr.len != want)
+                    return HT_YOST_ERR_PROTO;
+                if (want)
+                    memcpy(out, fr.data, want);
+                return HT_YOST_OK;
+            }
+        }
+    }
+    return HT_YOST_ERR_TIMEOUT;
+}
+
+static void copy_ascii(char *dst, size_t cap, const uint8_t *src, size_t n)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n && k + 1 < cap; i++)
+        if (src[i] >= 0x20 && src[i] < 0x7F)
+            dst[k++] = (char)src[i];
+    while (k && dst[k - 1] == ' ')
+        k--;
+    dst[k] = 0;
+}
+
+/* Stop any stream, identify, set header/slots/timing, start. */
+static ht_yost_err configure(struct drv *d)
+{
+    set_state(d, HT_DRIVER_STATUS_T_STATE_CONFIGURING);
+    for (int i = 0; i < 3; i++) { /* the unit may still stream from a previous run */
+        if (send_cmd(d, HT_YOST_START_WIRED, HT_YOST_CMD_STOP_STREAM, NULL, 0) != 0)
+            return HT_YOST_ERR_IO;
+        int r = drain(d, 60, 1000);
+        if (r < 0)
+            return HT_YOST_ERR_IO;
+        if (r == 0)
+            break;
+    }
+    uint8_t p[12];
+    ht_yost_put_u32(p, HT_YOST_DRIVER_HEADER);
+    if (send_cmd(d, HT_YOST_START_WIRED, HT_YOST_CMD_SET_HEADER, p, 4) != 0) /* F7: no reply */
+        return HT_YOST_ERR_IO;
+    uint8_t r[32];
+    ht_yost_err e = HT_YOST_ERR_TIMEOUT;
+    for (int i = 0; i < 3 && e == HT_YOST_ERR_TIMEOUT; i++)
+        e = txn(d, HT_YOST_CMD_SERIAL, NULL, 0, r, 4, 400);
+    if (e == HT_YOST_ERR_TIMEOUT || e == HT_YOST_ERR_PROTO)
+        return HT_YOST_ERR_NOTYOST;
+    if (e != HT_YOST_OK)
+        return e;
+    d->serial_number = ht_yost_be_u32(r);
+    if ((e = txn(d, HT_YOST_CMD_GET_HEADER, NULL, 0, r, 4, 400)) != HT_YOST_OK)
+        return e;
+    if (ht_yost_be_u32(r) != HT_YOST_DRIVER_HEADER)
+        return HT_YOST_ERR_PROTO;
+    if ((e = txn(d, HT_YOST_CMD_FIRMWARE, NULL, 0, r, 12, 400)) != HT_YOST_OK)
+        return e;
+    copy_ascii(d->firmware, sizeof d->firmware, r, 12);
+    if ((e = txn(d, HT_YOST_CMD_HARDWARE, NULL, 0, r, 32, 400)) != HT_YOST_OK)
+        return e;
+    copy_ascii(d->hardware, sizeof d->hardware, r, 32);
+    if ((e = txn(d, HT_YOST_CMD_GET_AXIS, NULL, 0, r, 1, 400)) != HT_YOST_OK)
+        return e;
+    if (r[0] != 0x00) {
+        /* the conversion assumes natural axes; a committed remap would make every sample wrong */
+        snprintf(d->last_error, sizeof d->last_error,
+                 "sensor axis directions are 0x%02X, not the factory 0x00: restore them (3-Space Suite) or "
+                 "the orientation would be wrong", r[0]);
+        HT_ERROR("%s", d->last_error);
+        return HT_YOST_ERR_PROTO;
+    }
+    ht_yost_slots_driver(&d->slots);
+    if ((e = txn(d, HT_YOST_CMD_SET_SLOTS, d->slots.cmd, 8, NULL, 0, 400)) != HT_YOST_OK)
+        return e;
+    uint32_t interval = (uint32_t)llround(1e6 / d->cfg->rate_hz);
+    ht_yost_put_u32(p, interval);
+    ht_yost_put_u32(p + 4, 0xFFFFFFFFu);
+    ht_yost_put_u32(p + 8, 0);
+    if ((e = txn(d, HT_YOST_CMD_SET_TIMING, p, 12, NULL, 0, 400)) != HT_YOST_OK)
+        return e;
+    d->stream_len = ht_yost_slots_data_len(&d->slots);
+    if ((e = txn(d, HT_YOST_CMD_START_STREAM, NULL, 0, NULL, 0, 400)) != HT_YOST_OK)
+        return e;
+    d->framer.expect_stream_len = d->stream_len;
+    memset(&d->unwrap, 0, sizeof d->unwrap);
+    d->have_last_dev = d->have_cand = 0;
+    d->last_data_mono = ht_mono_us();
+    HT_INFO("%s: streaming %s at %.1f Hz (serial %08llX, firmware %s, %s)", d->port_path, d->cfg->sensor,
+            d->cfg->rate_hz, (unsigned long long)d->serial_number, d->firmware, d->hardware);
+    set_state(d, HT_DRIVER_STATUS_T_STATE_STREAMING);
+    return HT_YOST_OK;
+}
+
+/* Timestamp plausibility: a jump (backwards, or more than 1 s) is accepted
+ * only when the next packet confirms it; the packet that jumped is dropped. */
+static int accept_time(struct drv *d, int64_t dev)
+{
+    if (!d->have_last_dev) {
+        d->have_last_dev = 1;
+        d->last_dev_us = dev;
+        return 1;
+    }
+    int64_t dt = dev - d->last_dev_us;
+    if (dt > 0 && dt <= 1000000) {
+        d->last_dev_us = dev;
+        d->have_cand = 0;
+        return 1;
+    }
+    if (d->have_cand && dev - d->cand_dev_us > 0 && dev - d->cand_dev_us <= 1000000) {
+        d->last_dev_us = dev; /* the jump was real (sensor clock reset) */
+        d->have_cand = 0;
+        return 1;
+    }
+    d->cand_dev_us = dev;
+    d->have_cand = 1;
+    return 0;
+}
+
+static void handle_frame(struct drv *d, const struct ht_yost_frame *fr)
+{
+    if (fr->h.echo != 0xFF)
+        return; /* start reply */
+    struct ht_yost_data y;
+    if (ht_yost_decode_slots(&d->slots, fr->data, fr->len, &y) != HT_YOST_OK || !ht_yost_data_plausible(&y)) {
+        d->st.n_rejected++;
+        return;
+    }
+    int64_t dev = ht_yost_unwrap_push(&d->unwrap, fr->h.timestamp_us);
+    if (!accept_time(d, dev)) {
+        d->st.n_rejected++;
+        return;
+    }
+    ht_imu_t m = {0};
+    m.utime = ht_now_us();
+    m.device_utime = dev;
+    m.seq = d->seq++;
+    m.sensor = (char *)d->cfg->sensor;
+    ht_yost_to_si_rh(&y, m.gyro_rad_s, m.accel_m_s2, m.mag_ut, m.onboard_quat_wxyz);
+    m.has_mag = 1;
+    m.has_onboard_quat = (int8_t)y.has_quat;
+    m.has_confidence = (int8_t)y.has_confidence;
+    m.confidence = y.confidence;
+    if (ht_imu_t_publish(d->lcm, d->imu_chan, &m) != 0)
+        HT_WARN("publish %s failed", d->imu_chan);
+    d->st.n_samples++;
+}
+
+static void close_port(struct drv *d)
+{
+    if (d->open) {
+        bank_framer(d);
+        ht_serial_close(&d->port);
+        d->open = 0;
+    }
+}
+
+static void sleep_ms(int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+static int resolve_port(struct drv *d)
+{
+    if (strcmp(d->cfg->port, "auto") != 0) {
+        snprintf(d->port_path, sizeof d->port_path, "%s", d->cfg->port);
+        return 0;
+    }
+    char paths[16][512], serials[16][64];
+    int n = ht_serial_list_yost(paths, serials, 16);
+    for (int i = 0; i < n; i++) {
+        if (d->cfg->serial_filter && strcasecmp(d->cfg->serial_filter, serials[i]) != 0)
+            continue;
+        snprintf(d->port_path, sizeof d->port_path, "%s", paths[i]);
+        return 0;
+    }
+    set_error(d, "no Yost sensor (USB vendor 0x2476)%s found", d->cfg->serial_filter ? " with that serial" : "");
+    return -1;
+}
+
+/* Open + configure with backoff. Returns 0 streaming, 2 fatal (no wait), 1 stop requested. */
+static int connect(struct drv *d, int first)
+{
+    int backoff_ms = 100;
+    while (!*d->stop) {
+        char msg[600] = "";
+        ht_yost_err e = HT_YOST_ERR_IO;
+        if (resolve_port(d) == 0) {
+            e = ht_serial_open(&d->port, d->port_path, d->cfg->baud, d->cfg->open_path, msg, sizeof msg);
+            if (e == HT_YOST_OK) {
+                d->open = 1;
+                ht_yost_framer_init(&d->framer, HT_YOST_DRIVER_HEADER, -1);
+                d->fr_checksum0 = d->fr_resync0 = d->fr_dropped0 = 0;
+                e = configure(d);
+                if (e != HT_YOST_OK) {
+                    if (!d->last_error[0] || e != HT_YOST_ERR_PROTO)
+                        snprintf(d->last_error, sizeof d->last_error, "%s: configuring: %s", d->port_path,
+                                 e == HT_YOST_ERR_NOTYOST ? "no answer to 'get serial number': not a Yost 3-Space "
+                                                            "sensor (or wrong baud rate)"
+                                                          : ht_yost_strerror(e));
+                    close_port(d);
+                }
+            } else {
+                snprintf(d->last_error, sizeof d->last_error, "%s", msg);
+            }
+        }
+        if (e == HT_YOST_OK) {
+            if (!first)
+                d->st.n_reconnects++;
+            return 0;
+        }
+        if (first && !d->cfg->wait) {
+            HT_ERROR("%s (use --wait to keep trying)", d->last_error);
+            return 2;
+        }
+        set_state(d, HT_DRIVER_STATUS_T_STATE_DISCONNECTED);
+        HT_DEBUG("%s; retrying in %d ms", d->last_error, backoff_ms);
+        int64_t until = ht_mono_us() + backoff_ms * 1000;
+        while (!*d->stop && ht_mono_us() < until) {
+            sleep_ms(50);
+            if (ht_now_us() - d->last_status_us >= (int64_t)(d->cfg->status_period_s * 1e6))
+                publish_status(d);
+        }
+        backoff_ms = backoff_ms * 2 > 2000 ? 2000 : backoff_ms * 2;
+    }
+    return 1;
+}
+
+int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatile sig_atomic_t *stop)
+{
+    struct drv *d = calloc(1, sizeof *d);
+    if (!d)
+        return 1;
+    d->cfg = cfg;
+    d->lcm = lcm;
+    d->stop = stop;
+    d->serial_number = -1;
+    d->state = HT_DRIVER_STATUS_T_STATE_STARTING;
+    snprintf(d->port_path, sizeof d->port_path, "%s", cfg->port);
+    if (ht_channel_name(d->imu_chan, sizeof d->imu_chan, "IMU_", cfg->sensor, "") != 0 ||
+        ht_channel_name(d->status_chan, sizeof d->status_chan, "DRIVER_STATUS_", cfg->sensor, "") != 0) {
+        HT_ERROR("bad sensor name '%s'", cfg->sensor);
+        free(d);
+        return 2;
+    }
+    publish_status(d);
+    double interval_s = 1.0 / cfg->rate_hz;
+    int64_t stall_us = (int64_t)(1e6 * (cfg->stall_timeout_s > 0 ? cfg->stall_timeout_s
+                                                                  : fmax(1.0, 20.0 * interval_s)));
+    int rc = connect(d, 1);
+    uint8_t buf[4096];
+    while (rc == 0 && !*stop) {
+        int64_t now = ht_mono_us();
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, 100);
+        if (k < 0) {
+            HT_WARN("%s: port gone (unplugged?); reconnecting", d->port_path);
+            set_error(d, "%s: disconnected", d->port_path);
+            close_port(d);
+            set_state(d, HT_DRIVER_STATUS_T_STATE_DISCONNECTED);
+            rc = connect(d, 0);
+            continue;
+        }
+        for (ssize_t off = 0; off < k;) {
+            off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
+            struct ht_yost_frame fr;
+            while (ht_yost_framer_next(&d->framer, &fr)) {
+                handle_frame(d, &fr);
+                d->last_data_mono = now;
+            }
+        }
+        if (ht_mono_us() - d->last_data_mono > stall_us) {
+            d->st.n_stalls++;
+            HT_WARN("%s: no data for %.1f s: stalled; re-initialising", d->port_path, (double)stall_us * 1e-6);
+            set_error(d, "%s: stalled", d->port_path);
+            set_state(d, HT_DRIVER_STATUS_T_STATE_STALLED);
+            ht_yost_err e = configure(d);
+            if (e != HT_YOST_OK) { /* not answering at all: drop the port and reconnect */
+                close_port(d);
+                set_state(d, HT_DRIVER_STATUS_T_STATE_DISCONNECTED);
+                rc = connect(d, 0);
+            }
+            continue;
+        }
+        if (ht_now_us() - d->last_status_us >= (int64_t)(cfg->status_period_s * 1e6))
+            publish_status(d);
+    }
+    if (d->open) {
+        send_cmd(d, HT_YOST_START_WIRED, HT_YOST_CMD_STOP_STREAM, NULL, 0);
+        drain(d, 30, 200);
+        close_port(d);
+    }
+    d->state = HT_DRIVER_STATUS_T_STATE_STOPPED;
+    publish_status(d);
+    int code = rc == 2 ? 2 : 0;
+    free(d);
+    return code;
+}

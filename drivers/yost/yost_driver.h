@@ -1,0 +1,42 @@
+/* yost_driver: one Yost 3-Space sensor -> LCM. Configures the sensor
+ * (never writes its flash), streams, converts, publishes IMU_<SENSOR> and
+ * DRIVER_STATUS_<SENSOR>, and recovers from unplug, garbage and stalls. */
+#ifndef YOST_DRIVER_H
+#define YOST_DRIVER_H
+
+#include <lcm/lcm.h>
+#include <signal.h>
+#include <stdint.h>
+
+#include "yost_proto.h"
+#include "yost_serial.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct ht_yost_driver_cfg {
+    const char *port;          /* path, or "auto" (first Yost by USB vendor id) */
+    const char *serial_filter; /* with auto: USB serial / sensor serial (hex) to pick; NULL any */
+    const char *sensor;        /* name, e.g. "HAND" */
+    double rate_hz;            /* streaming rate; default 100 */
+    int baud;                  /* default 115200 (USB CDC ignores it) */
+    int wait;                  /* 1: wait for the port / a Yost sensor instead of exiting 2 */
+    double status_period_s;    /* default 1.0 */
+    double stall_timeout_s;    /* no data this long = stalled; default max(1 s, 20 intervals) */
+    enum ht_serial_path open_path;
+};
+
+struct ht_yost_driver_stats {
+    int64_t n_samples, n_checksum_errors, n_resyncs, n_bytes_dropped, n_reconnects, n_stalls, n_rejected;
+};
+
+void ht_yost_driver_cfg_default(struct ht_yost_driver_cfg *c);
+/* Runs until *stop becomes non-zero. Returns the process exit code:
+ * 0 clean stop, 1 runtime failure, 2 bad port / not a Yost sensor (without wait). */
+int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatile sig_atomic_t *stop);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

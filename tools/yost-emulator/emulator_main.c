@@ -1,0 +1,488 @@
+/* ht-yost-emulator: a Yost 3-Space sensor on a pseudo-terminal.
+ * Speaks the protocol subset the driver uses (yost_emu.c) and streams data
+ * from a motion + sensor model (publishing its ground truth on LCM) or
+ * replays a FIUMARGDB recording at its real rate. Fault injection: dropped
+ * bytes, flipped bits, garbage bursts, stalls, disconnect/reconnect. */
+#include <errno.h>
+#include <fcntl.h>
+#include <getopt.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include "ht_dataset.h"
+#include "ht_ground_truth_t.h"
+#include "ht_lcm.h"
+#include "ht_log.h"
+#include "ht_sim.h"
+#include "ht_time.h"
+#include "yost_emu.h"
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int s)
+{
+    (void)s;
+    g_stop = 1;
+}
+
+struct opts {
+    const char *link, *sensor, *source, *lcm_url, *stats_file;
+    uint32_t serial;
+    uint64_t seed;
+    double drop_p, flip_p;
+    double stall_at, stall_for, disc_at, disc_for, garbage_at, duration;
+    int garbage_n;
+    int clock_mono, truth;
+};
+
+struct stats {
+    uint64_t packets_sent, packets_faulted, ts_only_faults, bytes_dropped, bits_flipped, garbage_bytes;
+    uint64_t disconnects, stall_windows, samples;
+};
+
+struct emu_run {
+    struct opts o;
+    struct stats st;
+    struct ht_yost_emu emu;
+    int master, slave;
+    char slave_name[128];
+    lcm_t *lcm;
+    char truth_chan[96];
+    struct ht_sim sim;
+    struct ht_dataset_row *rows;
+    int64_t n_rows, row;
+    uint64_t rng;
+    int64_t start_mono, stream_start_mono, next_due;
+};
+
+static double urand(struct emu_run *r)
+{
+    r->rng = r->rng * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(r->rng >> 11) / 9007199254740992.0;
+}
+
+static int open_pty(struct emu_run *r)
+{
+    r->master = posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (r->master < 0 || grantpt(r->master) != 0 || unlockpt(r->master) != 0) {
+        HT_ERROR("cannot create a pseudo-terminal: %s", strerror(errno));
+        return -1;
+    }
+    snprintf(r->slave_name, sizeof r->slave_name, "%s", ptsname(r->master));
+    /* keep a slave fd open: the line stays up while the driver reconnects, and raw mode sticks */
+    r->slave = open(r->slave_name, O_RDWR | O_NOCTTY);
+    struct termios t;
+    if (r->slave >= 0 && tcgetattr(r->slave, &t) == 0) {
+        cfmakeraw(&t);
+        tcsetattr(r->slave, TCSANOW, &t);
+    }
+    unlink(r->o.link);
+    if (symlink(r->slave_name, r->o.link) != 0) {
+        HT_ERROR("symlink %s -> %s: %s", r->o.link, r->slave_name, strerror(errno));
+        return -1;
+    }
+    HT_INFO("sensor %s on %s (-> %s)", r->o.sensor, r->o.link, r->slave_name);
+    return 0;
+}
+
+static void close_pty(struct emu_run *r)
+{
+    unlink(r->o.link);
+    if (r->slave >= 0)
+        close(r->slave);
+    if (r->master >= 0)
+        close(r->master);
+    r->slave = r->master = -1;
+}
+
+static void write_stats(struct emu_run *r)
+{
+    if (!r->o.stats_file)
+        return;
+    char tmp[600];
+    snprintf(tmp, sizeof tmp, "%s.tmp", r->o.stats_file);
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return;
+    fprintf(f,
+            "{\"packets_sent\": %llu, \"packets_faulted\": %llu, \"ts_only_faults\": %llu, \"bytes_dropped\": %llu, "
+            "\"bits_flipped\": %llu, \"garbage_bytes\": %llu, \"disconnects\": %llu, \"stall_windows\": %llu, "
+            "\"commands\": %llu, \"bad_checksum\": %llu, \"unsupported\": %llu, \"commits\": %llu, "
+            "\"streaming\": %d, \"interval_us\": %u}\n",
+            (unsigned long long)r->st.packets_sent, (unsigned long long)r->st.packets_faulted,
+            (unsigned long long)r->st.ts_only_faults, (unsigned long long)r->st.bytes_dropped,
+            (unsigned long long)r->st.bits_flipped, (unsigned long long)r->st.garbage_bytes,
+            (unsigned long long)r->st.disconnects, (unsigned long long)r->st.stall_windows,
+            (unsigned long long)r->emu.n_commands, (unsigned long long)r->emu.n_bad_checksum,
+            (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits, r->emu.streaming,
+            r->emu.interval_us);
+    fclose(f);
+    rename(tmp, r->o.stats_file);
+}
+
+static uint32_t sensor_clock(struct emu_run *r, int64_t mono)
+{
+    return r->o.clock_mono ? (uint32_t)mono : (uint32_t)(mono - r->start_mono);
+}
+
+/* right-handed SI (handtrack) -> the sensor's natural left-handed axes and units */
+static void to_natural(const double g[3], const double a[3], const double m[3], const double q[4], double conf,
+                       struct ht_yost_data *d)
+{
+    const double G = 9.80665;
+    memset(d, 0, sizeof *d);
+    d->gyro_rad_s[0] = (float)-g[0];
+    d->gyro_rad_s[1] = (float)-g[1];
+    d->gyro_rad_s[2] = (float)g[2];
+    d->accel_g[0] = (float)(a[0] / G);
+    d->accel_g[1] = (float)(a[1] / G);
+    d->accel_g[2] = (float)(-a[2] / G);
+    d->mag_gauss[0] = (float)(m[0] / 100.0);
+    d->mag_gauss[1] = (float)(m[1] / 100.0);
+    d->mag_gauss[2] = (float)(-m[2] / 100.0);
+    d->quat_xyzw[0] = (float)-q[1];
+    d->quat_xyzw[1] = (float)-q[2];
+    d->quat_xyzw[2] = (float)q[3];
+    d->quat_xyzw[3] = (float)q[0];
+    d->confidence = (float)conf;
+    d->has_gyro = d->has_accel = d->has_mag = d->has_quat = d->has_confidence = 1;
+}
+
+/* next sample of the source; 0 at the end of a replay */
+static int next_sample(struct emu_run *r, struct ht_yost_data *d, ht_ground_truth_t *truth, double q_truth[4])
+{
+    if (r->rows) {
+        if (r->row >= r->n_rows)
+            return 0;
+        const struct ht_dataset_row *w = &r->rows[r->row++];
+        to_natural(w->gyro_rad_s, w->accel_m_s2, w->mag_ut, w->onboard_quat_wxyz, w->confidence, d);
+        truth->valid = (int8_t)w->truth_valid;
+        memcpy(q_truth, w->truth_wxyz, 4 * sizeof(double));
+        truth->has_pos = 1;
+        memcpy(truth->pos_m, w->pos_m, sizeof truth->pos_m);
+        truth->segment = (int8_t)w->segment;
+        truth->source = "fiumargdb-trio";
+        return 1;
+    }
+    struct ht_sim_sample s;
+    ht_sim_next(&r->sim, &s);
+    to_natural(s.gyro_rad_s, s.accel_m_s2, s.mag_ut, s.q_true_wxyz, s.confidence, d);
+    truth->valid = 1;
+    memcpy(q_truth, s.q_true_wxyz, 4 * sizeof(double));
+    truth->segment = (int8_t)s.segment;
+    truth->source = "emulator";
+    return 1;
+}
+
+static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
+{
+    if (r->master < 0)
+        return;
+    while (n) {
+        ssize_t k = write(r->master, p, n);
+        if (k > 0) {
+            p += k;
+            n -= (size_t)k;
+            continue;
+        }
+        if (k < 0 && errno == EAGAIN) {
+            struct pollfd pf = {r->master, POLLOUT, 0};
+            if (poll(&pf, 1, 100) <= 0)
+                return; /* nobody reads: drop, as a sensor whose host fell behind */
+            continue;
+        }
+        return;
+    }
+}
+
+static void send_packet(struct emu_run *r, int64_t now_mono)
+{
+    struct ht_yost_data d;
+    ht_ground_truth_t g = {0};
+    double q[4];
+    if (!next_sample(r, &d, &g, q)) {
+        HT_INFO("replay finished (%lld rows)", (long long)r->n_rows);
+        g_stop = 1;
+        return;
+    }
+    uint32_t ts = sensor_clock(r, now_mono);
+    uint8_t pkt[512];
+    size_t n = ht_yost_emu_packet(&r->emu, &d, ts, pkt, sizeof pkt);
+    if (!n)
+        return;
+    r->st.packets_sent++;
+    r->st.samples++;
+    int faulted = 0, ts_only = 1;
+    if (r->o.flip_p > 0) {
+        for (size_t i = 0; i < n; i++) {
+            if (urand(r) < r->o.flip_p) {
+                pkt[i] ^= (uint8_t)(1u << (int)(urand(r) * 8));
+                r->st.bits_flipped++;
+                faulted = 1;
+                if (!(i >= 1 && i <= 4)) /* outside the header time stamp */
+                    ts_only = 0;
+            }
+        }
+    }
+    if (r->o.drop_p > 0) {
+        size_t k = 0;
+        for (size_t i = 0; i < n; i++) {
+            if (urand(r) < r->o.drop_p) {
+                r->st.bytes_dropped++;
+                faulted = 1;
+                ts_only = 0;
+                continue;
+            }
+            pkt[k++] = pkt[i];
+        }
+        n = k;
+    }
+    if (faulted) {
+        r->st.packets_faulted++;
+        if (ts_only)
+            r->st.ts_only_faults++;
+    }
+    write_out(r, pkt, n);
+    if (r->lcm && r->o.truth) {
+        g.utime = ht_now_us();
+        g.seq = (int64_t)r->st.packets_sent - 1;
+        g.device_utime = ts;
+        g.sensor = (char *)r->o.sensor;
+        memcpy(g.q_wxyz, q, sizeof g.q_wxyz);
+        ht_ground_truth_t_publish(r->lcm, r->truth_chan, &g);
+    }
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: ht-yost-emulator --link PATH [options]\n"
+            "A Yost 3-Space sensor on a pseudo-terminal (the driver opens PATH).\n"
+            "  -L, --link PATH        symlink to the pty slave (required)\n"
+            "  -s, --sensor NAME      name for TRUTH_<NAME> (default HAND)\n"
+            "      --source SRC       sim (motion + sensor model, default) or fiumargdb:FILE.csv (replay at 120 Hz)\n"
+            "      --serial N         serial number (default 0x12345678)\n"
+            "      --seed N           noise / fault seed (default 1)\n"
+            "      --phase S          sim: start the motion script S seconds in\n"
+            "      --drop-bytes P     drop each streamed byte with probability P\n"
+            "      --flip-bits P      flip one bit of each streamed byte with probability P\n"
+            "      --garbage-at S     write --garbage-n random bytes S seconds into streaming\n"
+            "      --garbage-n N      (default 37)\n"
+            "      --stall-at S       stop streaming S seconds in, for --stall-for seconds (commands still answered)\n"
+            "      --stall-for S      (default 2)\n"
+            "      --disconnect-at S  close the pty S seconds in (unplug), recreate it after --disconnect-for\n"
+            "      --disconnect-for S (default 1)\n"
+            "      --duration S       exit after S seconds (default: run until SIGINT/SIGTERM)\n"
+            "      --clock mono       time stamps from CLOCK_MONOTONIC (latency benchmarks)\n"
+            "      --no-truth         do not publish TRUTH_<NAME>\n"
+            "      --stats-file F     write counters (JSON) to F every second and at exit\n"
+            "      --lcm-url URL\n"
+            "  -v, -q, -h\n");
+}
+
+int main(int argc, char **argv)
+{
+    ht_log_init(argv[0]);
+    struct emu_run *r = calloc(1, sizeof *r);
+    if (!r)
+        return 1;
+    r->o.sensor = "HAND";
+    r->o.source = "sim";
+    r->o.serial = 0x12345678u;
+    r->o.seed = 1;
+    r->o.stall_at = r->o.disc_at = r->o.garbage_at = -1;
+    r->o.stall_for = 2;
+    r->o.disc_for = 1;
+    r->o.garbage_n = 37;
+    r->o.truth = 1;
+    double phase = 0;
+    static const struct option lo[] = {
+        {"link", required_argument, 0, 'L'},       {"sensor", required_argument, 0, 's'},
+        {"source", required_argument, 0, 'S'},     {"serial", required_argument, 0, 'n'},
+        {"seed", required_argument, 0, 'e'},       {"phase", required_argument, 0, 'P'},
+        {"drop-bytes", required_argument, 0, 'd'}, {"flip-bits", required_argument, 0, 'f'},
+        {"garbage-at", required_argument, 0, 'g'}, {"garbage-n", required_argument, 0, 'G'},
+        {"stall-at", required_argument, 0, 't'},   {"stall-for", required_argument, 0, 'T'},
+        {"disconnect-at", required_argument, 0, 'c'}, {"disconnect-for", required_argument, 0, 'C'},
+        {"duration", required_argument, 0, 'D'},   {"clock", required_argument, 0, 'k'},
+        {"no-truth", no_argument, 0, 'N'},         {"stats-file", required_argument, 0, 'F'},
+        {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0}};
+    int c;
+    while ((c = getopt_long(argc, argv, "L:s:vqh", lo, NULL)) != -1) {
+        char *end = NULL;
+        double v = 0;
+        if (strchr("ePdfgGtTcCDn", c)) {
+            v = strtod(optarg, &end);
+            if (end == optarg || *end || v < 0) {
+                const char *name = "?";
+                for (const struct option *o = lo; o->name; o++)
+                    if (o->val == c)
+                        name = o->name;
+                HT_ERROR("option --%s: '%s' is not a non-negative number", name, optarg);
+                return 2;
+            }
+        }
+        switch (c) {
+        case 'L': r->o.link = optarg; break;
+        case 's': r->o.sensor = optarg; break;
+        case 'S': r->o.source = optarg; break;
+        case 'n': r->o.serial = (uint32_t)strtoul(optarg, NULL, 0); break;
+        case 'e': r->o.seed = (uint64_t)v; break;
+        case 'P': phase = v; break;
+        case 'd': r->o.drop_p = v; break;
+        case 'f': r->o.flip_p = v; break;
+        case 'g': r->o.garbage_at = v; break;
+        case 'G': r->o.garbage_n = (int)v; break;
+        case 't': r->o.stall_at = v; break;
+        case 'T': r->o.stall_for = v; break;
+        case 'c': r->o.disc_at = v; break;
+        case 'C': r->o.disc_for = v; break;
+        case 'D': r->o.duration = v; break;
+        case 'k':
+            if (strcmp(optarg, "mono") != 0) {
+                HT_ERROR("--clock: only 'mono' is known");
+                return 2;
+            }
+            r->o.clock_mono = 1;
+            break;
+        case 'N': r->o.truth = 0; break;
+        case 'F': r->o.stats_file = optarg; break;
+        case 'U': r->o.lcm_url = optarg; break;
+        case 'v': ht_log_adjust(1); break;
+        case 'q': ht_log_adjust(-1); break;
+        case 'h': usage(stdout); return 0;
+        default: usage(stderr); return 2;
+        }
+    }
+    if (!r->o.link || optind < argc || r->o.drop_p > 1 || r->o.flip_p > 1) {
+        HT_ERROR("need --link PATH; probabilities in [0,1] (try --help)");
+        return 2;
+    }
+    if (strncmp(r->o.source, "fiumargdb:", 10) == 0) {
+        char msg[512];
+        if (ht_dataset_load(r->o.source + 10, HT_DATASET_FIUMARGDB, &r->rows, &r->n_rows, msg, sizeof msg) !=
+            HT_DATASET_OK) {
+            HT_ERROR("%s", msg);
+            return 2;
+        }
+    } else if (strcmp(r->o.source, "sim") == 0) {
+        struct ht_sim_params sp;
+        ht_sim_params_default(&sp);
+        sp.seed = r->o.seed;
+        sp.phase_offset_s = phase;
+        ht_sim_init(&r->sim, &sp);
+    } else {
+        HT_ERROR("--source: '%s' is neither 'sim' nor 'fiumargdb:FILE'", r->o.source);
+        return 2;
+    }
+    if (r->o.truth) {
+        r->lcm = ht_lcm_create(r->o.lcm_url);
+        if (!r->lcm)
+            return 1;
+        ht_channel_name(r->truth_chan, sizeof r->truth_chan, "TRUTH_", r->o.sensor, "");
+    }
+    r->rng = r->o.seed * 0x9E3779B97F4A7C15ull + 7;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    ht_yost_emu_init(&r->emu, r->o.serial);
+    r->master = r->slave = -1;
+    if (open_pty(r) != 0)
+        return 1;
+    r->start_mono = ht_mono_us();
+    int64_t last_stats = 0, reconnect_at = -1;
+    int was_streaming = 0, garbage_done = 0, disc_done = 0, stall_counted = 0;
+    while (!g_stop) {
+        int64_t now = ht_mono_us();
+        if (r->o.duration > 0 && now - r->start_mono > (int64_t)(r->o.duration * 1e6))
+            break;
+        if (reconnect_at >= 0 && now >= reconnect_at) {
+            if (open_pty(r) != 0)
+                break;
+            ht_yost_emu_init(&r->emu, r->o.serial); /* a replugged sensor starts afresh */
+            reconnect_at = -1;
+            was_streaming = 0;
+        }
+        if (r->emu.streaming && !was_streaming) {
+            r->stream_start_mono = now;
+            r->next_due = now + r->emu.delay_us;
+            was_streaming = 1;
+        }
+        if (!r->emu.streaming)
+            was_streaming = 0;
+        double since = r->stream_start_mono ? (double)(now - r->stream_start_mono) * 1e-6 : -1;
+        int timeout_ms = 100;
+        if (r->emu.streaming && r->master >= 0) {
+            int64_t wait = r->next_due - now;
+            timeout_ms = wait <= 0 ? 0 : (int)((wait + 999) / 1000);
+            if (wait > 0 && wait < 2000)
+                timeout_ms = 0; /* spin the last 2 ms for timing accuracy at 1 kHz */
+        }
+        struct pollfd pf = {r->master, POLLIN, 0};
+        int pr = r->master >= 0 ? poll(&pf, 1, timeout_ms) : (usleep(10000), 0);
+        now = ht_mono_us();
+        if (pr > 0 && (pf.revents & POLLIN)) {
+            uint8_t in[512], out[2048];
+            ssize_t k = read(r->master, in, sizeof in);
+            if (k > 0) {
+                size_t m = ht_yost_emu_input(&r->emu, in, (size_t)k, sensor_clock(r, now), out, sizeof out);
+                write_out(r, out, m);
+            }
+        }
+        if (r->emu.streaming && r->master >= 0 && now >= r->next_due) {
+            int stalled = r->o.stall_at >= 0 && since >= r->o.stall_at && since < r->o.stall_at + r->o.stall_for;
+            if (stalled && !stall_counted) {
+                r->st.stall_windows++;
+                stall_counted = 1;
+                HT_INFO("fault: stalling for %.1f s", r->o.stall_for);
+            }
+            if (!stalled)
+                send_packet(r, now);
+            double period = r->rows ? 1e6 / 120.0 : (double)r->emu.interval_us;
+            r->next_due += (int64_t)llround(period);
+            if (now - r->next_due > 100000)
+                r->next_due = now; /* fell far behind: do not burst */
+            if (!garbage_done && r->o.garbage_at >= 0 && since >= r->o.garbage_at) {
+                uint8_t g[256];
+                int n = r->o.garbage_n > 256 ? 256 : r->o.garbage_n;
+                for (int i = 0; i < n; i++)
+                    g[i] = (uint8_t)(urand(r) * 256);
+                write_out(r, g, (size_t)n);
+                r->st.garbage_bytes += (uint64_t)n;
+                garbage_done = 1;
+                HT_INFO("fault: %d bytes of garbage", n);
+            }
+            if (!disc_done && r->o.disc_at >= 0 && since >= r->o.disc_at) {
+                HT_INFO("fault: unplugging for %.1f s", r->o.disc_for);
+                close_pty(r);
+                r->st.disconnects++;
+                disc_done = 1;
+                reconnect_at = now + (int64_t)(r->o.disc_for * 1e6);
+            }
+        }
+        if (r->lcm)
+            lcm_handle_timeout(r->lcm, 0);
+        if (now - last_stats > 1000000) {
+            write_stats(r);
+            last_stats = now;
+        }
+    }
+    write_stats(r);
+    close_pty(r);
+    if (r->lcm)
+        lcm_destroy(r->lcm);
+    free(r->rows);
+    HT_INFO("sent %llu packets (%llu with injected faults)", (unsigned long long)r->st.packets_sent,
+            (unsigned long long)r->st.packets_faulted);
+    free(r);
+    return 0;
+}
