@@ -32,3 +32,22 @@ add_test(NAME bindings_java_python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_bind
          "${_types}" ${PROJECT_SOURCE_DIR}/.venv/bin/python $<TARGET_FILE:encode_imu>)
 set_tests_properties(bindings_java_python PROPERTIES LABELS unit TIMEOUT 60)
 ht_cmocka_test(test_yost_proto SOURCES test_yost_proto.c LIBS ht_yost_proto LABELS unit)
+
+# The serial layer on real ptys, libserialport linked statically with the ioctl shim.
+find_library(SERIALPORT_STATIC libserialport.a REQUIRED)
+add_executable(test_serial_paths test_serial_paths.c ${PROJECT_SOURCE_DIR}/drivers/yost/yost_serial.c)
+target_include_directories(test_serial_paths PRIVATE ${PROJECT_SOURCE_DIR}/drivers/yost)
+target_link_libraries(test_serial_paths PRIVATE ht_yost_proto ${SERIALPORT_STATIC} ${CMOCKA_LIBRARIES} util ht_warnings)
+target_link_options(test_serial_paths PRIVATE -Wl,--wrap=ioctl)
+add_test(NAME test_serial_paths COMMAND test_serial_paths)
+set_tests_properties(test_serial_paths PROPERTIES LABELS pty TIMEOUT 60)
+
+# The driver process against the emulator on a pty, over real LCM (one port each).
+set(_pyenv "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
+set(_port 7831)
+foreach(case clean faults replug stall notyost)
+  add_test(NAME pty_driver_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+           ${CMAKE_CURRENT_SOURCE_DIR}/pty/driver_test.py ${case} ${_port})
+  set_tests_properties(pty_driver_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120 ENVIRONMENT "${_pyenv}")
+  math(EXPR _port "${_port} + 1")
+endforeach()

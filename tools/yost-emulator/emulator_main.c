@@ -31,7 +31,7 @@ static void on_signal(int s)
 }
 
 struct opts {
-    const char *link, *sensor, *source, *lcm_url, *stats_file;
+    const char *link, *sensor, *source, *lcm_url, *stats_file, *sent_csv;
     uint32_t serial;
     uint64_t seed;
     double drop_p, flip_p;
@@ -52,6 +52,7 @@ struct emu_run {
     int master, slave;
     char slave_name[128];
     lcm_t *lcm;
+    FILE *sent;
     char truth_chan[96];
     struct ht_sim sim;
     struct ht_dataset_row *rows;
@@ -248,6 +249,13 @@ static void send_packet(struct emu_run *r, int64_t now_mono)
             r->st.ts_only_faults++;
     }
     write_out(r, pkt, n);
+    if (r->sent) /* what went on the wire, back in handtrack's frame: for tests */
+        fprintf(r->sent, "%llu,%u,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                (unsigned long long)r->st.packets_sent - 1, ts, faulted, -(double)d.gyro_rad_s[0],
+                -(double)d.gyro_rad_s[1], (double)d.gyro_rad_s[2], d.accel_g[0] * 9.80665, d.accel_g[1] * 9.80665,
+                -(double)d.accel_g[2] * 9.80665, d.mag_gauss[0] * 100.0, d.mag_gauss[1] * 100.0,
+                -(double)d.mag_gauss[2] * 100.0, (double)d.quat_xyzw[3], -(double)d.quat_xyzw[0],
+                -(double)d.quat_xyzw[1], (double)d.quat_xyzw[2], (double)d.confidence);
     if (r->lcm && r->o.truth) {
         g.utime = ht_now_us();
         g.seq = (int64_t)r->st.packets_sent - 1;
@@ -281,6 +289,7 @@ static void usage(FILE *f)
             "      --clock mono       time stamps from CLOCK_MONOTONIC (latency benchmarks)\n"
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --stats-file F     write counters (JSON) to F every second and at exit\n"
+            "      --sent-csv F       log every streamed sample (index, time stamp, faulted, values) to F\n"
             "      --lcm-url URL\n"
             "  -v, -q, -h\n");
 }
@@ -312,6 +321,7 @@ int main(int argc, char **argv)
         {"duration", required_argument, 0, 'D'},   {"clock", required_argument, 0, 'k'},
         {"no-truth", no_argument, 0, 'N'},         {"stats-file", required_argument, 0, 'F'},
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
+        {"sent-csv", required_argument, 0, 'W'},
         {0, 0, 0, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "L:s:vqh", lo, NULL)) != -1) {
@@ -354,6 +364,7 @@ int main(int argc, char **argv)
         case 'N': r->o.truth = 0; break;
         case 'F': r->o.stats_file = optarg; break;
         case 'U': r->o.lcm_url = optarg; break;
+        case 'W': r->o.sent_csv = optarg; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -388,6 +399,12 @@ int main(int argc, char **argv)
         ht_channel_name(r->truth_chan, sizeof r->truth_chan, "TRUTH_", r->o.sensor, "");
     }
     r->rng = r->o.seed * 0x9E3779B97F4A7C15ull + 7;
+    if (r->o.sent_csv && !(r->sent = fopen(r->o.sent_csv, "w"))) {
+        HT_ERROR("%s: %s", r->o.sent_csv, strerror(errno));
+        return 1;
+    }
+    if (r->sent)
+        setvbuf(r->sent, NULL, _IOLBF, 0);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -481,6 +498,8 @@ int main(int argc, char **argv)
     if (r->lcm)
         lcm_destroy(r->lcm);
     free(r->rows);
+    if (r->sent)
+        fclose(r->sent);
     HT_INFO("sent %llu packets (%llu with injected faults)", (unsigned long long)r->st.packets_sent,
             (unsigned long long)r->st.packets_faulted);
     free(r);

@@ -1,0 +1,162 @@
+#!/usr/bin/env python3
+"""The real driver process against the emulator on a pty, over real LCM.
+
+usage: driver_test.py CASE PORT      (CASE: clean, faults, replug, stall, notyost)
+HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
+"""
+import csv, math, os, sys, tempfile, time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import BIN, Bus, Proc, check, fail, read_json, wait_file
+from ht import driver_status_t, ground_truth_t, imu_t
+
+case, port = sys.argv[1], int(sys.argv[2])
+url = f'udpm://239.255.76.67:{port}?ttl=0'
+env = dict(os.environ, LCM_DEFAULT_URL=url)
+tmp = tempfile.mkdtemp(prefix=f'ht-{case}-')
+link = os.path.join(tmp, 'ttyYOST')
+stats = os.path.join(tmp, 'emu.json')
+sent_csv = os.path.join(tmp, 'sent.csv')
+RATE = 200.0
+
+
+def emulator(*extra):
+    e = Proc([os.path.join(BIN, 'ht-yost-emulator'), '--link', link, '--sensor', 'HAND', '--stats-file', stats,
+              '--sent-csv', sent_csv, '--seed', '3', *extra], env=env)
+    if not wait_file(link):
+        fail('emulator did not create its pty link')
+    return e
+
+
+def driver(*extra):
+    return Proc([os.path.join(BIN, 'ht-yost-driver'), '--port', link, '--sensor', 'HAND', '--rate', str(RATE),
+                 *extra], env=env)
+
+
+def load_sent():
+    rows = {}
+    with open(sent_csv) as f:
+        for r in csv.reader(f):
+            rows[int(r[1])] = (int(r[2]), [float(x) for x in r[3:]])
+    return rows
+
+
+def compare_values(imus, sent):
+    """Every published sample equals what the emulator sent (float precision)."""
+    worst = 0.0
+    for m in imus:
+        ts = m.device_utime & 0xFFFFFFFF
+        if ts not in sent:
+            fail(f'published sample with device time {ts} was never sent (corrupted time stamp?)')
+        faulted, v = sent[ts]
+        got = list(m.gyro_rad_s) + list(m.accel_m_s2) + list(m.mag_ut) + list(m.onboard_quat_wxyz) + [m.confidence]
+        for a, b in zip(got, v):
+            worst = max(worst, abs(a - b) / max(1.0, abs(b)))
+    return worst
+
+
+def status_last(bus):
+    st = bus.get('DRIVER_STATUS_HAND')
+    return st[-1][1] if st else None
+
+
+bus = Bus(url, {'IMU_.*': imu_t, 'DRIVER_STATUS_.*': driver_status_t, 'TRUTH_.*': ground_truth_t})
+try:
+    if case == 'clean':
+        emu = emulator()
+        drv = driver()
+        time.sleep(3.0)
+        check(drv.stop() == 0, 'driver exits 0 on SIGTERM')
+        time.sleep(0.3)
+        s = read_json(stats)
+        emu.stop()
+        imus = [m for _, m in bus.get('IMU_HAND')]
+        check(s['streaming'] == 0, 'the driver stopped the stream on exit')
+        check(s['commits'] == 0, 'the driver never wrote the sensor flash (0 commits)')
+        check(len(imus) == s['packets_sent'] and len(imus) > 400,
+              f'every sample arrives: {len(imus)} published of {s["packets_sent"]} sent')
+        check(all(b.seq == a.seq + 1 for a, b in zip(imus, imus[1:])), 'seq increases by one')
+        check(all(b.device_utime > a.device_utime for a, b in zip(imus, imus[1:])), 'device time increases')
+        err = compare_values(imus, load_sent())
+        check(err < 1e-6, f'values equal the emulator\'s within float precision (worst rel. {err:.2e})')
+        truth = bus.get('TRUTH_HAND')
+        check(len(truth) == s['packets_sent'], f'emulator truth published for every sample ({len(truth)})')
+        rates = [m.measured_rate_hz for _, m in bus.get('DRIVER_STATUS_HAND') if m.state == 2 and m.measured_rate_hz > 0]
+        check(rates and abs(rates[-1] - RATE) / RATE < 0.05, f'measured rate {rates[-1] if rates else 0:.1f} Hz ~ {RATE}')
+        st = status_last(bus)
+        check(st.state == driver_status_t.STATE_STOPPED, 'last status: STOPPED')
+        check(st.serial_number == 0x12345678 and st.firmware == '25Apr2016A00', 'serial and firmware read')
+        check(st.n_checksum_errors == 0 and st.n_resyncs == 0 and st.n_rejected == 0, 'no fault counted')
+        g = imus[-1].accel_m_s2
+        check(abs(math.sqrt(sum(x * x for x in g)) - 9.81) < 1.0, 'accel in m/s^2')
+    elif case == 'faults':
+        emu = emulator('--flip-bits', '0.0005', '--drop-bytes', '0.0005', '--garbage-at', '1.0', '--garbage-n', '97')
+        drv = driver()
+        time.sleep(4.0)
+        check(drv.stop() == 0, 'driver exits 0')
+        time.sleep(0.3)
+        s = read_json(stats)
+        emu.stop()
+        imus = [m for _, m in bus.get('IMU_HAND')]
+        clean = s['packets_sent'] - s['packets_faulted']
+        print(f'sent {s["packets_sent"]}, faulted {s["packets_faulted"]} (time stamp only {s["ts_only_faults"]}), '
+              f'published {len(imus)}')
+        check(s['packets_faulted'] > 3 and s['garbage_bytes'] == 97, 'faults were injected')
+        # a packet damaged only in its time stamp passes the checksum (it covers data only): it may be published
+        # with its data intact; everything else damaged must be dropped
+        check(clean - 2 <= len(imus) <= clean + s['ts_only_faults'],
+              f'published = clean packets (+ time-stamp-only faults), at most 2 lost to resync: {len(imus)} vs {clean}')
+        err = compare_values([m for m in imus if (m.device_utime & 0xFFFFFFFF) in load_sent()], load_sent())
+        check(err < 1e-6, f'no corrupted value published (worst rel. {err:.2e})')
+        st = status_last(bus)
+        check(st.n_checksum_errors + st.n_rejected > 0, f'faults counted: checksum {st.n_checksum_errors}, '
+              f'rejected {st.n_rejected}, resyncs {st.n_resyncs}, bytes dropped {st.n_bytes_dropped}')
+        check(st.n_resyncs >= 1 and st.n_bytes_dropped >= 97, 'garbage skipped by resync')
+    elif case == 'replug':
+        emu = emulator('--disconnect-at', '1.5', '--disconnect-for', '1.5')
+        drv = driver()
+        t_disc = None
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_DISCONNECTED, 6)
+        check(m is not None, 'driver reports DISCONNECTED')
+        imu_t_last = bus.get('IMU_HAND')[-1][0]
+        t_disc = [t for t, m in bus.get('DRIVER_STATUS_HAND') if m.state == driver_status_t.STATE_DISCONNECTED][0]
+        check(t_disc - imu_t_last < 1.0, f'unplug noticed within 1 s ({t_disc - imu_t_last:.3f} s after the last sample)')
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.n_reconnects == 1 and m.state == 2, 8)
+        check(m is not None, 'reconnected after replug (n_reconnects = 1, STREAMING)')
+        n_before = len(bus.get('IMU_HAND'))
+        time.sleep(1.0)
+        check(len(bus.get('IMU_HAND')) > n_before + 100, 'samples flow again after replug')
+        check(drv.stop() == 0, 'driver exits 0')
+        emu.stop()
+    elif case == 'stall':
+        emu = emulator('--stall-at', '1.0', '--stall-for', '2.5')
+        drv = driver()
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.n_stalls >= 1, 6)
+        check(m is not None, 'stall detected (n_stalls >= 1)')
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == 2 and m.measured_rate_hz > RATE * 0.8, 8)
+        check(m is not None, 'streaming again at rate after the stall')
+        st = status_last(bus)
+        check(drv.stop() == 0, 'driver exits 0')
+        emu.stop()
+        print(f'stalls counted: {st.n_stalls}')
+    elif case == 'notyost':
+        # a pty on which nothing answers: not a Yost sensor
+        master, slave = os.openpty()
+        os.symlink(os.ttyname(slave), link)
+        t0 = time.monotonic()
+        drv = driver()
+        rc = drv.p.wait(20)
+        out = drv.output()
+        check(rc == 2, f'exit 2 for a port that is not a Yost sensor (got {rc}, {time.monotonic() - t0:.1f} s)')
+        check('not a Yost 3-Space sensor' in out, 'clear message: ' + out.strip().splitlines()[-1])
+        drv = driver()
+        drv2 = Proc([os.path.join(BIN, 'ht-yost-driver'), '--port', os.path.join(tmp, 'missing'), '--sensor', 'X'], env=env)
+        check(drv2.p.wait(10) == 2 and 'No such file' in drv2.output(), 'exit 2 for a missing port')
+        drv.stop()
+        drv3 = Proc([os.path.join(BIN, 'ht-yost-driver'), '--rate', 'fast'], env=env)
+        check(drv3.p.wait(10) == 2 and '--rate' in drv3.output(), 'exit 2 and a message for a wrong option')
+    else:
+        fail(f'unknown case {case}')
+finally:
+    bus.close()
+print(f'{case}: passed')
