@@ -51,3 +51,13 @@ foreach(case clean faults replug stall notyost)
   set_tests_properties(pty_driver_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120 ENVIRONMENT "${_pyenv}")
   math(EXPR _port "${_port} + 1")
 endforeach()
+
+if(HT_BUILD_FUZZ)
+  # the libraries' sources compiled into the target with the fuzzer's instrumentation
+  add_executable(fuzz_yost fuzz/fuzz_yost.c ${PROJECT_SOURCE_DIR}/drivers/yost/yost_proto.c
+                 ${PROJECT_SOURCE_DIR}/tools/yost-emulator/yost_emu.c)
+  target_include_directories(fuzz_yost PRIVATE ${PROJECT_SOURCE_DIR}/drivers/yost ${PROJECT_SOURCE_DIR}/tools/yost-emulator)
+  target_compile_options(fuzz_yost PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_yost PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_yost PRIVATE m ht_warnings)
+endif()
