@@ -49,7 +49,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_subdirectory(lcmtypes)
 add_subdirectory(common)
-#add_subdirectory(logger)
+add_subdirectory(logger)
 add_subdirectory(drivers/yost)
 add_subdirectory(tools)
 add_subdirectory(filter)

@@ -1,3 +1,5 @@
 # Benchmarks: they print numbers; they are not tests. Run with ./ht bench.
 add_executable(filter_speed filter_speed.c)
 target_link_libraries(filter_speed PRIVATE ht_filter_core ht_dataset ht_common ht_warnings)
+add_executable(latency_probe latency_probe.c)
+target_link_libraries(latency_probe PRIVATE ht_lcmtypes ht_common ht_warnings)

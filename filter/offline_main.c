@@ -15,6 +15,7 @@
 #include "ht_dataset.h"
 #include "ht_filter.h"
 #include "ht_filter_sample_conv.h"
+#include "ht_channels.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
 
@@ -43,7 +44,8 @@ static void usage(FILE *f)
                "  -m, --mode LIST      comma-separated modes: gmv,gmv-d,gmvdmk,gyro,robust or all (default all)\n"
                "  -s, --sensor NAME    sensor name for CSV inputs (default HAND)\n"
                "  -o, --out-csv FILE   write estimates as CSV (sensor,mode,seq,t_us,qw,qx,qy,qz,flags)\n"
-               "  -l, --out-log FILE   write an LCM log: ORIENT_<SENSOR>_<MODE> and FILTER_DIAG_<SENSOR>_<MODE>\n"
+               "  -l, --out-log FILE   write an LCM log: ORIENT_<SENSOR> and FILTER_DIAG_<SENSOR> for the first mode,\n"
+               "                       ORIENT_<SENSOR>_<MODE> / FILTER_DIAG_<SENSOR>_<MODE> for the others\n"
                "      --no-diag        leave FILTER_DIAG_* out of the log\n"
                "      --no-progress    no progress bar (default: shown when stderr is a terminal)\n"
                "  -v, -q               more / less logging\n"
@@ -103,18 +105,6 @@ static void write_event(struct run *r, int64_t ts, const char *chan, void *buf, 
         r->n_out++;
 }
 
-static void mode_channel(char *out, size_t n, const char *prefix, const char *sensor, ht_filter_mode m)
-{
-    char suffix[32] = "_";
-    const char *name = ht_filter_mode_name(m);
-    size_t k = 1;
-    for (; *name && k < sizeof suffix - 1; name++)
-        suffix[k++] = *name == '-' ? '_' : (char)(*name >= 'a' && *name <= 'z' ? *name - 32 : *name);
-    suffix[k] = 0;
-    if (ht_channel_name(out, (unsigned)n, prefix, sensor, suffix) != 0)
-        snprintf(out, n, "%sUNNAMED", prefix);
-}
-
 static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
 {
     int si = sensor_index(r, m->sensor);
@@ -138,14 +128,15 @@ static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
             char chan[160], buf[4096];
             ht_orient_t om;
             ht_fill_orient(&om, m, mname, &o);
-            mode_channel(chan, sizeof chan, "ORIENT_", m->sensor, r->modes[k]);
+            const char *suffix = k == 0 ? NULL : mname; /* primary mode: ORIENT_<SENSOR> */
+            ht_mode_channel(chan, sizeof chan, "ORIENT_", m->sensor, suffix);
             int len = ht_orient_t_encode(buf, 0, sizeof buf, &om);
             if (len > 0)
                 write_event(r, event_ts, chan, buf, len);
             if (r->diag) {
                 ht_filter_diag_t dm;
                 ht_fill_diag(&dm, m, mname, &d);
-                mode_channel(chan, sizeof chan, "FILTER_DIAG_", m->sensor, r->modes[k]);
+                ht_mode_channel(chan, sizeof chan, "FILTER_DIAG_", m->sensor, suffix);
                 len = ht_filter_diag_t_encode(buf, 0, sizeof buf, &dm);
                 if (len > 0)
                     write_event(r, event_ts, chan, buf, len);

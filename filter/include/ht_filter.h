@@ -178,6 +178,14 @@ ht_filter_err ht_filter_set_state(ht_filter *f, const void *buf, size_t len);
 
 const ht_filter_params *ht_filter_get_params(const ht_filter *f);
 
+/* The rotation from the filter's reference frame (the sensor frame at start
+ * for every mode) to a local ENU frame: z up along the reference gravity
+ * A_int, y along the horizontal part of the reference field M_int (magnetic
+ * north), x east. q_enu = r (x) q. Before initialisation, or without a
+ * usable field, r levels only (heading of the start frame kept).
+ * Returns HT_FILTER_OK, or HT_FILTER_ERR_STATE while still initialising. */
+ht_filter_err ht_filter_ref_to_enu(const ht_filter *f, double r_wxyz[4]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -469,4 +469,31 @@ ht_filter_err ht_filter_set_state(ht_filter *f, const void *buf, size_t len)
 
 const ht_filter_params *ht_filter_get_params(const ht_filter *f) { return f ? &f->p : nullptr; }
 
+ht_filter_err ht_filter_ref_to_enu(const ht_filter *f, double r_wxyz[4])
+{
+    if (!f || !r_wxyz) {
+        return HT_FILTER_ERR_ARG;
+    }
+    putq(r_wxyz, Quaterniond::Identity());
+    if (!f->initialized) {
+        return HT_FILTER_ERR_STATE;
+    }
+    const Vector3d up = v3(f->A_int).normalized();
+    Vector3d north = v3(f->M_int) - v3(f->M_int).dot(up) * up;
+    if (f->init_mag_n == 0 || north.norm() < 1e-9 * (1.0 + v3(f->M_int).norm())) {
+        north = Vector3d::UnitY() - up.y() * up; // no field: keep the start frame's heading
+        if (north.norm() < 1e-6) {
+            north = Vector3d::UnitX() - up.x() * up;
+        }
+    }
+    north.normalize();
+    const Vector3d east = north.cross(up);
+    Eigen::Matrix3d R; // rows: the ENU axes in reference coordinates -> v_enu = R v_ref
+    R.row(0) = east;
+    R.row(1) = north;
+    R.row(2) = up;
+    putq(r_wxyz, Quaterniond(R).normalized());
+    return HT_FILTER_OK;
+}
+
 } // extern "C"

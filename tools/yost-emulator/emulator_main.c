@@ -437,15 +437,14 @@ int main(int argc, char **argv)
         if (!r->emu.streaming)
             was_streaming = 0;
         double since = r->stream_start_mono ? (double)(now - r->stream_start_mono) * 1e-6 : -1;
-        int timeout_ms = 100;
+        int64_t wait_us = 100000;
         if (r->emu.streaming && r->master >= 0) {
-            int64_t wait = r->next_due - now;
-            timeout_ms = wait <= 0 ? 0 : (int)((wait + 999) / 1000);
-            if (wait > 0 && wait < 2000)
-                timeout_ms = 0; /* spin the last 2 ms for timing accuracy at 1 kHz */
+            int64_t w = r->next_due - now;
+            wait_us = w < 0 ? 0 : (w < wait_us ? w : wait_us);
         }
         struct pollfd pf = {r->master, POLLIN, 0};
-        int pr = r->master >= 0 ? poll(&pf, 1, timeout_ms) : (usleep(10000), 0);
+        struct timespec to = {(time_t)(wait_us / 1000000), (long)(wait_us % 1000000) * 1000};
+        int pr = r->master >= 0 ? ppoll(&pf, 1, &to, NULL) : (nanosleep(&to, NULL), 0);
         now = ht_mono_us();
         if (pr > 0 && (pf.revents & POLLIN)) {
             uint8_t in[512], out[2048];

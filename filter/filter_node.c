@@ -1,0 +1,240 @@
+#include "filter_node.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ht_channels.h"
+#include "ht_filter_sample_conv.h"
+#include "ht_hand_pose_t.h"
+#include "ht_log.h"
+#include "ht_time.h"
+
+struct sensor {
+    char name[64];
+    ht_filter *f[HT_MODE_COUNT_];
+    char orient_chan[HT_MODE_COUNT_][96], diag_chan[HT_MODE_COUNT_][96];
+    ht_filter_output last[HT_MODE_COUNT_];
+    int64_t last_seq, n;
+    int have;
+};
+
+struct ht_filter_node {
+    struct ht_filter_node_cfg cfg;
+    lcm_t *lcm;
+    ht_imu_t_subscription_t *sub;
+    struct sensor s[HT_NODE_MAX_SENSORS];
+    int n_sensors;
+    char allow[HT_NODE_MAX_SENSORS][64];
+    int n_allow;
+    double rel0[4];  /* the first relative pose: flexion is measured from it */
+    int have_rel0;
+    struct ht_filter_node_stats st;
+    struct ht_ratelimit rl;
+};
+
+void ht_filter_node_cfg_default(struct ht_filter_node_cfg *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    cfg->modes[0] = HT_MODE_ROBUST;
+    cfg->n_modes = 1;
+    cfg->hand = "HAND";
+    cfg->index = "INDEX";
+    cfg->diag_every = 10;
+}
+
+int ht_filter_node_parse_modes(struct ht_filter_node_cfg *cfg, const char *csv, char *msg, size_t msglen)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", csv);
+    cfg->n_modes = 0;
+    for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        ht_filter_mode m;
+        if (strcmp(t, "all") == 0) {
+            for (int i = 0; i < HT_MODE_COUNT_; i++)
+                cfg->modes[i] = (ht_filter_mode)i;
+            cfg->n_modes = HT_MODE_COUNT_;
+            continue;
+        }
+        if (ht_filter_mode_parse(t, &m) != 0) {
+            snprintf(msg, msglen, "unknown filter mode '%s' (gmv, gmv-d, gmvdmk, gyro, robust, all)", t);
+            return -1;
+        }
+        for (int i = 0; i < cfg->n_modes; i++)
+            if (cfg->modes[i] == m) {
+                snprintf(msg, msglen, "filter mode '%s' listed twice", t);
+                return -1;
+            }
+        if (cfg->n_modes < HT_MODE_COUNT_)
+            cfg->modes[cfg->n_modes++] = m;
+    }
+    if (cfg->n_modes == 0) {
+        snprintf(msg, msglen, "no filter mode given");
+        return -1;
+    }
+    return 0;
+}
+
+static struct sensor *find_sensor(struct ht_filter_node *n, const char *name)
+{
+    for (int i = 0; i < n->n_sensors; i++)
+        if (strcmp(n->s[i].name, name) == 0)
+            return &n->s[i];
+    if (n->n_allow) {
+        int ok = 0;
+        for (int i = 0; i < n->n_allow; i++)
+            ok |= strcmp(n->allow[i], name) == 0;
+        if (!ok)
+            return NULL;
+    }
+    if (n->n_sensors == HT_NODE_MAX_SENSORS) {
+        if (ht_ratelimit_ok(&n->rl, ht_mono_us(), 1000000))
+            HT_WARN("more than %d sensors: ignoring '%s'", HT_NODE_MAX_SENSORS, name);
+        return NULL;
+    }
+    struct sensor *s = &n->s[n->n_sensors];
+    memset(s, 0, sizeof *s);
+    snprintf(s->name, sizeof s->name, "%s", name);
+    for (int k = 0; k < n->cfg.n_modes; k++) {
+        ht_filter_params p;
+        ht_filter_params_default(&p, n->cfg.modes[k]);
+        s->f[k] = ht_filter_create(&p, NULL, NULL, 0);
+        const char *mode = k == 0 ? NULL : ht_filter_mode_name(n->cfg.modes[k]);
+        if (!s->f[k] || ht_mode_channel(s->orient_chan[k], sizeof s->orient_chan[k], "ORIENT_", name, mode) != 0 ||
+            ht_mode_channel(s->diag_chan[k], sizeof s->diag_chan[k], "FILTER_DIAG_", name, mode) != 0) {
+            HT_WARN("cannot set up sensor '%s'", name);
+            for (int j = 0; j <= k; j++)
+                ht_filter_destroy(s->f[j]);
+            return NULL;
+        }
+    }
+    n->n_sensors++;
+    n->st.n_sensors = n->n_sensors;
+    HT_INFO("sensor %s: %d mode(s), primary %s on %s", name, n->cfg.n_modes, ht_filter_mode_name(n->cfg.modes[0]),
+            s->orient_chan[0]);
+    return s;
+}
+
+static void qmul(const double a[4], const double b[4], double o[4])
+{
+    o[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    o[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    o[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    o[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+}
+
+static void publish_pose(struct ht_filter_node *n, struct sensor *hand, struct sensor *index, int64_t utime)
+{
+    double rh[4], ri[4], qh[4], qi[4], hc[4], rel[4];
+    if (ht_filter_ref_to_enu(hand->f[0], rh) != HT_FILTER_OK || ht_filter_ref_to_enu(index->f[0], ri) != HT_FILTER_OK)
+        return;
+    qmul(rh, hand->last[0].q_wxyz, qh); /* both in the common ENU frame */
+    qmul(ri, index->last[0].q_wxyz, qi);
+    hc[0] = qh[0];
+    hc[1] = -qh[1];
+    hc[2] = -qh[2];
+    hc[3] = -qh[3];
+    qmul(hc, qi, rel);
+    if (!n->have_rel0) {
+        memcpy(n->rel0, rel, sizeof rel);
+        n->have_rel0 = 1;
+    }
+    double r0c[4] = {n->rel0[0], -n->rel0[1], -n->rel0[2], -n->rel0[3]}, d[4];
+    qmul(r0c, rel, d);
+    ht_hand_pose_t m = {0};
+    m.utime = utime;
+    m.mode = (char *)ht_filter_mode_name(n->cfg.modes[0]);
+    m.hand_seq = hand->last_seq;
+    m.index_seq = index->last_seq;
+    memcpy(m.q_hand_wxyz, qh, sizeof qh);
+    memcpy(m.q_index_wxyz, qi, sizeof qi);
+    memcpy(m.q_index_rel_hand_wxyz, rel, sizeof rel);
+    m.flexion_rad = 2.0 * atan2(sqrt(d[1] * d[1] + d[2] * d[2] + d[3] * d[3]), fabs(d[0]));
+    m.valid = (hand->last[0].flags & HT_FILTER_FLAG_VALID) && (index->last[0].flags & HT_FILTER_FLAG_VALID);
+    ht_hand_pose_t_publish(n->lcm, HT_CHANNEL_HAND_POSE, &m);
+}
+
+static void on_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t *m, void *user)
+{
+    (void)rbuf;
+    (void)chan;
+    struct ht_filter_node *n = user;
+    struct sensor *s = find_sensor(n, m->sensor);
+    if (!s) {
+        n->st.n_ignored++;
+        return;
+    }
+    n->st.n_in++;
+    if (s->have && m->seq != s->last_seq + 1)
+        n->st.n_seq_gaps++;
+    s->last_seq = m->seq;
+    s->have = 1;
+    s->n++;
+    ht_filter_sample smp;
+    ht_imu_to_sample(m, &smp);
+    for (int k = 0; k < n->cfg.n_modes; k++) {
+        ht_filter_diag d;
+        int want_diag = n->cfg.diag_every > 0 && (s->n % n->cfg.diag_every) == 0;
+        if (ht_filter_step(s->f[k], &smp, &s->last[k], want_diag ? &d : NULL) != HT_FILTER_OK && k == 0)
+            n->st.n_rejected++;
+        const char *mode = ht_filter_mode_name(n->cfg.modes[k]);
+        ht_orient_t o;
+        ht_fill_orient(&o, m, mode, &s->last[k]);
+        if (ht_orient_t_publish(n->lcm, s->orient_chan[k], &o) == 0)
+            n->st.n_published++;
+        if (want_diag) {
+            ht_filter_diag_t dm;
+            ht_fill_diag(&dm, m, mode, &d);
+            ht_filter_diag_t_publish(n->lcm, s->diag_chan[k], &dm);
+        }
+    }
+    if (n->cfg.hand && n->cfg.index && (strcmp(s->name, n->cfg.hand) == 0 || strcmp(s->name, n->cfg.index) == 0)) {
+        struct sensor *h = NULL, *i = NULL;
+        for (int j = 0; j < n->n_sensors; j++) {
+            if (strcmp(n->s[j].name, n->cfg.hand) == 0)
+                h = &n->s[j];
+            if (strcmp(n->s[j].name, n->cfg.index) == 0)
+                i = &n->s[j];
+        }
+        if (h && i && h->have && i->have && s == i) /* once per index sample */
+            publish_pose(n, h, i, m->utime);
+    }
+}
+
+struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm)
+{
+    struct ht_filter_node *n = calloc(1, sizeof *n);
+    if (!n)
+        return NULL;
+    n->cfg = *cfg;
+    n->lcm = lcm;
+    if (cfg->sensors) {
+        char buf[1024];
+        snprintf(buf, sizeof buf, "%s", cfg->sensors);
+        for (char *save = NULL, *t = strtok_r(buf, ",", &save); t && n->n_allow < HT_NODE_MAX_SENSORS;
+             t = strtok_r(NULL, ",", &save))
+            snprintf(n->allow[n->n_allow++], 64, "%s", t);
+    }
+    n->sub = ht_imu_t_subscribe(lcm, "IMU_.*", on_imu, n);
+    if (!n->sub) {
+        free(n);
+        return NULL;
+    }
+    /* 16 sensors x 1 kHz must never overflow the receive queue */
+    ht_imu_t_subscription_set_queue_capacity(n->sub, 100000);
+    return n;
+}
+
+void ht_filter_node_destroy(struct ht_filter_node *n)
+{
+    if (!n)
+        return;
+    ht_imu_t_unsubscribe(n->lcm, n->sub);
+    for (int i = 0; i < n->n_sensors; i++)
+        for (int k = 0; k < n->cfg.n_modes; k++)
+            ht_filter_destroy(n->s[i].f[k]);
+    free(n);
+}
+
+void ht_filter_node_get_stats(const struct ht_filter_node *n, struct ht_filter_node_stats *s) { *s = n->st; }

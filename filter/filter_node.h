@@ -1,0 +1,44 @@
+/* filter_node: the filter process's logic. Subscribes IMU_* (every sensor,
+ * or the listed ones), runs one filter per sensor and mode, publishes
+ * ORIENT_* and FILTER_DIAG_* (channel rule in common/ht_channels.h) and
+ * HAND_POSE when the hand and the index sensors both stream. */
+#ifndef HT_FILTER_NODE_H
+#define HT_FILTER_NODE_H
+
+#include <lcm/lcm.h>
+#include <stdint.h>
+
+#include "ht_filter.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define HT_NODE_MAX_SENSORS 64
+
+struct ht_filter_node_cfg {
+    ht_filter_mode modes[HT_MODE_COUNT_];
+    int n_modes;                /* >= 1; the first is the primary mode */
+    const char *sensors;        /* comma-separated names, NULL = every IMU_* channel */
+    const char *hand, *index;   /* sensor names for HAND_POSE; default HAND, INDEX */
+    int diag_every;             /* publish FILTER_DIAG every N samples (default 10; 0 = never) */
+};
+
+struct ht_filter_node_stats {
+    int64_t n_in, n_rejected, n_decode_errors, n_published, n_ignored, n_seq_gaps;
+    int n_sensors;
+};
+
+struct ht_filter_node;
+
+/* Parses "gmv,robust" into cfg->modes; -1 on an unknown name (msg says which). */
+int ht_filter_node_parse_modes(struct ht_filter_node_cfg *cfg, const char *csv, char *msg, size_t msglen);
+void ht_filter_node_cfg_default(struct ht_filter_node_cfg *cfg);
+struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm);
+void ht_filter_node_destroy(struct ht_filter_node *n);
+void ht_filter_node_get_stats(const struct ht_filter_node *n, struct ht_filter_node_stats *s);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,7 @@
+# Logger: LCM event logs with session metadata, rotation, flush policy, counters.
+add_library(ht_logger STATIC logger.c)
+target_include_directories(ht_logger PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(ht_logger PRIVATE HT_VERSION="${HT_VERSION_STRING}")
+target_link_libraries(ht_logger PUBLIC ht_lcmtypes ht_common PRIVATE ht_warnings)
+add_executable(ht-logger main.c)
+target_link_libraries(ht-logger PRIVATE ht_logger ht_warnings)

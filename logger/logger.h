@@ -1,0 +1,44 @@
+/* logger: LCM event logs that lcm-logplayer replays. One file set per
+ * session, HT_SESSION metadata as the first event of every file, rotation
+ * by size and time, periodic flush (bounded loss on SIGKILL), counters of
+ * received vs written events. */
+#ifndef HT_LOGGER_H
+#define HT_LOGGER_H
+
+#include <lcm/lcm.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum ht_logger_err { HT_LOGGER_OK = 0, HT_LOGGER_ERR_ARG = 1, HT_LOGGER_ERR_IO = 2 } ht_logger_err;
+
+struct ht_logger_cfg {
+    const char *dir;          /* default "." */
+    const char *session_id;   /* default <UTC time>-<pid> */
+    const char *channels;     /* GLib regex, default ".*" */
+    const char *config_text;  /* stored in HT_SESSION */
+    double rotate_mb;         /* 0 = never; default 0 */
+    double rotate_s;          /* 0 = never; default 0 */
+    int flush_ms;             /* default 100 */
+};
+
+struct ht_logger_stats {
+    int64_t n_received, n_written, n_write_errors, n_seq_gaps, bytes_written;
+    int file_index;
+};
+
+struct ht_logger;
+void ht_logger_cfg_default(struct ht_logger_cfg *c);
+struct ht_logger *ht_logger_create(const struct ht_logger_cfg *c, lcm_t *lcm, char *msg, size_t msglen);
+/* Call often (after lcm_handle_timeout): flushes, rotates, publishes status. */
+ht_logger_err ht_logger_tick(struct ht_logger *l, int64_t now_mono_us);
+void ht_logger_get_stats(const struct ht_logger *l, struct ht_logger_stats *s);
+const char *ht_logger_current_file(const struct ht_logger *l);
+void ht_logger_destroy(struct ht_logger *l); /* flushes and closes */
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,397 @@
+/* ht-launch: starts every process of a session and supervises them.
+ *   ht-launch run CONFIG       drivers (or emulators), filter, logger from a config file
+ *   ht-launch demo [options]   the same with two emulated sensors, HAND and INDEX
+ *   ht-launch check CONFIG     validate a config and print the plan
+ * A child that dies is restarted with backoff; Ctrl-C (SIGINT/SIGTERM) stops
+ * all cleanly: drivers first, the logger last, so the log keeps everything. */
+#include <errno.h>
+#include <getopt.h>
+#include <limits.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "config.h"
+#include "ht_lcm.h"
+#include "ht_log.h"
+#include "ht_time.h"
+
+#define MAX_CHILDREN (2 * HT_CFG_MAX_SENSORS + 4)
+#define MAX_ARGS 40
+
+enum role { ROLE_EMULATOR = 0, ROLE_LOGGER = 1, ROLE_FILTER = 2, ROLE_DRIVER = 3 };
+
+struct child {
+    char name[96];
+    enum role role;
+    char *argv[MAX_ARGS];
+    int argc;
+    char store[MAX_ARGS][600];
+    pid_t pid;
+    int restarts;
+    int64_t started_us, restart_at_us;
+    int backoff_ms;
+    char wait_path[600]; /* start only once this exists (emulator pty link) */
+};
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int s)
+{
+    (void)s;
+    g_stop = 1;
+}
+
+static struct child g_ch[MAX_CHILDREN];
+static int g_n;
+static char g_bindir[400];
+static char g_state_file[PATH_MAX + 32];
+
+static struct child *add_child(const char *name, enum role role, const char *exe)
+{
+    struct child *c = &g_ch[g_n++];
+    memset(c, 0, sizeof *c);
+    snprintf(c->name, sizeof c->name, "%s", name);
+    c->role = role;
+    c->backoff_ms = 250;
+    snprintf(c->store[0], sizeof c->store[0], "%s/%s", g_bindir, exe);
+    c->argv[c->argc] = c->store[c->argc];
+    c->argc++;
+    return c;
+}
+
+static void arg(struct child *c, const char *a)
+{
+    if (c->argc >= MAX_ARGS - 1)
+        return;
+    snprintf(c->store[c->argc], sizeof c->store[0], "%s", a);
+    c->argv[c->argc] = c->store[c->argc];
+    c->argc++;
+    c->argv[c->argc] = NULL;
+}
+
+static void argf(struct child *c, const char *fmt, double v) __attribute__((format(printf, 2, 0)));
+static void argf(struct child *c, const char *fmt, double v)
+{
+    char b[64];
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+    snprintf(b, sizeof b, fmt, v); /* fmt is always a literal at the call sites */
+#pragma GCC diagnostic pop
+    arg(c, b);
+}
+
+static void write_state(void)
+{
+    if (!g_state_file[0])
+        return;
+    char tmp[PATH_MAX + 64];
+    snprintf(tmp, sizeof tmp, "%s.tmp", g_state_file);
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return;
+    fprintf(f, "{\"launcher_pid\": %d, \"children\": [", (int)getpid());
+    for (int i = 0; i < g_n; i++)
+        fprintf(f, "%s{\"name\": \"%s\", \"pid\": %d, \"restarts\": %d}", i ? ", " : "", g_ch[i].name,
+                (int)g_ch[i].pid, g_ch[i].restarts);
+    fprintf(f, "]}\n");
+    fclose(f);
+    rename(tmp, g_state_file);
+}
+
+static int start_child(struct child *c)
+{
+    if (c->wait_path[0]) {
+        for (int i = 0; i < 100 && access(c->wait_path, F_OK) != 0; i++)
+            usleep(20000);
+    }
+    pid_t pid = fork();
+    if (pid < 0) {
+        HT_ERROR("fork %s: %s", c->name, strerror(errno));
+        return -1;
+    }
+    if (pid == 0) {
+        setpgid(0, 0); /* Ctrl-C reaches the launcher only; it stops the children in order */
+        execv(c->argv[0], c->argv);
+        fprintf(stderr, "ht-launch: cannot run %s: %s\n", c->argv[0], strerror(errno));
+        _exit(127);
+    }
+    c->pid = pid;
+    c->started_us = ht_mono_us();
+    HT_INFO("started %s (pid %d)", c->name, (int)pid);
+    write_state();
+    return 0;
+}
+
+static void stop_child(struct child *c)
+{
+    if (c->pid <= 0)
+        return;
+    kill(c->pid, SIGTERM);
+    int64_t end = ht_mono_us() + 5000000;
+    int st;
+    while (ht_mono_us() < end) {
+        pid_t r = waitpid(c->pid, &st, WNOHANG);
+        if (r == c->pid || (r < 0 && errno == ECHILD)) {
+            c->pid = 0;
+            return;
+        }
+        usleep(10000);
+    }
+    HT_WARN("%s did not stop within 5 s: SIGKILL", c->name);
+    kill(c->pid, SIGKILL);
+    waitpid(c->pid, &st, 0);
+    c->pid = 0;
+}
+
+static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir, const char *session_id,
+                       const char *cfg_path)
+{
+    g_n = 0;
+    for (int i = 0; i < cfg->n_sensors; i++) {
+        const struct ht_sensor_cfg *s = &cfg->sensors[i];
+        if (strcmp(s->port, "emulator") != 0)
+            continue;
+        char name[96];
+        snprintf(name, sizeof name, "emulator-%s", s->name);
+        struct child *c = add_child(name, ROLE_EMULATOR, "ht-yost-emulator");
+        char link[600], stats[600];
+        snprintf(link, sizeof link, "%s/tty%s", session_dir, s->name);
+        snprintf(stats, sizeof stats, "%s/emulator-%s.json", session_dir, s->name);
+        arg(c, "--link"), arg(c, link), arg(c, "--sensor"), arg(c, s->name);
+        arg(c, "--source"), arg(c, s->emu_source), arg(c, "--stats-file"), arg(c, stats);
+        arg(c, "--seed"), argf(c, "%.0f", s->emu_seed), arg(c, "--phase"), argf(c, "%g", s->emu_phase_s);
+        arg(c, "--serial"), argf(c, "%.0f", (double)(0x10000000u + (unsigned)i));
+    }
+    struct child *lg = add_child("logger", ROLE_LOGGER, "ht-logger");
+    arg(lg, "--dir"), arg(lg, session_dir), arg(lg, "--session-id"), arg(lg, session_id);
+    arg(lg, "--flush-ms"), argf(lg, "%.0f", cfg->flush_ms);
+    if (cfg_path)
+        arg(lg, "--config"), arg(lg, cfg_path);
+    if (cfg->rotate_mb > 0)
+        arg(lg, "--rotate-mb"), argf(lg, "%g", cfg->rotate_mb);
+    if (cfg->rotate_s > 0)
+        arg(lg, "--rotate-s"), argf(lg, "%g", cfg->rotate_s);
+    struct child *fl = add_child("filter", ROLE_FILTER, "ht-filter");
+    arg(fl, "--modes"), arg(fl, cfg->modes), arg(fl, "--diag-every"), argf(fl, "%.0f", cfg->diag_every);
+    for (int i = 0; i < cfg->n_sensors; i++) {
+        const struct ht_sensor_cfg *s = &cfg->sensors[i];
+        char name[96];
+        snprintf(name, sizeof name, "driver-%s", s->name);
+        struct child *c = add_child(name, ROLE_DRIVER, "ht-yost-driver");
+        char port[600];
+        if (strcmp(s->port, "emulator") == 0) {
+            snprintf(port, sizeof port, "%s/tty%s", session_dir, s->name);
+            snprintf(c->wait_path, sizeof c->wait_path, "%s", port);
+        } else {
+            snprintf(port, sizeof port, "%s", s->port);
+        }
+        arg(c, "--port"), arg(c, port), arg(c, "--sensor"), arg(c, s->name), arg(c, "--rate"),
+            argf(c, "%g", s->rate_hz), arg(c, "--baud"), argf(c, "%.0f", s->baud), arg(c, "--wait");
+        if (s->serial[0])
+            arg(c, "--serial"), arg(c, s->serial);
+    }
+}
+
+static void print_plan(void)
+{
+    for (int i = 0; i < g_n; i++) {
+        fprintf(stderr, "  %-18s", g_ch[i].name);
+        for (int k = 0; k < g_ch[i].argc; k++)
+            fprintf(stderr, " %s", g_ch[i].argv[k]);
+        fputc('\n', stderr);
+    }
+}
+
+static int supervise(double duration_s)
+{
+    for (int i = 0; i < g_n; i++)
+        if (start_child(&g_ch[i]) != 0)
+            return 1;
+    int64_t t0 = ht_mono_us();
+    while (!g_stop) {
+        if (duration_s > 0 && ht_mono_us() - t0 > (int64_t)(duration_s * 1e6))
+            break;
+        int st;
+        pid_t pid;
+        while ((pid = waitpid(-1, &st, WNOHANG)) > 0) {
+            for (int i = 0; i < g_n; i++) {
+                struct child *c = &g_ch[i];
+                if (c->pid != pid)
+                    continue;
+                c->pid = 0;
+                int64_t ran = ht_mono_us() - c->started_us;
+                if (ran > 30000000)
+                    c->backoff_ms = 250; /* it had been healthy: start the backoff over */
+                if (WIFEXITED(st) && WEXITSTATUS(st) == 2) {
+                    HT_ERROR("%s exited 2 (bad option or configuration): not restarting; stopping the session",
+                             c->name);
+                    g_stop = 1;
+                    break;
+                }
+                HT_WARN("%s (pid %d) %s %d; restarting in %d ms", c->name, (int)pid,
+                        WIFSIGNALED(st) ? "killed by signal" : "exited with status",
+                        WIFSIGNALED(st) ? WTERMSIG(st) : WEXITSTATUS(st), c->backoff_ms);
+                c->restart_at_us = ht_mono_us() + (int64_t)c->backoff_ms * 1000;
+                c->backoff_ms = c->backoff_ms * 2 > 10000 ? 10000 : c->backoff_ms * 2;
+            }
+        }
+        for (int i = 0; i < g_n && !g_stop; i++) {
+            struct child *c = &g_ch[i];
+            if (c->pid == 0 && c->restart_at_us && ht_mono_us() >= c->restart_at_us) {
+                c->restart_at_us = 0;
+                c->restarts++;
+                start_child(c);
+            }
+        }
+        usleep(20000);
+    }
+    HT_INFO("stopping the session");
+    const enum role order[] = {ROLE_DRIVER, ROLE_EMULATOR, ROLE_FILTER, ROLE_LOGGER};
+    for (int r = 0; r < 4; r++)
+        for (int i = 0; i < g_n; i++)
+            if (g_ch[i].role == order[r])
+                stop_child(&g_ch[i]);
+    write_state();
+    return 0;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: ht-launch run CONFIG [--session-dir DIR]\n"
+               "       ht-launch check CONFIG\n"
+               "       ht-launch demo [--seconds S] [--session-dir DIR] [--modes LIST] [--rate HZ]\n"
+               "Starts drivers (or emulators), the filter and the logger as separate processes,\n"
+               "restarts a child that dies (with backoff) and stops all cleanly on Ctrl-C.\n"
+               "The session directory gets the log (<id>.lcm), launcher.json and the effective config.\n");
+}
+
+int main(int argc, char **argv)
+{
+    ht_log_init("ht-launch");
+    if (argc < 2 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    const char *cmd = argv[1];
+    char exe[PATH_MAX];
+    ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (k <= 0 || k >= (ssize_t)sizeof g_bindir) {
+        HT_ERROR("cannot find my own directory");
+        return 1;
+    }
+    exe[k] = 0;
+    *strrchr(exe, '/') = 0;
+    memcpy(g_bindir, exe, strlen(exe) + 1); /* k < sizeof g_bindir checked above */
+
+    static struct ht_session_cfg cfg;
+    ht_session_cfg_default(&cfg);
+    const char *cfg_path = NULL, *session_dir = NULL;
+    double seconds = 30, rate = 100;
+    const char *modes = NULL;
+    static const struct option opts[] = {{"session-dir", required_argument, 0, 'd'}, {"seconds", required_argument, 0, 't'},
+                                         {"modes", required_argument, 0, 'm'},       {"rate", required_argument, 0, 'r'},
+                                         {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
+    optind = 2;
+    int c;
+    while ((c = getopt_long(argc, argv, "d:t:m:r:vqh", opts, NULL)) != -1) {
+        char *end = NULL;
+        switch (c) {
+        case 'd': session_dir = optarg; break;
+        case 't': seconds = strtod(optarg, &end); break;
+        case 'm': modes = optarg; break;
+        case 'r': rate = strtod(optarg, &end); break;
+        case 'v': ht_log_adjust(1); break;
+        case 'q': ht_log_adjust(-1); break;
+        case 'h': usage(stdout); return 0;
+        default: usage(stderr); return 2;
+        }
+        if (end && (*end || end == optarg)) {
+            HT_ERROR("-%c: '%s' is not a number", c, optarg);
+            return 2;
+        }
+    }
+    char msg[1024];
+    static char demo_cfg[4096];
+    if (strcmp(cmd, "run") == 0 || strcmp(cmd, "check") == 0) {
+        if (optind >= argc) {
+            HT_ERROR("%s: CONFIG file expected", cmd);
+            return 2;
+        }
+        cfg_path = argv[optind];
+        if (ht_session_cfg_load(&cfg, cfg_path, msg, sizeof msg) != 0) {
+            HT_ERROR("%s", msg);
+            return 2;
+        }
+    } else if (strcmp(cmd, "demo") == 0) {
+        if (!(seconds > 0) || !(rate >= 1 && rate <= 1000)) {
+            HT_ERROR("demo: --seconds must be > 0 and --rate in 1..1000");
+            return 2;
+        }
+        snprintf(demo_cfg, sizeof demo_cfg,
+                 "# the demo: two emulated Yost sensors on ptys\n[session]\nmodes = %s\nduration_s = %g\n"
+                 "[sensor HAND]\nport = emulator\nrate_hz = %g\nemulator_seed = 1\n"
+                 "[sensor INDEX]\nport = emulator\nrate_hz = %g\nemulator_seed = 2\nemulator_phase_s = 0.37\n",
+                 modes ? modes : "robust,gmv,gmv-d,gmvdmk", seconds, rate, rate);
+        if (ht_session_cfg_parse(&cfg, "(demo)", demo_cfg, msg, sizeof msg) != 0) {
+            HT_ERROR("%s", msg);
+            return 2;
+        }
+    } else {
+        HT_ERROR("unknown command '%s' (run, check, demo)", cmd);
+        return 2;
+    }
+    if (cfg.lcm_url[0])
+        setenv("LCM_DEFAULT_URL", cfg.lcm_url, 1);
+    char sid[64], dir[PATH_MAX];
+    time_t now = time(NULL);
+    struct tm tm;
+    gmtime_r(&now, &tm);
+    strftime(sid, sizeof sid, "%Y%m%dT%H%M%SZ", &tm);
+    snprintf(sid + strlen(sid), sizeof sid - strlen(sid), "-%d", (int)getpid());
+    if (session_dir)
+        snprintf(dir, sizeof dir, "%s", session_dir);
+    else
+        snprintf(dir, sizeof dir, "%s/%s", cfg.log_dir, sid);
+    build_plan(&cfg, dir, sid, NULL);
+    if (strcmp(cmd, "check") == 0) {
+        fprintf(stderr, "%s: valid; %d sensor(s); would run:\n", cfg_path, cfg.n_sensors);
+        print_plan();
+        return 0;
+    }
+    char mk[PATH_MAX + 16];
+    snprintf(mk, sizeof mk, "%s", dir);
+    for (char *p = mk + 1; *p; p++)
+        if (*p == '/') {
+            *p = 0;
+            mkdir(mk, 0777);
+            *p = '/';
+        }
+    if (mkdir(mk, 0777) != 0 && errno != EEXIST) {
+        HT_ERROR("%s: %s", dir, strerror(errno));
+        return 1;
+    }
+    char eff[PATH_MAX + 32];
+    snprintf(eff, sizeof eff, "%s/session.conf", dir);
+    FILE *f = fopen(eff, "w");
+    if (f) {
+        fputs(cfg.text, f);
+        fclose(f);
+    }
+    build_plan(&cfg, dir, sid, eff);
+    snprintf(g_state_file, sizeof g_state_file, "%s/launcher.json", dir);
+    HT_INFO("session %s in %s (LCM %s)", sid, dir, ht_lcm_url(NULL));
+    print_plan();
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    int rc = supervise(cfg.duration_s);
+    printf("%s\n", dir); /* for scripts: where the session went */
+    return rc;
+}

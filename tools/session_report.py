@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Orientation error of a recorded session against the emulator's truth, with a plot.
+
+usage: session_report.py LOG [--out DIR] [--max-rmse-deg X --mode M] [--skip-s S]
+
+Matches ORIENT_* estimates to TRUTH_* by sensor and device time stamp. The
+filters' reference frame is the sensor frame at their start, so each filter
+run (also after a restart: INITIALIZING -> VALID) is aligned to the truth once,
+at its first valid estimate (a tare; no later fitting). Prints a Markdown
+table; writes DIR/error.png and DIR/report.json.
+"""
+import argparse, json, math, os, sys
+
+import lcm
+import numpy as np
+from ht import ground_truth_t, orient_t
+
+FLAG_VALID, FLAG_INIT = 1, 2
+
+
+def qmul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return (w1*w2 - x1*x2 - y1*y2 - z1*z2, w1*x2 + x1*w2 + y1*z2 - z1*y2,
+            w1*y2 - x1*z2 + y1*w2 + z1*x2, w1*z2 + x1*y2 - y1*x2 + z1*w2)
+
+
+def conj(q):
+    return (q[0], -q[1], -q[2], -q[3])
+
+
+def angle_deg(a, b):
+    d = qmul(conj(a), b)
+    return math.degrees(2 * math.atan2(math.sqrt(d[1]**2 + d[2]**2 + d[3]**2), abs(d[0])))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('log')
+    ap.add_argument('--out')
+    ap.add_argument('--skip-s', type=float, default=0.5, help='after each alignment, skip this long')
+    ap.add_argument('--max-rmse-deg', type=float)
+    ap.add_argument('--mode', default='robust')
+    a = ap.parse_args()
+    truth = {}
+    est = {}
+    for ev in lcm.EventLog(a.log, 'r'):
+        if ev.channel.startswith('TRUTH_'):
+            g = ground_truth_t.decode(ev.data)
+            if g.valid:
+                truth[(g.sensor, g.device_utime & 0xFFFFFFFF)] = tuple(g.q_wxyz)
+        elif ev.channel.startswith('ORIENT_'):
+            o = orient_t.decode(ev.data)
+            est.setdefault((o.sensor, o.mode), []).append((o.utime, o.device_utime & 0xFFFFFFFF, tuple(o.q_wxyz), o.flags))
+    if not truth:
+        sys.exit(f'session_report: no TRUTH_* in {a.log} (not an emulated session?)')
+    rows, series = [], {}
+    for (sensor, mode), lst in sorted(est.items()):
+        align, t_align, errs, ts = None, None, [], []
+        prev_valid = False
+        for utime, dev, q, flags in lst:
+            valid = bool(flags & FLAG_VALID)
+            tq = truth.get((sensor, dev))
+            if not valid or tq is None:
+                prev_valid = prev_valid and valid
+                continue
+            if not prev_valid or align is None:  # start or restart of a filter: tare once
+                align, t_align = qmul(tq, conj(q)), utime
+            prev_valid = True
+            if (utime - t_align) * 1e-6 < a.skip_s:
+                continue
+            e = angle_deg(tq, qmul(align, q))
+            errs.append(e)
+            ts.append(utime)
+        if not errs:
+            continue
+        e = np.array(errs)
+        rows.append({'sensor': sensor, 'mode': mode, 'rmse_deg': float(np.sqrt(np.mean(e**2))),
+                     'max_deg': float(e.max()), 'samples': len(e)})
+        series[(sensor, mode)] = (np.array(ts), e)
+    print('| sensor | mode | RMSE vs truth (deg) | max (deg) | samples |')
+    print('|---|---|---:|---:|---:|')
+    for r in rows:
+        print(f"| {r['sensor']} | {r['mode']} | {r['rmse_deg']:.2f} | {r['max_deg']:.2f} | {r['samples']} |")
+    if a.out:
+        os.makedirs(a.out, exist_ok=True)
+        with open(os.path.join(a.out, 'report.json'), 'w') as f:
+            json.dump(rows, f, indent=1)
+        import matplotlib
+        matplotlib.use('Agg')
+        import matplotlib.pyplot as plt
+        sensors = sorted({s for s, _ in series})
+        fig, axes = plt.subplots(len(sensors), 1, figsize=(10, 3.2 * len(sensors)), squeeze=False, sharex=True)
+        t0 = min(t[0] for t, _ in series.values())
+        for ax, s in zip(axes[:, 0], sensors):
+            for (sensor, mode), (t, e) in sorted(series.items()):
+                if sensor == s:
+                    ax.plot((t - t0) * 1e-6, e, lw=0.8, label=mode)
+            ax.set_ylabel(f'{s} error (deg)')
+            ax.set_yscale('log')
+            ax.grid(alpha=0.3)
+            ax.legend(loc='upper left', ncol=4, fontsize=8)
+        axes[-1, 0].set_xlabel('time (s)')
+        fig.suptitle('Orientation error vs the emulator truth')
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out, 'error.png'), dpi=90)
+        print(f"plot: {os.path.join(a.out, 'error.png')}")
+    if a.max_rmse_deg is not None:
+        mine = [r for r in rows if r['mode'] == a.mode]
+        if not mine:
+            sys.exit(f'session_report: no estimates of mode {a.mode}')
+        if any(r['rmse_deg'] > a.max_rmse_deg for r in mine):
+            sys.exit(f'session_report: mode {a.mode} above {a.max_rmse_deg} deg')
+
+
+if __name__ == '__main__':
+    main()
