@@ -3,6 +3,7 @@
  * BROAD / FIUMARGDB CSV file. Output: an LCM log of ORIENT_* (and
  * FILTER_DIAG_*) events and/or a CSV of estimates. */
 #include <errno.h>
+#include <math.h>
 #include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +21,17 @@
 #include "ht_log.h"
 
 #define MAX_SENSORS 64
+#define RING 8192 /* new estimates kept per sensor and mode for --compare */
+
+struct ring_entry {
+    int64_t seq;
+    double q[4];
+};
+
+struct cmp_stats {
+    int64_t n, identical;
+    double max_deg, sum_deg;
+};
 
 struct run {
     ht_filter_mode modes[HT_MODE_COUNT_];
@@ -33,6 +45,10 @@ struct run {
     int64_t n_in, n_rejected, n_out;
     int progress;
     int last_pct;
+    int compare;
+    struct ring_entry *ring[MAX_SENSORS][HT_MODE_COUNT_];
+    struct cmp_stats cmp[MAX_SENSORS][HT_MODE_COUNT_];
+    int64_t cmp_unmatched, cmp_other_mode;
 };
 
 static void usage(FILE *f)
@@ -48,6 +64,8 @@ static void usage(FILE *f)
                "                       ORIENT_<SENSOR>_<MODE> / FILTER_DIAG_<SENSOR>_<MODE> for the others\n"
                "      --no-diag        leave FILTER_DIAG_* out of the log\n"
                "      --no-progress    no progress bar (default: shown when stderr is a terminal)\n"
+               "      --compare        (LCM log input) compare with the ORIENT_* estimates recorded in it:\n"
+               "                       max/mean angle difference per sensor and mode\n"
                "  -v, -q               more / less logging\n"
                "  -h, --help\n");
 }
@@ -89,6 +107,13 @@ static int sensor_index(struct run *r, const char *name)
         r->filters[i][k] = ht_filter_create(&p, NULL, NULL, 0);
         if (!r->filters[i][k])
             return -1;
+        if (r->compare) {
+            r->ring[i][k] = calloc(RING, sizeof(struct ring_entry));
+            if (!r->ring[i][k])
+                return -1;
+            for (int j = 0; j < RING; j++)
+                r->ring[i][k][j].seq = -1;
+        }
     }
     return i;
 }
@@ -121,6 +146,11 @@ static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
         if (ht_filter_step(r->filters[si][k], &s, &o, &d) != HT_FILTER_OK && k == 0)
             r->n_rejected++;
         const char *mname = ht_filter_mode_name(r->modes[k]);
+        if (r->compare) {
+            struct ring_entry *e = &r->ring[si][k][(uint64_t)m->seq % RING];
+            e->seq = m->seq;
+            memcpy(e->q, o.q_wxyz, sizeof e->q);
+        }
         if (r->csv)
             fprintf(r->csv, "%s,%s,%lld,%lld,%.9f,%.9f,%.9f,%.9f,%u\n", m->sensor, mname, (long long)m->seq,
                     (long long)s.t_us, o.q_wxyz[0], o.q_wxyz[1], o.q_wxyz[2], o.q_wxyz[3], o.flags);
@@ -143,6 +173,63 @@ static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
             }
         }
     }
+}
+
+/* A recorded estimate from the input log vs the one this build just made. */
+static void compare_recorded(struct run *r, const ht_orient_t *o)
+{
+    ht_filter_mode m;
+    int si = -1, k = -1;
+    for (int i = 0; i < r->n_sensors; i++)
+        if (strcmp(r->sensors[i], o->sensor) == 0)
+            si = i;
+    if (ht_filter_mode_parse(o->mode, &m) == 0)
+        for (int j = 0; j < r->n_modes; j++)
+            if (r->modes[j] == m)
+                k = j;
+    if (k < 0) {
+        r->cmp_other_mode++;
+        return;
+    }
+    if (si < 0) {
+        r->cmp_unmatched++;
+        return;
+    }
+    const struct ring_entry *e = &r->ring[si][k][(uint64_t)o->seq % RING];
+    if (e->seq != o->seq) {
+        r->cmp_unmatched++;
+        return;
+    }
+    const double *a = e->q, *b = o->q_wxyz;
+    double w = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    double x = a[0] * b[1] - a[1] * b[0] - a[2] * b[3] + a[3] * b[2];
+    double y = a[0] * b[2] + a[1] * b[3] - a[2] * b[0] - a[3] * b[1];
+    double z = a[0] * b[3] - a[1] * b[2] + a[2] * b[1] - a[3] * b[0];
+    struct cmp_stats *c = &r->cmp[si][k];
+    int same = memcmp(a, b, 4 * sizeof(double)) == 0;
+    double deg = same ? 0.0 : 2.0 * atan2(sqrt(x * x + y * y + z * z), fabs(w)) * 57.29577951308232;
+    c->n++;
+    c->identical += same;
+    c->sum_deg += deg;
+    if (deg > c->max_deg)
+        c->max_deg = deg;
+}
+
+static void print_compare(const struct run *r)
+{
+    printf("| sensor | mode | compared | bit-identical | max diff (deg) | mean diff (deg) |\n");
+    printf("|---|---|---:|---:|---:|---:|\n");
+    for (int i = 0; i < r->n_sensors; i++)
+        for (int k = 0; k < r->n_modes; k++) {
+            const struct cmp_stats *c = &r->cmp[i][k];
+            if (!c->n)
+                continue;
+            printf("| %s | %s | %lld | %lld | %.3g | %.3g |\n", r->sensors[i], ht_filter_mode_name(r->modes[k]),
+                   (long long)c->n, (long long)c->identical, c->max_deg, c->sum_deg / (double)c->n);
+        }
+    if (r->cmp_unmatched || r->cmp_other_mode)
+        printf("(%lld recorded estimates had no counterpart, %lld were of modes not replayed)\n",
+               (long long)r->cmp_unmatched, (long long)r->cmp_other_mode);
 }
 
 static void progress(struct run *r, double frac)
@@ -216,6 +303,12 @@ static int run_log(struct run *r, const char *path)
             } else {
                 n_bad++;
             }
+        } else if (r->compare && strncmp(ev->channel, "ORIENT_", 7) == 0) {
+            ht_orient_t o;
+            if (ht_orient_t_decode(ev->data, 0, ev->datalen, &o) >= 0) {
+                compare_recorded(r, &o);
+                ht_orient_t_decode_cleanup(&o);
+            }
         }
         lcm_eventlog_free_event(ev);
         if ((n_events & 1023) == 0 && size > 0)
@@ -239,6 +332,7 @@ int main(int argc, char **argv)
     static const struct option opts[] = {{"mode", required_argument, 0, 'm'},    {"sensor", required_argument, 0, 's'},
                                          {"out-csv", required_argument, 0, 'o'}, {"out-log", required_argument, 0, 'l'},
                                          {"no-diag", no_argument, 0, 'D'},       {"no-progress", no_argument, 0, 'P'},
+                                         {"compare", no_argument, 0, 'C'},
                                          {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     struct run r;
     memset(&r, 0, sizeof r);
@@ -259,6 +353,7 @@ int main(int argc, char **argv)
         case 'l': log_path = optarg; break;
         case 'D': r.diag = 0; break;
         case 'P': r.progress = 0; break;
+        case 'C': r.compare = 1; break;
         case 'v': ht_log_adjust(+1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -286,9 +381,13 @@ int main(int argc, char **argv)
     int rc = (len > 4 && strcmp(in + len - 4, ".csv") == 0) ? run_csv(&r, in, sensor) : run_log(&r, in);
     HT_INFO("%lld samples in, %lld rejected, %d sensor(s) x %d mode(s), %lld events out", (long long)r.n_in,
             (long long)r.n_rejected, r.n_sensors, r.n_modes, (long long)r.n_out);
+    if (r.compare)
+        print_compare(&r);
     for (int i = 0; i < r.n_sensors; i++)
-        for (int k = 0; k < r.n_modes; k++)
+        for (int k = 0; k < r.n_modes; k++) {
             ht_filter_destroy(r.filters[i][k]);
+            free(r.ring[i][k]);
+        }
     if (r.csv && r.csv != stdout)
         fclose(r.csv);
     if (r.out)

@@ -61,3 +61,16 @@ if(HT_BUILD_FUZZ)
   target_link_options(fuzz_yost PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_yost PRIVATE m ht_warnings)
 endif()
+
+# End-to-end: the whole pipeline as separate processes over real LCM.
+set(_port 7861)
+foreach(case demo restart logplayer)
+  add_test(NAME e2e_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+           ${CMAKE_CURRENT_SOURCE_DIR}/e2e/pipeline_test.py ${case} ${_port})
+  set_tests_properties(e2e_${case} PROPERTIES LABELS "e2e;lcm" TIMEOUT 180 ENVIRONMENT "${_pyenv}")
+  math(EXPR _port "${_port} + 1")
+endforeach()
+add_test(NAME e2e_netns_two_hosts COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/netns_test.sh
+         ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/.venv/bin/python 7891)
+set_tests_properties(e2e_netns_two_hosts PROPERTIES LABELS "e2e;lcm" TIMEOUT 120 ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}"
+                     SKIP_REGULAR_EXPRESSION "SKIP:")

@@ -441,8 +441,20 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
             publish_status(d);
     }
     if (d->open) {
+        /* stop the stream, and publish what was already on the wire: no sample sent is lost */
         send_cmd(d, HT_YOST_START_WIRED, HT_YOST_CMD_STOP_STREAM, NULL, 0);
-        drain(d, 30, 200);
+        int64_t end = ht_mono_us() + 300000;
+        while (ht_mono_us() < end) {
+            ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, 50);
+            if (k <= 0)
+                break;
+            for (ssize_t off = 0; off < k;) {
+                off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
+                struct ht_yost_frame fr;
+                while (ht_yost_framer_next(&d->framer, &fr))
+                    handle_frame(d, &fr);
+            }
+        }
         close_port(d);
     }
     d->state = HT_DRIVER_STATUS_T_STATE_STOPPED;

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The lab-network deployment on one machine: two network namespaces joined by
+# a veth pair are two hosts. Host A runs the emulated sensors and their
+# drivers; host B runs the filter and the logger. LCM multicast with ttl=1
+# crosses the link; the log on B must hold every sample A sent.
+# Needs root (ip netns); prints SKIP and exits 0 otherwise.
+set -u
+bin=$1; pybin=$2; port=${3:-7871}
+if [ "$(id -u)" != 0 ] || ! ip netns add ht-probe-$$ 2>/dev/null; then
+  echo "SKIP: netns test needs root and 'ip netns' (not available here)"; exit 0
+fi
+ip netns del ht-probe-$$
+A=ht-a-$$; B=ht-b-$$
+tmp=$(mktemp -d)
+cleanup() {
+  ip netns pids $A 2>/dev/null | xargs -r kill 2>/dev/null
+  ip netns pids $B 2>/dev/null | xargs -r kill 2>/dev/null
+  sleep 0.3
+  ip netns del $A 2>/dev/null; ip netns del $B 2>/dev/null
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+ip netns add $A && ip netns add $B || fail "cannot create namespaces"
+ip link add ht-va-$$ type veth peer name ht-vb-$$ || fail "cannot create the veth pair"
+ip link set ht-va-$$ netns $A; ip link set ht-vb-$$ netns $B
+ip -n $A addr add 10.213.77.1/24 dev ht-va-$$; ip -n $B addr add 10.213.77.2/24 dev ht-vb-$$
+for ns in $A $B; do ip -n $ns link set lo up; done
+ip -n $A link set ht-va-$$ up multicast on; ip -n $B link set ht-vb-$$ up multicast on
+ip -n $A route add 224.0.0.0/4 dev ht-va-$$; ip -n $B route add 224.0.0.0/4 dev ht-vb-$$
+url="udpm://239.255.76.67:$port?ttl=1"
+echo "host A 10.213.77.1 (sensors), host B 10.213.77.2 (filter, logger); LCM $url"
+ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-logger" --dir "$tmp/log" --session-id netns -q & lg=$!
+ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-filter" --modes robust -q & fl=$!
+sleep 0.5
+emus=""
+for s in HAND INDEX; do
+  ip netns exec $A env LCM_DEFAULT_URL="$url" "$bin/ht-yost-emulator" --link "$tmp/tty$s" --sensor $s \
+     --stats-file "$tmp/emu-$s.json" -q &
+  emus="$emus $!"
+done
+sleep 0.5
+ip netns exec $A env LCM_DEFAULT_URL="$url" "$bin/ht-yost-driver" --port "$tmp/ttyHAND" --sensor HAND -q & d1=$!
+ip netns exec $A env LCM_DEFAULT_URL="$url" "$bin/ht-yost-driver" --port "$tmp/ttyINDEX" --sensor INDEX -q & d2=$!
+sleep 5
+kill $d1 $d2; wait $d1 $d2
+kill $emus; wait $emus   # final counters
+sleep 0.5
+kill $fl; wait $fl
+kill $lg; wait $lg
+"$pybin" - "$tmp" <<'PY' || exit 1
+import json, sys, lcm
+from ht import imu_t, orient_t
+tmp = sys.argv[1]
+imu, orient = {}, {}
+for ev in lcm.EventLog(f'{tmp}/log/netns.lcm', 'r'):
+    if ev.channel.startswith('IMU_'):
+        m = imu_t.decode(ev.data); imu.setdefault(m.sensor, []).append(m.seq)
+    elif ev.channel.startswith('ORIENT_'):
+        o = orient_t.decode(ev.data); orient.setdefault(o.sensor, 0); orient[o.sensor] += 1
+ok = True
+for s in ('HAND', 'INDEX'):
+    sent = json.load(open(f'{tmp}/emu-{s}.json'))['packets_sent']
+    got = len(imu.get(s, []))
+    good = got == sent and imu[s] == list(range(got)) and orient.get(s, 0) == got and got > 300
+    print(f"{'ok' if good else 'FAIL'}: {s}: host B logged {got} IMU samples of {sent} sent on host A, "
+          f"{orient.get(s, 0)} estimates made on host B")
+    ok &= good
+sys.exit(0 if ok else 1)
+PY
+echo "netns: passed"

@@ -1,0 +1,134 @@
+#!/usr/bin/env python3
+"""End-to-end: emulators -> drivers -> filter -> logger as separate processes over real LCM.
+
+usage: pipeline_test.py CASE PORT   (CASE: demo, restart, logplayer)
+"""
+import glob, json, os, re, signal, subprocess, sys, tempfile, time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'pty'))
+from harness import BIN, Bus, Proc, check, fail, read_json
+import lcm
+from ht import imu_t, orient_t, session_t, hand_pose_t
+
+case, port = sys.argv[1], int(sys.argv[2])
+url = f'udpm://239.255.76.67:{port}?ttl=0'
+env = dict(os.environ, LCM_DEFAULT_URL=url)
+src = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+tmp = tempfile.mkdtemp(prefix=f'ht-e2e-{case}-')
+sess = os.path.join(tmp, 'session')
+
+
+def launch(seconds, *extra):
+    return Proc([os.path.join(BIN, 'ht-launch'), 'demo', '--seconds', str(seconds), '--session-dir', sess,
+                 '--modes', 'robust,gmv', *extra], env=env, name='ht-launch')
+
+
+def read_log(path):
+    counts, first = {}, None
+    imu, orient, pose = {}, {}, 0
+    for ev in lcm.EventLog(path, 'r'):
+        if first is None:
+            first = ev.channel
+        counts[ev.channel] = counts.get(ev.channel, 0) + 1
+        if ev.channel.startswith('IMU_'):
+            m = imu_t.decode(ev.data)
+            imu.setdefault(m.sensor, []).append(m.seq)
+        elif ev.channel.startswith('ORIENT_'):
+            o = orient_t.decode(ev.data)
+            orient.setdefault((o.sensor, o.mode), []).append((ev.timestamp, o.seq, tuple(o.q_wxyz)))
+    return counts, first, imu, orient
+
+
+def log_path():
+    logs = [p for p in glob.glob(os.path.join(sess, '*.lcm')) if not p.endswith('.replay.lcm')]
+    if len(logs) != 1:
+        fail(f'expected one log in {sess}, found {logs}')
+    return logs[0]
+
+
+if case == 'demo':
+    p = launch(8)
+    rc = p.p.wait(60)
+    check(rc == 0, f'ht-launch demo exits 0 (got {rc})')
+    log = log_path()
+    counts, first, imu, orient = read_log(log)
+    check(first == 'HT_SESSION', 'the log starts with the HT_SESSION metadata')
+    for ch in ['IMU_HAND', 'IMU_INDEX', 'ORIENT_HAND', 'ORIENT_INDEX', 'ORIENT_HAND_GMV', 'ORIENT_INDEX_GMV',
+               'FILTER_DIAG_HAND', 'DRIVER_STATUS_HAND', 'DRIVER_STATUS_INDEX', 'TRUTH_HAND', 'TRUTH_INDEX',
+               'HAND_POSE', 'LOGGER_STATUS']:
+        check(counts.get(ch, 0) > 0, f'the log has {ch} ({counts.get(ch, 0)} events)')
+    for s in ('HAND', 'INDEX'):
+        emu = read_json(os.path.join(sess, f'emulator-{s}.json'))
+        n = len(imu[s])
+        check(n == emu['packets_sent'], f'{s}: {n} IMU samples logged = {emu["packets_sent"]} sent by the emulator')
+        check(imu[s] == list(range(n)), f'{s}: seq 0..{n - 1} without gaps')
+        check(len(orient[(s, 'robust')]) == n and len(orient[(s, 'gmv')]) == n, f'{s}: one estimate per sample and mode')
+    meta = None
+    for ev in lcm.EventLog(log, 'r'):
+        if ev.channel == 'HT_SESSION':
+            meta = session_t.decode(ev.data)
+    check(meta and sorted(meta.sensors) == ['HAND', 'INDEX'] and all(x > 0 for x in meta.serial_numbers),
+          f'session metadata names the sensors and their serial numbers: {meta.sensors if meta else None}')
+    check('port = emulator' in meta.config and meta.version, 'session metadata holds the config and the version')
+    out = subprocess.run([sys.executable, os.path.join(src, 'tools', 'session_report.py'), log, '--out', tmp,
+                          '--max-rmse-deg', '6', '--mode', 'robust'], capture_output=True, text=True, env=env)
+    print(out.stdout)
+    check(out.returncode == 0, 'robust mode error vs the emulator truth below 6 deg RMSE')
+    # replay into this build: bit-identical
+    r = subprocess.run([os.path.join(BIN, 'ht-filter-offline'), '--compare', '--mode', 'robust,gmv', '--no-progress',
+                        '-l', os.path.join(tmp, 'replay.lcm'), log], capture_output=True, text=True)
+    print(r.stdout)
+    rows = re.findall(r'^\| (\w+) \| ([\w-]+) \| (\d+) \| (\d+) \|', r.stdout, re.M)
+    check(len(rows) == 4, 'replay compared 2 sensors x 2 modes')
+    for sensor, mode, n, same in rows:
+        check(int(n) == len(imu[sensor]) and n == same, f'replay {sensor}/{mode}: {same} of {n} bit-identical')
+elif case == 'restart':
+    p = launch(12)
+    st_path = os.path.join(sess, 'launcher.json')
+    end = time.time() + 10
+    while time.time() < end and not os.path.exists(st_path):
+        time.sleep(0.1)
+    time.sleep(3.0)
+    st = read_json(st_path)
+    pid = next(c['pid'] for c in st['children'] if c['name'] == 'filter')
+    os.kill(pid, signal.SIGKILL)
+    t_kill = time.time()
+    print(f'killed the filter (pid {pid}) with SIGKILL')
+    time.sleep(3.0)
+    st = read_json(st_path)
+    f = next(c for c in st['children'] if c['name'] == 'filter')
+    check(f['restarts'] == 1 and f['pid'] != pid, f'the launcher restarted the filter (pid {f["pid"]}, restarts {f["restarts"]})')
+    rc = p.p.wait(60)
+    check(rc == 0, 'ht-launch exits 0')
+    counts, first, imu, orient = read_log(log_path())
+    after = [t for t, _, _ in orient[('HAND', 'robust')] if t * 1e-6 > t_kill + 1.0]
+    check(len(after) > 300, f'estimates flow again after the restart ({len(after)} ORIENT_HAND after kill + 1 s)')
+    check('restarting' in p.output(), 'the launcher said it restarted the filter')
+elif case == 'logplayer':
+    # record a short demo, then replay its IMU channels through lcm-logplayer into a live filter
+    p = launch(5)
+    check(p.p.wait(60) == 0, 'recorded a session')
+    log = log_path()
+    counts, first, imu, orient = read_log(log)
+    recorded = {(s, q): qq for (s, m), lst in orient.items() if m == 'robust' for _, q, qq in lst}
+    url2 = f'udpm://239.255.76.67:{port + 50}?ttl=0'
+    env2 = dict(os.environ, LCM_DEFAULT_URL=url2)
+    bus = Bus(url2, {'ORIENT_.*': orient_t})
+    filt = Proc([os.path.join(BIN, 'ht-filter'), '--modes', 'robust'], env=env2)
+    time.sleep(0.5)
+    play = subprocess.run(['/usr/bin/lcm-logplayer', '-s', '2', '-e', 'IMU_.*', '-l', url2, log],
+                          capture_output=True, text=True, timeout=60)
+    check(play.returncode == 0, 'lcm-logplayer replayed the log')
+    time.sleep(0.5)
+    filt.stop()
+    bus.close()
+    got = bus.get('ORIENT_HAND') + bus.get('ORIENT_INDEX')
+    n_imu = len(imu['HAND']) + len(imu['INDEX'])
+    check(len(got) >= 0.95 * n_imu, f'the live filter received the replay: {len(got)} estimates for {n_imu} samples')
+    same = sum(1 for _, o in got if recorded.get((o.sensor, o.seq)) == tuple(o.q_wxyz))
+    # bit-identical when nothing was lost on udpm; a lost sample changes the estimates after it
+    need = len(got) if len(got) == n_imu else 0.5 * len(got)
+    check(same >= need, f'{same} of {len(got)} estimates identical to the recorded ones')
+else:
+    fail(f'unknown case {case}')
+print(f'{case}: passed')
