@@ -11,12 +11,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <lcm/eventlog.h>
 
 #include "ht_dataset.h"
 #include "ht_filter.h"
 #include "ht_filter_sample_conv.h"
 #include "ht_channels.h"
+#include "ht_evlog.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
 
@@ -40,7 +40,8 @@ struct run {
     ht_filter *filters[MAX_SENSORS][HT_MODE_COUNT_];
     int n_sensors;
     FILE *csv;
-    lcm_eventlog_t *out;
+    struct ht_evlog *out;
+    char orient_chan[MAX_SENSORS][HT_MODE_COUNT_][96], diag_chan[MAX_SENSORS][HT_MODE_COUNT_][96];
     int diag;
     int64_t n_in, n_rejected, n_out;
     int progress;
@@ -105,7 +106,10 @@ static int sensor_index(struct run *r, const char *name)
         ht_filter_params p;
         ht_filter_params_default(&p, r->modes[k]);
         r->filters[i][k] = ht_filter_create(&p, NULL, NULL, 0);
-        if (!r->filters[i][k])
+        const char *suffix = k == 0 ? NULL : ht_filter_mode_name(r->modes[k]); /* primary: ORIENT_<SENSOR> */
+        if (!r->filters[i][k] ||
+            ht_mode_channel(r->orient_chan[i][k], sizeof r->orient_chan[i][k], "ORIENT_", name, suffix) != 0 ||
+            ht_mode_channel(r->diag_chan[i][k], sizeof r->diag_chan[i][k], "FILTER_DIAG_", name, suffix) != 0)
             return -1;
         if (r->compare) {
             r->ring[i][k] = calloc(RING, sizeof(struct ring_entry));
@@ -120,13 +124,7 @@ static int sensor_index(struct run *r, const char *name)
 
 static void write_event(struct run *r, int64_t ts, const char *chan, void *buf, int len)
 {
-    lcm_eventlog_event_t ev = {0};
-    ev.timestamp = ts;
-    ev.channellen = (int32_t)strlen(chan);
-    ev.channel = (char *)chan;
-    ev.datalen = len;
-    ev.data = buf;
-    if (lcm_eventlog_write_event(r->out, &ev) == 0)
+    if (ht_evlog_write(r->out, ts, chan, buf, len) == 0)
         r->n_out++;
 }
 
@@ -143,7 +141,7 @@ static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
     for (int k = 0; k < r->n_modes; k++) {
         ht_filter_output o;
         ht_filter_diag d;
-        if (ht_filter_step(r->filters[si][k], &s, &o, &d) != HT_FILTER_OK && k == 0)
+        if (ht_filter_step(r->filters[si][k], &s, &o, r->diag ? &d : NULL) != HT_FILTER_OK && k == 0)
             r->n_rejected++;
         const char *mname = ht_filter_mode_name(r->modes[k]);
         if (r->compare) {
@@ -155,21 +153,18 @@ static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
             fprintf(r->csv, "%s,%s,%lld,%lld,%.9f,%.9f,%.9f,%.9f,%u\n", m->sensor, mname, (long long)m->seq,
                     (long long)s.t_us, o.q_wxyz[0], o.q_wxyz[1], o.q_wxyz[2], o.q_wxyz[3], o.flags);
         if (r->out) {
-            char chan[160], buf[4096];
+            char buf[4096];
             ht_orient_t om;
             ht_fill_orient(&om, m, mname, &o);
-            const char *suffix = k == 0 ? NULL : mname; /* primary mode: ORIENT_<SENSOR> */
-            ht_mode_channel(chan, sizeof chan, "ORIENT_", m->sensor, suffix);
             int len = ht_orient_t_encode(buf, 0, sizeof buf, &om);
             if (len > 0)
-                write_event(r, event_ts, chan, buf, len);
+                write_event(r, event_ts, r->orient_chan[si][k], buf, len);
             if (r->diag) {
                 ht_filter_diag_t dm;
                 ht_fill_diag(&dm, m, mname, &d);
-                ht_mode_channel(chan, sizeof chan, "FILTER_DIAG_", m->sensor, suffix);
                 len = ht_filter_diag_t_encode(buf, 0, sizeof buf, &dm);
                 if (len > 0)
-                    write_event(r, event_ts, chan, buf, len);
+                    write_event(r, event_ts, r->diag_chan[si][k], buf, len);
             }
         }
     }
@@ -284,7 +279,7 @@ static int run_csv(struct run *r, const char *path, const char *sensor)
 
 static int run_log(struct run *r, const char *path)
 {
-    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+    struct ht_evlog *log = ht_evlog_open(path, "r");
     if (!log) {
         HT_ERROR("%s: cannot open LCM log: %s", path, strerror(errno));
         return 1;
@@ -292,38 +287,41 @@ static int run_log(struct run *r, const char *path)
     struct stat st;
     long size = stat(path, &st) == 0 ? (long)st.st_size : 0;
     int64_t n_events = 0, n_bad = 0;
-    lcm_eventlog_event_t *ev;
-    while ((ev = lcm_eventlog_read_next_event(log))) {
+    struct ht_evlog_event ev;
+    int rc;
+    while ((rc = ht_evlog_read(log, &ev)) == 1) {
         n_events++;
-        if (strncmp(ev->channel, "IMU_", 4) == 0) {
+        if (strncmp(ev.channel, "IMU_", 4) == 0) {
             ht_imu_t m;
-            if (ht_imu_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
-                process(r, &m, ev->timestamp);
+            if (ht_imu_t_decode(ev.data, 0, ev.datalen, &m) >= 0) {
+                process(r, &m, ev.timestamp);
                 ht_imu_t_decode_cleanup(&m);
             } else {
                 n_bad++;
             }
-        } else if (r->compare && strncmp(ev->channel, "ORIENT_", 7) == 0) {
+        } else if (r->compare && strncmp(ev.channel, "ORIENT_", 7) == 0) {
             ht_orient_t o;
-            if (ht_orient_t_decode(ev->data, 0, ev->datalen, &o) >= 0) {
+            if (ht_orient_t_decode(ev.data, 0, ev.datalen, &o) >= 0) {
                 compare_recorded(r, &o);
                 ht_orient_t_decode_cleanup(&o);
             }
         }
-        lcm_eventlog_free_event(ev);
-        if ((n_events & 1023) == 0 && size > 0)
-            progress(r, (double)ftell(log->f) / (double)size);
+        if ((n_events & 4095) == 0 && size > 0)
+            progress(r, (double)ht_evlog_tell(log) / (double)size);
     }
-    long pos = ftell(log->f);
     if (size > 0)
         progress(r, 1.0);
-    if (pos >= 0 && pos < size)
-        HT_WARN("%s: truncated or corrupt tail: %ld of %ld bytes after the last complete event were skipped",
-                path, size - pos, size);
+    if (rc < 0)
+        HT_ERROR("%s: read error: %s", path, strerror(errno));
+    if (log->truncated)
+        HT_WARN("%s: the log ends inside an event (truncated file): the partial event was skipped", path);
+    if (log->n_resyncs)
+        HT_WARN("%s: %lld corrupt stretch(es), %lld bytes skipped to the next event", path, (long long)log->n_resyncs,
+                (long long)log->bytes_skipped);
     if (n_bad)
         HT_WARN("%lld IMU_* events did not decode as ht.imu_t and were skipped", (long long)n_bad);
-    lcm_eventlog_destroy(log);
-    return 0;
+    ht_evlog_close(log);
+    return rc < 0 ? 1 : 0;
 }
 
 int main(int argc, char **argv)
@@ -373,7 +371,7 @@ int main(int argc, char **argv)
         }
         fprintf(r.csv, "sensor,mode,seq,t_us,qw,qx,qy,qz,flags\n");
     }
-    if (log_path && !(r.out = lcm_eventlog_create(log_path, "w"))) {
+    if (log_path && !(r.out = ht_evlog_open(log_path, "w"))) {
         HT_ERROR("%s: %s", log_path, strerror(errno));
         return 1;
     }
@@ -390,7 +388,9 @@ int main(int argc, char **argv)
         }
     if (r.csv && r.csv != stdout)
         fclose(r.csv);
-    if (r.out)
-        lcm_eventlog_destroy(r.out);
+    if (r.out && ht_evlog_close(r.out) != 0) {
+        HT_ERROR("%s: write failed: %s", log_path, strerror(errno));
+        rc = 1;
+    }
     return rc;
 }

@@ -41,6 +41,8 @@ struct ht_filter {
     TrailingMean3<3> acc3, mag3;
 
     double A_int[3], M_int[3];   // reference gravity (specific force) and field, reference frame
+    double up[3], M_h[3];        // derived once: unit A_int, horizontal part of M_int
+    double M_norm, dip_ref;      // |M_int|, dip of M_int below the horizontal (rad)
     double A_sum[3], M_sum[3];
     int init_n, init_mag_n;
     bool initialized;
@@ -160,6 +162,16 @@ double compute_alpha(ht_filter *f, const ht_filter_sample &s, const Vector3d &ac
     return f->p.mode == HT_MODE_GMV_D ? f->alpha_gamma.update(c) : f->alpha_seed.update(c);
 }
 
+void set_reference_derived(ht_filter *f)
+{
+    const Vector3d up = v3(f->A_int).normalized();
+    const Vector3d M = v3(f->M_int);
+    put3(f->up, up);
+    put3(f->M_h, M - M.dot(up) * up);
+    f->M_norm = M.norm();
+    f->dip_ref = f->M_norm > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -M.dot(up) / f->M_norm))) : 0.0;
+}
+
 } // namespace
 
 static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_output *out)
@@ -227,6 +239,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
             if (f->init_mag_n > 0) {
                 put3(f->M_int, v3(f->M_sum) / f->init_mag_n);
             }
+            set_reference_derived(f);
             f->initialized = true;
         }
         flags |= HT_FILTER_FLAG_INITIALIZING;
@@ -298,16 +311,15 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
             // Heading: rotate about the reference vertical only, so magnetic errors
             // never move the inclination; skip when norm or dip disagree with M_int.
             if (mag_ok) {
-                const Vector3d up = A_int.normalized();
+                const Vector3d up = v3(f->up);
                 const Vector3d m_ref = to_ref(q, mag);
-                const double mn = m_ref.norm(), Mn = M_int.norm();
+                const double mn = m_ref.norm(), Mn = f->M_norm;
                 const double dip = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
-                const double dip_ref = std::asin(std::fmax(-1.0, std::fmin(1.0, -M_int.dot(up) / Mn)));
-                const bool clean = std::fabs(mn / Mn - 1.0) < p.mag_norm_tol && std::fabs(dip - dip_ref) < p.mag_dip_tol_rad;
+                const bool clean = std::fabs(mn / Mn - 1.0) < p.mag_norm_tol && std::fabs(dip - f->dip_ref) < p.mag_dip_tol_rad;
                 if (clean) {
                     f->mag_disturbed_s = 0.0;
                     const Vector3d mh = m_ref - m_ref.dot(up) * up;
-                    const Vector3d Mh = M_int - M_int.dot(up) * up;
+                    const Vector3d Mh = v3(f->M_h);
                     const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
                     const double k = std::fmin(1.0, dt / p.heading_tau_s);
                     const Quaterniond r(Eigen::AngleAxisd(k * psi, up));
@@ -319,6 +331,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                     flags |= HT_FILTER_FLAG_MAG_DISTURBED;
                     if (p.mag_reaccept_s > 0.0 && f->mag_disturbed_s > p.mag_reaccept_s && is_static) {
                         put3(f->M_int, m_ref); // accept the new field as the reference
+                        set_reference_derived(f);
                         f->mag_disturbed_s = 0.0;
                     }
                 }
