@@ -30,6 +30,8 @@ static void usage(FILE *f)
             "      --index NAME      index sensor for HAND_POSE (default INDEX)\n"
             "      --diag-every N    FILTER_DIAG every N samples, 0 = never (default 10)\n"
             "      --lcm-url URL     (default $LCM_DEFAULT_URL or " HT_LCM_DEFAULT_URL ")\n"
+            "      --out-url URL     publish estimates on another URL (default: --lcm-url); a separate port\n"
+            "                        spares the filter from receiving its own output\n"
             "  -v, -q, -h\n");
 }
 
@@ -38,10 +40,11 @@ int main(int argc, char **argv)
     ht_log_init(argv[0]);
     struct ht_filter_node_cfg cfg;
     ht_filter_node_cfg_default(&cfg);
-    const char *url = NULL;
+    const char *url = NULL, *out_url = NULL;
     static const struct option opts[] = {{"modes", required_argument, 0, 'm'},   {"sensors", required_argument, 0, 's'},
                                          {"hand", required_argument, 0, 'H'},    {"index", required_argument, 0, 'I'},
                                          {"diag-every", required_argument, 0, 'd'}, {"lcm-url", required_argument, 0, 'U'},
+                                         {"out-url", required_argument, 0, 'O'},
                                          {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     int c;
     char msg[256];
@@ -67,6 +70,7 @@ int main(int argc, char **argv)
             break;
         }
         case 'U': url = optarg; break;
+        case 'O': out_url = optarg; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -80,7 +84,12 @@ int main(int argc, char **argv)
     lcm_t *lcm = ht_lcm_create(url);
     if (!lcm)
         return 1;
-    struct ht_filter_node *node = ht_filter_node_create(&cfg, lcm);
+    lcm_t *lcm_out = lcm;
+    if (out_url && !(lcm_out = ht_lcm_create(out_url))) {
+        lcm_destroy(lcm);
+        return 1;
+    }
+    struct ht_filter_node *node = ht_filter_node_create(&cfg, lcm, lcm_out);
     if (!node) {
         HT_ERROR("cannot subscribe to IMU_*");
         lcm_destroy(lcm);
@@ -95,7 +104,8 @@ int main(int argc, char **argv)
     for (int k = 0; k < cfg.n_modes; k++)
         snprintf(modes + strlen(modes), sizeof modes - strlen(modes), "%s%s", k ? "," : "",
                  ht_filter_mode_name(cfg.modes[k]));
-    HT_INFO("modes %s (primary %s), LCM %s", modes, ht_filter_mode_name(cfg.modes[0]), ht_lcm_url(url));
+    HT_INFO("modes %s (primary %s), LCM %s%s%s", modes, ht_filter_mode_name(cfg.modes[0]), ht_lcm_url(url),
+            out_url ? ", estimates on " : "", out_url ? out_url : "");
     int64_t last = ht_mono_us();
     while (!g_stop) {
         if (lcm_handle_timeout(lcm, 200) < 0 && !g_stop && errno != EINTR) {
@@ -115,6 +125,8 @@ int main(int argc, char **argv)
     HT_INFO("stopping: %d sensors, %lld samples in, %lld rejected, %lld seq gaps, %lld estimates out", s.n_sensors,
             (long long)s.n_in, (long long)s.n_rejected, (long long)s.n_seq_gaps, (long long)s.n_published);
     ht_filter_node_destroy(node);
+    if (lcm_out != lcm)
+        lcm_destroy(lcm_out);
     lcm_destroy(lcm);
     return 0;
 }

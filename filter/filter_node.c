@@ -22,7 +22,8 @@ struct sensor {
 
 struct ht_filter_node {
     struct ht_filter_node_cfg cfg;
-    lcm_t *lcm;
+    lcm_t *lcm;     /* publishing */
+    lcm_t *lcm_in;  /* receiving */
     ht_imu_t_subscription_t *sub;
     struct sensor s[HT_NODE_MAX_SENSORS];
     int n_sensors;
@@ -202,13 +203,15 @@ static void on_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t 
     }
 }
 
-struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm)
+struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm_in, lcm_t *lcm_out)
 {
+    lcm_t *lcm = lcm_out;
     struct ht_filter_node *n = calloc(1, sizeof *n);
     if (!n)
         return NULL;
     n->cfg = *cfg;
     n->lcm = lcm;
+    n->lcm_in = lcm_in;
     if (cfg->sensors) {
         char buf[1024];
         snprintf(buf, sizeof buf, "%s", cfg->sensors);
@@ -216,7 +219,7 @@ struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cf
              t = strtok_r(NULL, ",", &save))
             snprintf(n->allow[n->n_allow++], 64, "%s", t);
     }
-    n->sub = ht_imu_t_subscribe(lcm, "IMU_.*", on_imu, n);
+    n->sub = ht_imu_t_subscribe(lcm_in, "IMU_.*", on_imu, n);
     if (!n->sub) {
         free(n);
         return NULL;
@@ -230,7 +233,7 @@ void ht_filter_node_destroy(struct ht_filter_node *n)
 {
     if (!n)
         return;
-    ht_imu_t_unsubscribe(n->lcm, n->sub);
+    ht_imu_t_unsubscribe(n->lcm_in, n->sub);
     for (int i = 0; i < n->n_sensors; i++)
         for (int k = 0; k < n->cfg.n_modes; k++)
             ht_filter_destroy(n->s[i].f[k]);

@@ -34,7 +34,10 @@ struct ht_filter_node;
 /* Parses "gmv,robust" into cfg->modes; -1 on an unknown name (msg says which). */
 int ht_filter_node_parse_modes(struct ht_filter_node_cfg *cfg, const char *csv, char *msg, size_t msglen);
 void ht_filter_node_cfg_default(struct ht_filter_node_cfg *cfg);
-struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm);
+/* lcm_in: where IMU_* is received; lcm_out: where estimates are published
+ * (the same instance, or a second URL so that the filter does not receive its
+ * own output: half the receive work, see README). */
+struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm_in, lcm_t *lcm_out);
 void ht_filter_node_destroy(struct ht_filter_node *n);
 void ht_filter_node_get_stats(const struct ht_filter_node *n, struct ht_filter_node_stats *s);
 

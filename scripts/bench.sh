@@ -1,13 +1,33 @@
 #!/usr/bin/env bash
-# ./ht bench [speed|all]: benchmarks print numbers (no pass/fail).
+# ./ht bench [NAME...]: benchmarks print numbers (no pass/fail). Names:
+#   speed      filter cost per sample, every mode vs VQF (same samples, same run)
+#   accuracy   BROAD + FIUMARGDB accuracy vs VQF, Fusion, Madgwick, Mahony (bench/accuracy.py)
+#   driver     emulator frame -> IMU_* latency at 1 kHz
+#   pipeline   2 sensors at 1 kHz: frame -> ORIENT_* latency; 16 sensors at 1 kHz: drops, filter CPU
+#   logger     50k msg/s for 60 s into ht-logger
+#   replay     one hour of two sensors at 1 kHz replayed in-process
+# Default: all. Multi-process ones run in a private network namespace when possible.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
 bash "$root/scripts/deps.sh"
 ht_build release >/dev/null
 ht_env release
-what=${1:-all}; [ $# -gt 0 ] && shift
-case "$what" in
-  speed) python "$root/bench/filter_speed.py" "$@" ;;
-  all) python "$root/bench/filter_speed.py" ;;
-  *) echo "bench: error: unknown benchmark '$what' (speed, all)" >&2; exit 2 ;;
-esac
+names=("$@"); [ ${#names[@]} -eq 0 ] && names=(speed accuracy driver pipeline logger replay)
+netns() { # run a command in a private network namespace with multicast on lo, if we can
+  if [ "${HT_TEST_NETNS:-}" != 1 ] && unshare -n true 2>/dev/null; then
+    unshare -n env HT_TEST_NETNS=1 bash -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec "$@"' _ "$@"
+  else "$@"; fi
+}
+for n in "${names[@]}"; do
+  echo "== bench $n"
+  case "$n" in
+    speed) python "$root/bench/filter_speed.py" ;;
+    accuracy) python "$root/bench/accuracy.py" --data "${HT_DATA_DIR:-$root/../shared/data}" --out "$root/out/accuracy" ;;
+    driver) netns bash "$root/bench/driver_latency.sh" 10000 ;;
+    pipeline) netns bash "$root/bench/pipeline_sensors.sh" 2 1000 20
+              netns bash "$root/bench/pipeline_sensors.sh" 16 1000 30 ;;
+    logger) netns bash "$root/bench/logger_throughput.sh" 50000 60 ;;
+    replay) HT_BENCH_TMP="$root/out" bash "$root/bench/replay_speed.sh" 3600 ;;
+    *) echo "bench: error: unknown benchmark '$n'" >&2; exit 2 ;;
+  esac
+done
