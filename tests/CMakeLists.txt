@@ -74,3 +74,6 @@ add_test(NAME e2e_netns_two_hosts COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/netns_
          ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/.venv/bin/python 7891)
 set_tests_properties(e2e_netns_two_hosts PROPERTIES LABELS "e2e;lcm" TIMEOUT 120 ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}"
                      SKIP_REGULAR_EXPRESSION "SKIP:")
+
+add_test(NAME readme_catalogue COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python ${PROJECT_SOURCE_DIR}/tools/msg_catalogue.py --check)
+set_tests_properties(readme_catalogue PROPERTIES LABELS unit)
