@@ -33,7 +33,11 @@ struct cmp_stats {
     double max_deg, sum_deg;
 };
 
+#define MAX_OVERRIDES 32
+
 struct run {
+    const char *ov_key[MAX_OVERRIDES], *ov_val[MAX_OVERRIDES];
+    int n_ov;
     ht_filter_mode modes[HT_MODE_COUNT_];
     int n_modes;
     char sensors[MAX_SENSORS][64];
@@ -65,6 +69,7 @@ static void usage(FILE *f)
                "                       ORIENT_<SENSOR>_<MODE> / FILTER_DIAG_<SENSOR>_<MODE> for the others\n"
                "      --no-diag        leave FILTER_DIAG_* out of the log\n"
                "      --no-progress    no progress bar (default: shown when stderr is a terminal)\n"
+               "  -p, --param KEY=VAL  override a filter parameter for every mode (names: filter/include/ht_filter.h)\n"
                "      --compare        (LCM log input) compare with the ORIENT_* estimates recorded in it:\n"
                "                       max/mean angle difference per sensor and mode\n"
                "  -v, -q               more / less logging\n"
@@ -105,6 +110,8 @@ static int sensor_index(struct run *r, const char *name)
     for (int k = 0; k < r->n_modes; k++) {
         ht_filter_params p;
         ht_filter_params_default(&p, r->modes[k]);
+        for (int o = 0; o < r->n_ov; o++)
+            ht_filter_params_set(&p, r->ov_key[o], r->ov_val[o], NULL, 0); /* checked in main */
         r->filters[i][k] = ht_filter_create(&p, NULL, NULL, 0);
         const char *suffix = k == 0 ? NULL : ht_filter_mode_name(r->modes[k]); /* primary: ORIENT_<SENSOR> */
         if (!r->filters[i][k] ||
@@ -330,7 +337,7 @@ int main(int argc, char **argv)
     static const struct option opts[] = {{"mode", required_argument, 0, 'm'},    {"sensor", required_argument, 0, 's'},
                                          {"out-csv", required_argument, 0, 'o'}, {"out-log", required_argument, 0, 'l'},
                                          {"no-diag", no_argument, 0, 'D'},       {"no-progress", no_argument, 0, 'P'},
-                                         {"compare", no_argument, 0, 'C'},
+                                         {"compare", no_argument, 0, 'C'},       {"param", required_argument, 0, 'p'},
                                          {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     struct run r;
     memset(&r, 0, sizeof r);
@@ -340,7 +347,7 @@ int main(int argc, char **argv)
     parse_modes("all", &r);
     const char *csv_path = NULL, *log_path = NULL, *sensor = "HAND";
     int c;
-    while ((c = getopt_long(argc, argv, "m:s:o:l:vqh", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "m:s:o:l:p:vqh", opts, NULL)) != -1) {
         switch (c) {
         case 'm':
             if (parse_modes(optarg, &r) != 0)
@@ -352,6 +359,25 @@ int main(int argc, char **argv)
         case 'D': r.diag = 0; break;
         case 'P': r.progress = 0; break;
         case 'C': r.compare = 1; break;
+        case 'p': {
+            char *eq = strchr(optarg, '=');
+            char msg[256];
+            ht_filter_params tp;
+            ht_filter_params_default(&tp, HT_MODE_ROBUST);
+            if (!eq || r.n_ov == MAX_OVERRIDES) {
+                HT_ERROR("--param: expected KEY=VALUE, got '%s'", optarg);
+                return 2;
+            }
+            *eq = 0;
+            if (ht_filter_params_set(&tp, optarg, eq + 1, msg, sizeof msg) != HT_FILTER_OK ||
+                ht_filter_params_validate(&tp, msg, sizeof msg) != HT_FILTER_OK) {
+                HT_ERROR("--param: %s", msg);
+                return 2;
+            }
+            r.ov_key[r.n_ov] = optarg;
+            r.ov_val[r.n_ov++] = eq + 1;
+            break;
+        }
         case 'v': ht_log_adjust(+1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;

@@ -304,7 +304,7 @@ static double run_sim_rmse_deg(ht_filter_mode mode, int disturbance)
 static void test_modes_track_truth(void **st)
 {
     (void)st;
-    const double clean_bound_deg[HT_MODE_COUNT_] = {4.5, 10, 7.5, 4.5, 2.8}; /* measured x1.5 */
+    const double clean_bound_deg[HT_MODE_COUNT_] = {4.5, 10, 7.5, 4.5, 1.8}; /* measured x1.5 */
     for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
         double clean = run_sim_rmse_deg((ht_filter_mode)mode, 0);
         double dist = run_sim_rmse_deg((ht_filter_mode)mode, 1);

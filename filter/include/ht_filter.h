@@ -94,11 +94,18 @@ typedef struct ht_filter_params {
     double max_mag_ut;              /* |mag| above = rejected; default 5000 */
 
     /* robust mode (ignored by the others). */
-    double tilt_tau_s;              /* accelerometer correction time constant, s; default 3.0 */
-    double heading_tau_s;           /* magnetometer heading correction time constant, s; default 10.0 */
-    double acc_reject_m_s2;         /* | |a| - g | above = accelerometer not used; default 2.0 */
-    double mag_norm_tol;            /* relative field-magnitude tolerance vs the reference; default 0.10 */
-    double mag_dip_tol_rad;         /* dip tolerance vs the reference, rad; default 0.10 (5.7 deg) */
+    double tilt_tau_s;              /* low-pass time constant of the accelerometer in the reference frame
+                                       (the tilt correction follows it), s; default 2.5 */
+    double tilt_dyn_m_s2;           /* the tilt filter slows down as | |a| - g | grows past this (0 = never), m/s^2;
+                                       default 0 */
+    double heading_tau_s;           /* magnetometer heading correction time constant (at full trust), s;
+                                       default 5.0 */
+    double acc_reject_m_s2;         /* | |a| - |A_int| | above = sample left out of the tilt filter (shocks
+                                       only: rejecting moderate accelerations biases the filter); 100 */
+    double mag_norm_tol;            /* magnetometer trust falls linearly to 0 when |m|/|M_int| - 1 reaches
+                                       this; default 0.10 */
+    double mag_dip_tol_rad;         /* ... and when the dip differs from the reference's by this, rad;
+                                       default 0.15 (8.6 deg) */
     double mag_reaccept_s;          /* a new, steady field is accepted as reference after this long
                                        disturbed, s; 0 = never; default 0 */
     double bias_motion_tau_s;       /* in-motion bias update time constant, s (0 = off); default 0 */
@@ -106,6 +113,12 @@ typedef struct ht_filter_params {
 
 /* Fills *p with the documented defaults for mode. */
 void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mode);
+/* Set one field by its name (as in this header) from text, e.g.
+ * ("tilt_tau_s", "2.5"); "mode" and "alpha_source" take their names.
+ * HT_FILTER_ERR_PARAM for an unknown key or a value that does not parse
+ * (the range is checked by ht_filter_params_validate). */
+ht_filter_err ht_filter_params_set(ht_filter_params *p, const char *key, const char *value, char *msg, size_t msglen);
+
 /* HT_FILTER_OK, or HT_FILTER_ERR_PARAM with a message naming the field. */
 ht_filter_err ht_filter_params_validate(const ht_filter_params *p, char *msg, size_t msglen);
 

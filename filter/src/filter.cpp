@@ -52,6 +52,9 @@ struct ht_filter {
     bool have_t;
     double last_good_dt_s;
     double mag_disturbed_s;
+    double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
+    bool have_acc_lp;
+    double acc_dev_lp;           // robust: low-passed | |a| - |A_int| |, m/s^2
     double last_mag[3];          // for the lazily computed diagnostics
     int last_has_mag;
     double dqA[4], dqM[4];       // last corrections, for the diagnostics' angles
@@ -289,42 +292,60 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
             break;
         }
         case HT_MODE_ROBUST: {
-            // Tilt: a fraction dt/tilt_tau of the full gravity correction, only
-            // while |a| is close to the reference magnitude (no linear acceleration).
+            // Tilt: the accelerometer is rotated into the reference frame and
+            // low-passed there (time constant tilt_tau_s), where linear
+            // accelerations average out while gravity stays; the filtered
+            // vector is then brought to the reference vertical by a pure
+            // inclination rotation (about an axis perpendicular to it).
             Quaterniond q = qG;
+            const Vector3d up = v3(f->up);
             if (std::fabs(acc.norm() - A_int.norm()) < p.acc_reject_m_s2) {
-                double k = dt / p.tilt_tau_s;
-                if (is_static) {
-                    k *= 4.0; // at rest the accelerometer is pure gravity: converge faster
-                }
-                k = k > 1.0 ? 1.0 : k;
-                const Quaterniond dq = slerp(Quaterniond::Identity(), dqA, k);
-                q = normalized_or_identity(qG * dq);
+                const Vector3d a_ref = to_ref(qG, acc);
+                Vector3d a_lp = f->have_acc_lp ? v3(f->acc_lp) : a_ref;
+                // slower while the specific force is away from gravity (linear acceleration):
+                // tau = tilt_tau * (1 + (dev/tilt_dyn)^2), dev = low-passed | |a| - |A_int| |
+                const double dev = std::fabs(acc.norm() - A_int.norm());
+                f->acc_dev_lp += std::fmin(1.0, dt / 0.1) * (dev - f->acc_dev_lp);
+                const double rel = p.tilt_dyn_m_s2 > 0.0 ? f->acc_dev_lp / p.tilt_dyn_m_s2 : 0.0;
+                const double tau = p.tilt_tau_s * (1.0 + rel * rel);
+                a_lp += std::fmin(1.0, dt / tau) * (a_ref - a_lp);
+                const Quaterniond r = vector_alignment(a_lp, up);
+                q = normalized_or_identity(r * qG);
+                put3(f->acc_lp, to_ref(r, a_lp));
+                f->have_acc_lp = true;
                 if (p.bias_motion_tau_s > 0.0 && !is_static) {
-                    // integral action on the tilt error: observable bias in motion
-                    const Vector3d e = rotvec(dqA);
-                    put3(f->bias_motion, v3(f->bias_motion) - e * (dt / (p.tilt_tau_s * p.bias_motion_tau_s)));
+                    // integral action on the tilt correction: the bias that is observable in motion
+                    const Vector3d e = to_sensor(qG, rotvec(r));
+                    put3(f->bias_motion, v3(f->bias_motion) - e / p.bias_motion_tau_s);
                 }
             } else {
                 flags |= HT_FILTER_FLAG_ACC_REJECTED;
+                if (f->have_acc_lp) { /* keep the filtered vector consistent with the gyro-only update */
+                    put3(f->acc_lp, v3(f->acc_lp));
+                }
             }
             // Heading: rotate about the reference vertical only, so magnetic errors
             // never move the inclination; skip when norm or dip disagree with M_int.
             if (mag_ok) {
-                const Vector3d up = v3(f->up);
                 const Vector3d m_ref = to_ref(q, mag);
                 const double mn = m_ref.norm(), Mn = f->M_norm;
                 const double dip = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
-                const bool clean = std::fabs(mn / Mn - 1.0) < p.mag_norm_tol && std::fabs(dip - f->dip_ref) < p.mag_dip_tol_rad;
-                if (clean) {
+                // trust falls linearly to 0 as the norm or the dip leave the reference
+                const double w_norm = 1.0 - std::fabs(mn / Mn - 1.0) / p.mag_norm_tol;
+                const double w_dip = 1.0 - std::fabs(dip - f->dip_ref) / p.mag_dip_tol_rad;
+                const double w = w_norm > 0.0 && w_dip > 0.0 ? w_norm * w_dip : 0.0;
+                if (w > 0.0) {
                     f->mag_disturbed_s = 0.0;
                     const Vector3d mh = m_ref - m_ref.dot(up) * up;
                     const Vector3d Mh = v3(f->M_h);
                     const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
-                    const double k = std::fmin(1.0, dt / p.heading_tau_s);
+                    const double k = std::fmin(1.0, w * dt / p.heading_tau_s);
                     const Quaterniond r(Eigen::AngleAxisd(k * psi, up));
                     q = normalized_or_identity(r * q);
-                    mu = 1.0;
+                    mu = w;
+                    if (w < 0.5) {
+                        flags |= HT_FILTER_FLAG_MAG_DISTURBED;
+                    }
                 } else {
                     f->mag_disturbed_s += dt;
                     mu = 0.0;

@@ -1,5 +1,7 @@
 // Parameter defaults and validation.
 #include <cmath>
+#include <cstddef>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 
@@ -69,11 +71,11 @@ extern "C" void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mod
     p->max_gyro_rad_s = 70.0;
     p->max_accel_m_s2 = 500.0;
     p->max_mag_ut = 5000.0;
-    p->tilt_tau_s = 3.0;
-    p->heading_tau_s = 10.0;
-    p->acc_reject_m_s2 = 2.0;
+    p->tilt_tau_s = 2.5;
+    p->heading_tau_s = 5.0;
+    p->acc_reject_m_s2 = 100.0;
     p->mag_norm_tol = 0.10;
-    p->mag_dip_tol_rad = 0.10;
+    p->mag_dip_tol_rad = 0.15;
     p->mag_reaccept_s = 0.0;
     p->bias_motion_tau_s = 0.0;
     if (mode == HT_MODE_ROBUST) {
@@ -129,6 +131,7 @@ extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, ch
     CHECK(pos(p->max_accel_m_s2), "max_accel_m_s2: %g must be > 0", p->max_accel_m_s2);
     CHECK(pos(p->max_mag_ut), "max_mag_ut: %g must be > 0", p->max_mag_ut);
     CHECK(pos(p->tilt_tau_s), "tilt_tau_s: %g must be > 0", p->tilt_tau_s);
+    CHECK(nonneg(p->tilt_dyn_m_s2), "tilt_dyn_m_s2: %g must be >= 0", p->tilt_dyn_m_s2);
     CHECK(pos(p->heading_tau_s), "heading_tau_s: %g must be > 0", p->heading_tau_s);
     CHECK(pos(p->acc_reject_m_s2), "acc_reject_m_s2: %g must be > 0", p->acc_reject_m_s2);
     CHECK(pos(p->mag_norm_tol) && p->mag_norm_tol < 1.0, "mag_norm_tol: %g not in (0, 1)", p->mag_norm_tol);
@@ -140,4 +143,64 @@ extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, ch
         msg[0] = 0;
     }
     return HT_FILTER_OK;
+}
+
+namespace {
+struct Field {
+    const char *name;
+    size_t offset;
+    bool is_int;
+};
+#define D(f) {#f, offsetof(ht_filter_params, f), false}
+#define I(f) {#f, offsetof(ht_filter_params, f), true}
+const Field kFields[] = {
+    I(gyro_avg_window), I(static_count), D(gyro_threshold_rad_s), D(bias_forget_tau_s), D(bias_min_span_s),
+    I(bias_extrapolate), D(bias_max_extrapolate_s), I(ref_init_samples), D(nominal_dt_s), D(max_dt_s),
+    D(clock_jump_s), D(max_gyro_rad_s), D(max_accel_m_s2), D(max_mag_ut), D(tilt_tau_s), D(tilt_dyn_m_s2), D(heading_tau_s),
+    D(acc_reject_m_s2), D(mag_norm_tol), D(mag_dip_tol_rad), D(mag_reaccept_s), D(bias_motion_tau_s),
+};
+#undef D
+#undef I
+} // namespace
+
+extern "C" ht_filter_err ht_filter_params_set(ht_filter_params *p, const char *key, const char *value, char *msg,
+                                              size_t msglen)
+{
+    if (!p || !key || !value) {
+        return HT_FILTER_ERR_ARG;
+    }
+    if (std::strcmp(key, "mode") == 0) {
+        ht_filter_mode m;
+        CHECK(ht_filter_mode_parse(value, &m) == 0, "mode: unknown mode '%s'", value);
+        p->mode = m;
+        return HT_FILTER_OK;
+    }
+    if (std::strcmp(key, "alpha_source") == 0) {
+        static const char *const names[] = {"auto", "confidence", "accel"};
+        for (int i = 0; i < 3; i++) {
+            if (std::strcmp(value, names[i]) == 0) {
+                p->alpha_source = (ht_alpha_source)i;
+                return HT_FILTER_OK;
+            }
+        }
+        CHECK(false, "alpha_source: '%s' is not auto, confidence or accel", value);
+    }
+    for (const Field &f : kFields) {
+        if (std::strcmp(key, f.name) != 0) {
+            continue;
+        }
+        char *end = nullptr;
+        const double v = std::strtod(value, &end);
+        CHECK(end != value && *end == 0 && std::isfinite(v), "%s: '%s' is not a number", key, value);
+        char *dst = reinterpret_cast<char *>(p) + f.offset;
+        if (f.is_int) {
+            CHECK(v == std::floor(v) && std::fabs(v) < 2e9, "%s: '%s' is not an integer", key, value);
+            const int iv = (int)v;
+            std::memcpy(dst, &iv, sizeof iv);
+        } else {
+            std::memcpy(dst, &v, sizeof v);
+        }
+        return HT_FILTER_OK;
+    }
+    CHECK(false, "unknown parameter '%s'", key);
 }
