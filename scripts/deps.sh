@@ -6,20 +6,33 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 
 pkgs=(liblcm-dev liblcm-bin libglib2.0-dev libserialport-dev libeigen3-dev libcmocka-dev
       cmake ninja-build pkg-config socat iproute2 util-linux gcc g++)
-want_java=1; want_py=1; want_gui=0; want_fuzz=0
+want_java=1; want_py=1; want_gui=0; want_fuzz=0; want_viewer=1; want_browser=0
 for a in "$@"; do
   case "$a" in
     --no-java) want_java=0 ;;
     --no-python) want_py=0 ;;
     --with-gui) want_gui=1 ;;
     --with-fuzz) want_fuzz=1 ;;
-    -h|--help) sed -n 2,3p "$0"; exit 0 ;;
+    --no-viewer) want_viewer=0 ;;
+    --with-browser) want_browser=1 ;;
+    -h|--help) sed -n 2,3p "$0"; if [ "$want_viewer" = 1 ]; then
+  vdir="$here/tools/viewer"
+  if [ ! -f "$vdir/node_modules/.ht-stamp" ] || [ "$vdir/package-lock.json" -nt "$vdir/node_modules/.ht-stamp" ]; then
+    echo "deps.sh: installing the 3D view's npm packages (tools/viewer)" >&2
+    (cd "$vdir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
+      echo "deps.sh: error: npm ci in tools/viewer failed" >&2; exit 1; }
+    touch "$vdir/node_modules/.ht-stamp"
+  fi
+fi
+exit 0 ;;
     *) echo "deps.sh: error: unknown option '$a'" >&2; exit 2 ;;
   esac
 done
 [ "$want_java" = 1 ] && pkgs+=(liblcm-java libjchart2d-java default-jdk-headless)
 [ "$want_gui" = 1 ] && pkgs+=(xvfb imagemagick x11-apps)
 [ "$want_fuzz" = 1 ] && pkgs+=(clang libclang-rt-14-dev)
+[ "$want_browser" = 1 ] && pkgs+=(chromium fonts-dejavu-core)
+if [ "$want_viewer" = 1 ] && ! command -v npm >/dev/null 2>&1; then pkgs+=(npm); fi
 
 missing=()
 for p in "${pkgs[@]}"; do
@@ -57,6 +70,15 @@ if [ "$want_py" = 1 ]; then
     echo "deps.sh: installing Python tools (scripts/requirements.txt)" >&2
     "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$req"
     touch "$stamp"
+  fi
+fi
+if [ "$want_viewer" = 1 ]; then
+  vdir="$here/tools/viewer"
+  if [ ! -f "$vdir/node_modules/.ht-stamp" ] || [ "$vdir/package-lock.json" -nt "$vdir/node_modules/.ht-stamp" ]; then
+    echo "deps.sh: installing the 3D view's npm packages (tools/viewer)" >&2
+    (cd "$vdir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
+      echo "deps.sh: error: npm ci in tools/viewer failed" >&2; exit 1; }
+    touch "$vdir/node_modules/.ht-stamp"
   fi
 fi
 exit 0

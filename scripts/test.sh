@@ -5,7 +5,7 @@
 # one; otherwise on the host's own network, and the script says so.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
-bash "$root/scripts/deps.sh"
+bash "$root/scripts/deps.sh" --with-browser
 ht_build release
 ht_build asan
 

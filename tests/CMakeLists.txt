@@ -77,3 +77,8 @@ set_tests_properties(e2e_netns_two_hosts PROPERTIES LABELS "e2e;lcm" TIMEOUT 120
 
 add_test(NAME readme_catalogue COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python ${PROJECT_SOURCE_DIR}/tools/msg_catalogue.py --check)
 set_tests_properties(readme_catalogue PROPERTIES LABELS unit)
+
+# The live 3D view in headless Chromium during an emulated demo.
+add_test(NAME browser_viewer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+         7921 8743 ${CMAKE_BINARY_DIR}/viewer-screenshot.png)
+set_tests_properties(browser_viewer PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_REGULAR_EXPRESSION "SKIP:")

@@ -20,7 +20,7 @@ sess = os.path.join(tmp, 'session')
 
 def launch(seconds, *extra):
     return Proc([os.path.join(BIN, 'ht-launch'), 'demo', '--seconds', str(seconds), '--session-dir', sess,
-                 '--modes', 'robust,gmv', *extra], env=env, name='ht-launch')
+                 '--modes', 'robust,gmv', '--viewer-port', '0', *extra], env=env, name='ht-launch')
 
 
 def read_log(path):

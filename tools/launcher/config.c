@@ -16,6 +16,7 @@ void ht_session_cfg_default(struct ht_session_cfg *c)
     snprintf(c->modes, sizeof c->modes, "robust,gmv");
     c->flush_ms = 100;
     c->diag_every = 10;
+    c->viewer_port = 8642;
 }
 
 static char *trim(char *s)
@@ -187,9 +188,11 @@ int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char 
                 c->flush_ms = (int)d;
             else if (strcmp(key, "diag_every") == 0 && !num(val, 0, 1e6, &d))
                 c->diag_every = (int)d;
+            else if (strcmp(key, "viewer_port") == 0 && !num(val, 0, 65535, &d) && d == (int)d)
+                c->viewer_port = (int)d;
             else {
                 rc = -1;
-                const char *known = "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every";
+                const char *known = "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port";
                 if (strstr(known, key) && *key)
                     snprintf(msg, msglen, "%s:%d: [session] %s: invalid value '%s'", path, line, key, val);
                 else

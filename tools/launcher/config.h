@@ -10,6 +10,7 @@
  *   flush_ms = 100
  *   diag_every = 10
  *   duration_s = 0              # 0 = until Ctrl-C
+ *   viewer_port = 8642          # the live 3D view (http://127.0.0.1:PORT/); 0 = off
  *
  *   [sensor HAND]
  *   port = /dev/ttyACM0         # a path, "auto" (USB vendor 0x2476) or "emulator"
@@ -45,6 +46,7 @@ struct ht_session_cfg {
     char lcm_url[256];
     double rotate_mb, rotate_s, duration_s;
     int flush_ms, diag_every;
+    int viewer_port; /* 0 = no 3D view */
     struct ht_sensor_cfg sensors[HT_CFG_MAX_SENSORS];
     int n_sensors;
     char text[16384]; /* the file as read, for the session metadata */

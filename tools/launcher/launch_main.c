@@ -24,7 +24,7 @@
 #define MAX_CHILDREN (2 * HT_CFG_MAX_SENSORS + 4)
 #define MAX_ARGS 40
 
-enum role { ROLE_EMULATOR = 0, ROLE_LOGGER = 1, ROLE_FILTER = 2, ROLE_DRIVER = 3 };
+enum role { ROLE_EMULATOR = 0, ROLE_LOGGER = 1, ROLE_FILTER = 2, ROLE_DRIVER = 3, ROLE_VIEWER = 4 };
 
 struct child {
     char name[96];
@@ -178,6 +178,10 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
         arg(lg, "--rotate-s"), argf(lg, "%g", cfg->rotate_s);
     struct child *fl = add_child("filter", ROLE_FILTER, "ht-filter");
     arg(fl, "--modes"), arg(fl, cfg->modes), arg(fl, "--diag-every"), argf(fl, "%.0f", cfg->diag_every);
+    if (cfg->viewer_port > 0) {
+        struct child *v = add_child("viewer", ROLE_VIEWER, "ht-viewer");
+        arg(v, "--port"), argf(v, "%.0f", cfg->viewer_port);
+    }
     for (int i = 0; i < cfg->n_sensors; i++) {
         const struct ht_sensor_cfg *s = &cfg->sensors[i];
         char name[96];
@@ -251,8 +255,8 @@ static int supervise(double duration_s)
         usleep(20000);
     }
     HT_INFO("stopping the session");
-    const enum role order[] = {ROLE_DRIVER, ROLE_EMULATOR, ROLE_FILTER, ROLE_LOGGER};
-    for (int r = 0; r < 4; r++)
+    const enum role order[] = {ROLE_DRIVER, ROLE_EMULATOR, ROLE_VIEWER, ROLE_FILTER, ROLE_LOGGER};
+    for (int r = 0; r < 5; r++)
         for (int i = 0; i < g_n; i++)
             if (g_ch[i].role == order[r])
                 stop_child(&g_ch[i]);
@@ -264,7 +268,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: ht-launch run CONFIG [--session-dir DIR]\n"
                "       ht-launch check CONFIG\n"
-               "       ht-launch demo [--seconds S] [--session-dir DIR] [--modes LIST] [--rate HZ]\n"
+               "       ht-launch demo [--seconds S] [--session-dir DIR] [--modes LIST] [--rate HZ] [--viewer-port N]\n"
                "Starts drivers (or emulators), the filter and the logger as separate processes,\n"
                "restarts a child that dies (with backoff) and stops all cleanly on Ctrl-C.\n"
                "The session directory gets the log (<id>.lcm), launcher.json and the effective config.\n");
@@ -295,8 +299,10 @@ int main(int argc, char **argv)
     const char *modes = NULL;
     static const struct option opts[] = {{"session-dir", required_argument, 0, 'd'}, {"seconds", required_argument, 0, 't'},
                                          {"modes", required_argument, 0, 'm'},       {"rate", required_argument, 0, 'r'},
+                                         {"viewer-port", required_argument, 0, 'V'},
                                          {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
     optind = 2;
+    double viewer_port = 8642;
     int c;
     while ((c = getopt_long(argc, argv, "d:t:m:r:vqh", opts, NULL)) != -1) {
         char *end = NULL;
@@ -305,6 +311,7 @@ int main(int argc, char **argv)
         case 't': seconds = strtod(optarg, &end); break;
         case 'm': modes = optarg; break;
         case 'r': rate = strtod(optarg, &end); break;
+        case 'V': viewer_port = strtod(optarg, &end); break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -333,10 +340,10 @@ int main(int argc, char **argv)
             return 2;
         }
         snprintf(demo_cfg, sizeof demo_cfg,
-                 "# the demo: two emulated Yost sensors on ptys\n[session]\nmodes = %s\nduration_s = %g\n"
+                 "# the demo: two emulated Yost sensors on ptys\n[session]\nmodes = %s\nduration_s = %g\nviewer_port = %.0f\n"
                  "[sensor HAND]\nport = emulator\nrate_hz = %g\nemulator_seed = 1\n"
                  "[sensor INDEX]\nport = emulator\nrate_hz = %g\nemulator_seed = 2\nemulator_phase_s = 0.37\n",
-                 modes ? modes : "robust,gmv,gmv-d,gmvdmk", seconds, rate, rate);
+                 modes ? modes : "robust,gmv,gmv-d,gmvdmk", seconds, viewer_port, rate, rate);
         if (ht_session_cfg_parse(&cfg, "(demo)", demo_cfg, msg, sizeof msg) != 0) {
             HT_ERROR("%s", msg);
             return 2;
@@ -385,6 +392,8 @@ int main(int argc, char **argv)
     build_plan(&cfg, dir, sid, eff);
     snprintf(g_state_file, sizeof g_state_file, "%s/launcher.json", dir);
     HT_INFO("session %s in %s (LCM %s)", sid, dir, ht_lcm_url(NULL));
+    if (cfg.viewer_port > 0)
+        HT_INFO("live 3D view: http://127.0.0.1:%d/", cfg.viewer_port);
     print_plan();
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
