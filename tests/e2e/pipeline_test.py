@@ -74,6 +74,13 @@ if case == 'demo':
                           '--max-rmse-deg', '6', '--mode', 'robust'], capture_output=True, text=True, env=env)
     print(out.stdout)
     check(out.returncode == 0, 'robust mode error vs the emulator truth below 6 deg RMSE')
+    # the plot tool makes every figure from this log
+    out = subprocess.run([sys.executable, os.path.join(src, 'tools', 'plot_log.py'), log, '--out', os.path.join(tmp, 'plots')],
+                         capture_output=True, text=True)
+    pngs = sorted(os.path.basename(l) for l in out.stdout.split())
+    check(out.returncode == 0 and pngs == ['diagnostics_HAND.png', 'diagnostics_INDEX.png', 'error_HAND.png',
+          'error_INDEX.png', 'quaternions_HAND.png', 'quaternions_INDEX.png']
+          and all(os.path.getsize(os.path.join(tmp, 'plots', p)) > 10000 for p in pngs), f'plot tool wrote {pngs}')
     # replay into this build: bit-identical
     r = subprocess.run([os.path.join(BIN, 'ht-filter-offline'), '--compare', '--mode', 'robust,gmv', '--no-progress',
                         '-l', os.path.join(tmp, 'replay.lcm'), log], capture_output=True, text=True)

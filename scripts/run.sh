@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# ./ht run CONFIG: a session on the real glove (see README "Configuration").
+set -euo pipefail
+. "$(dirname "$0")/common.sh"
+[ $# -ge 1 ] || { echo "usage: ./ht run CONFIG" >&2; exit 2; }
+bash "$root/scripts/deps.sh"
+ht_build release >/dev/null
+exec "$root/build/release/bin/ht-launch" run "$@"
