@@ -82,3 +82,4 @@ set_tests_properties(readme_catalogue PROPERTIES LABELS unit)
 add_test(NAME browser_viewer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
          7921 8743 ${CMAKE_BINARY_DIR}/viewer-screenshot.png)
 set_tests_properties(browser_viewer PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_REGULAR_EXPRESSION "SKIP:")
+ht_cmocka_test(test_fiumargdb_convention SOURCES test_fiumargdb_convention.c LIBS ht_dataset LABELS data)
