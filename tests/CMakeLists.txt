@@ -45,10 +45,11 @@ set_tests_properties(test_serial_paths PROPERTIES LABELS pty TIMEOUT 60)
 # The driver process against the emulator on a pty, over real LCM (one port each).
 set(_pyenv "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
 set(_port 7831)
-foreach(case clean faults replug stall notyost)
+foreach(case clean faults replug stall notyost replay)
   add_test(NAME pty_driver_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
            ${CMAKE_CURRENT_SOURCE_DIR}/pty/driver_test.py ${case} ${_port})
-  set_tests_properties(pty_driver_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120 ENVIRONMENT "${_pyenv}")
+  set_tests_properties(pty_driver_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120
+                       ENVIRONMENT "${_pyenv};HT_DATA_DIR=${HT_SHARED_DATA_DIR}" SKIP_REGULAR_EXPRESSION "SKIP:")
   math(EXPR _port "${_port} + 1")
 endforeach()
 

@@ -139,6 +139,32 @@ try:
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
         print(f'stalls counted: {st.n_stalls}')
+    elif case == 'replay':
+        # FIUMARGDB (recorded with this sensor family, in its left-handed axes) replayed at its real rate:
+        # the driver's output equals the dataset's values in handtrack's right-handed frame
+        data = os.path.join(os.environ.get('HT_DATA_DIR', ''), 'fiumargdb', 'rec11.csv')
+        if not os.path.isfile(data):
+            print(f'SKIP: {data} not found (../shared/data absent)')
+            sys.exit(0)
+        import numpy as np
+        d = np.genfromtxt(data, delimiter=',', names=True, autostrip=True)
+        want = np.column_stack([-d['gyro_x'], -d['gyro_y'], d['gyro_z'], d['acc_x'] * 9.80665, d['acc_y'] * 9.80665,
+                                -d['acc_z'] * 9.80665, d['mag_x'] * 100, d['mag_y'] * 100, -d['mag_z'] * 100,
+                                d['ss_qw'], -d['ss_qx'], -d['ss_qy'], d['ss_qz'], d['stillness']])
+        emu = emulator('--source', f'fiumargdb:{data}')
+        drv = driver()
+        time.sleep(3.0)
+        check(drv.stop() == 0, 'driver exits 0')
+        emu.stop()
+        imus = [m for _, m in bus.get('IMU_HAND')]
+        check(len(imus) > 240, f'{len(imus)} samples replayed')
+        worst = 0.0
+        for m in imus:
+            got = list(m.gyro_rad_s) + list(m.accel_m_s2) + list(m.mag_ut) + list(m.onboard_quat_wxyz) + [m.confidence]
+            worst = max(worst, max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(got, want[m.seq])))
+        check(worst < 1e-6, f'every sample equals the recording in the right-handed frame (worst rel. {worst:.1e})')
+        dt = (imus[-1].device_utime - imus[0].device_utime) / (len(imus) - 1)
+        check(abs(dt - 1e6 / 120) < 300, f'replayed at the recording\'s 120 Hz (mean step {dt:.0f} us)')
     elif case == 'notyost':
         # a pty on which nothing answers: not a Yost sensor
         master, slave = os.openpty()
