@@ -40,13 +40,16 @@ void BiasRegression::add(double t_abs_s, const double b[3])
     W = W_new;
     last_t_s = t;
     n++;
+    const bool spans = W > 1.0 && S_tt > 0.0 && S_tt / W >= min_span_s * min_span_s;
+    for (int j = 0; j < 3; j++) {
+        beta1[j] = spans ? S_tb[j] / S_tt : 0.0;
+    }
 }
 
 void BiasRegression::slope(double out[3]) const
 {
-    const bool spans = W > 1.0 && S_tt > 0.0 && S_tt / W >= min_span_s * min_span_s;
     for (int j = 0; j < 3; j++) {
-        out[j] = spans ? S_tb[j] / S_tt : 0.0;
+        out[j] = beta1[j];
     }
 }
 
@@ -62,8 +65,6 @@ void BiasRegression::predict(double t_abs_s, double out[3]) const
     } else if (t > last_t_s + max_extrapolate_s) {
         t = last_t_s + max_extrapolate_s;
     }
-    double beta1[3];
-    slope(beta1);
     for (int j = 0; j < 3; j++) {
         out[j] = b_mean[j] + beta1[j] * (t - t_mean); // = beta0 + beta1 t
     }

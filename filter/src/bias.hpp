@@ -26,6 +26,7 @@ struct BiasRegression {
     double min_span_s;
     double max_extrapolate_s;
     bool extrapolate;
+    double beta1[3];     // slope, recomputed when a sample is added
 
     void init(double forget_tau, double min_span, bool extrap, double max_extrap);
     void add(double t_s, const double b[3]);

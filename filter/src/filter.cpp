@@ -85,7 +85,7 @@ void put3(double o[3], const Vector3d &v)
 }
 
 bool finite3(const double v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
-double norm3(const double v[3]) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+double norm3_sq(const double v[3]) { return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]; }
 
 void reset_state(ht_filter *f)
 {
@@ -110,8 +110,9 @@ int classify_sample(const ht_filter_params &p, const ht_filter_sample &s)
         (s.has_confidence && !std::isfinite(s.confidence))) {
         return 1;
     }
-    if (norm3(s.gyro_rad_s) > p.max_gyro_rad_s || norm3(s.accel_m_s2) > p.max_accel_m_s2 ||
-        (s.has_mag && norm3(s.mag_ut) > p.max_mag_ut)) {
+    if (norm3_sq(s.gyro_rad_s) > p.max_gyro_rad_s * p.max_gyro_rad_s ||
+        norm3_sq(s.accel_m_s2) > p.max_accel_m_s2 * p.max_accel_m_s2 ||
+        (s.has_mag && norm3_sq(s.mag_ut) > p.max_mag_ut * p.max_mag_ut)) {
         return 2;
     }
     return 0;
@@ -217,9 +218,12 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
 
     const Vector3d acc = v3(s.accel_m_s2);
     const Vector3d mag = v3(s.mag_ut);
-    f->acc3.push(s.accel_m_s2);
-    if (s.has_mag) {
-        f->mag3.push(s.mag_ut);
+    const bool smooth = p.mode == HT_MODE_GMV_D || p.mode == HT_MODE_GMVDMK; // 3-sample means (the authors')
+    if (smooth) {
+        f->acc3.push(s.accel_m_s2);
+        if (s.has_mag) {
+            f->mag3.push(s.mag_ut);
+        }
     }
     const double alpha = compute_alpha(f, s, acc);
 
@@ -249,7 +253,6 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
     } else if (p.mode != HT_MODE_GYRO) {
         const Vector3d A_int = v3(f->A_int), M_int = v3(f->M_int);
         const bool mag_ok = s.has_mag && f->init_mag_n > 0;
-        const bool smooth = p.mode == HT_MODE_GMV_D || p.mode == HT_MODE_GMVDMK;
         const Vector3d a_meas = smooth ? f->acc3.mean() : acc;
         const Vector3d m_meas = smooth ? f->mag3.mean() : mag;
 

@@ -28,14 +28,27 @@ inline Vector3d to_ref(const Quaterniond &q, const Vector3d &v_sensor)
 
 // exp of the pure quaternion [0, v]: [cos|v|, sin|v| v/|v|] (a rotation by 2|v|).
 // Second-order Taylor terms below 1e-8 keep it exact near zero.
+// Below |v| = 0.02 (a rotation of 0.04 rad per sample, e.g. 11 rad/s at
+// 285 Hz) the Taylor series, truncated where the next term is < 1e-19, are
+// exact in double precision and spare the sin/cos.
 inline Quaterniond exp_pure(const Vector3d &v)
 {
-    const double n = v.norm();
-    if (n < 1e-8) {
-        return Quaterniond(1.0 - 0.5 * n * n, v.x(), v.y(), v.z());
+    const double n2 = v.squaredNorm();
+    if (n2 < 4e-4) {
+        const double s = 1.0 - n2 / 6.0 * (1.0 - n2 / 20.0 * (1.0 - n2 / 42.0));                 // sin(n)/n
+        const double c = 1.0 - n2 / 2.0 * (1.0 - n2 / 12.0 * (1.0 - n2 / 30.0 * (1.0 - n2 / 56.0))); // cos(n)
+        return Quaterniond(c, s * v.x(), s * v.y(), s * v.z());
     }
+    const double n = std::sqrt(n2);
     const double s = std::sin(n) / n;
     return Quaterniond(std::cos(n), s * v.x(), s * v.y(), s * v.z());
+}
+
+// sin(x) for |x| <= 0.05 by its series (next term < 1e-22).
+inline double sin_small(double x)
+{
+    const double x2 = x * x;
+    return x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
 }
 
 // Rotation vector (axis * angle, rad) of a unit quaternion, shortest way.
@@ -122,9 +135,18 @@ inline Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, double
         return q1;
     }
     double k0, k1;
-    if (d > 0.9999995) { // Omega < 1e-3 rad: lerp is exact to ~1e-13
+    // the arc from the chord: |q1 - q0| = 2 sin(Omega/2), accurate for small arcs (where acos is not)
+    const double cw = q1.w() - q0.w(), cx = q1.x() - q0.x(), cy = q1.y() - q0.y(), cz = q1.z() - q0.z();
+    const double chord2 = cw * cw + cx * cx + cy * cy + cz * cz;
+    if (chord2 < 1e-24) { // identical to double precision
         k0 = 1.0 - h;
         k1 = h;
+    } else if (chord2 < 6.25e-4) { // Omega < 0.05 rad: series for asin and sin (exact in double)
+        const double x = 0.5 * std::sqrt(chord2), x2 = x * x;
+        const double omega = 2.0 * x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * 35.0 / 1152.0))));
+        const double inv_s = 1.0 / sin_small(omega);
+        k0 = sin_small((1.0 - h) * omega) * inv_s;
+        k1 = sin_small(h * omega) * inv_s;
     } else {
         const double omega = std::acos(d);
         const double inv_s = 1.0 / std::sqrt(1.0 - d * d); // 1/sin(Omega), d < 1 here

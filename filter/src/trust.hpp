@@ -17,7 +17,9 @@ template <int N> struct TrailingMean3 {
         for (int j = 0; j < 3; j++) {
             buf[head][j] = v[j];
         }
-        head = (head + 1) % N;
+        if (++head == N) {
+            head = 0;
+        }
         if (count < N) {
             count++;
         }
@@ -39,7 +41,9 @@ template <int N> struct TrailingMean1 {
     void push(double v)
     {
         buf[head] = v;
-        head = (head + 1) % N;
+        if (++head == N) {
+            head = 0;
+        }
         if (count < N) {
             count++;
         }
@@ -107,7 +111,9 @@ struct AlphaAccel {
             hist[head][j] = m[j];
         }
         const int cur = head;
-        head = (head + 1) % 6;
+        if (++head == 6) {
+            head = 0;
+        }
         if (count < 6) {
             count++;
         }
