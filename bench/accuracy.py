@@ -266,7 +266,7 @@ def plot(curves, path, title, keys):
     axes[-1, 0].set_xlabel('time (s)')
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, dpi=80 if n <= 6 else 55)
     plt.close(fig)
 
 

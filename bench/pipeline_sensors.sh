@@ -10,7 +10,7 @@ url="udpm://239.255.76.67:$port?ttl=0&recv_buf_size=4194304"
 export LCM_DEFAULT_URL="$url"
 tmp=$(mktemp -d)
 pids=()
-cleanup() { kill "${pids[@]}" 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"; }
+cleanup() { [ ${#pids[@]} -gt 0 ] && kill "${pids[@]}" 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"; return 0; }
 trap cleanup EXIT
 "$bin/ht-logger" --dir "$tmp" --session-id bench -c 'IMU_.*|ORIENT_.*' -q & lg=$!
 "$bin/ht-filter" --modes robust --diag-every 0 -q & fl=$!

@@ -4,7 +4,7 @@
 #   accuracy   BROAD + FIUMARGDB accuracy vs VQF, Fusion, Madgwick, Mahony (bench/accuracy.py)
 #   driver     emulator frame -> IMU_* latency at 1 kHz
 #   pipeline   2 sensors at 1 kHz: frame -> ORIENT_* latency; 16 sensors at 1 kHz: drops, filter CPU
-#   logger     50k msg/s for 60 s into ht-logger
+#   logger     50k msg/s for 60 s into ht-logger; the tail a SIGKILL loses
 #   replay     one hour of two sensors at 1 kHz replayed in-process
 # Default: all. Multi-process ones run in a private network namespace when possible.
 set -euo pipefail
@@ -26,7 +26,8 @@ for n in "${names[@]}"; do
     driver) netns bash "$root/bench/driver_latency.sh" 10000 ;;
     pipeline) netns bash "$root/bench/pipeline_sensors.sh" 2 1000 20
               netns bash "$root/bench/pipeline_sensors.sh" 16 1000 30 ;;
-    logger) netns bash "$root/bench/logger_throughput.sh" 50000 60 ;;
+    logger) netns bash "$root/bench/logger_throughput.sh" 50000 60
+            netns bash "$root/bench/logger_sigkill.sh" 1000 5 100 ;;
     replay) HT_BENCH_TMP="$root/out" bash "$root/bench/replay_speed.sh" 3600 ;;
     *) echo "bench: error: unknown benchmark '$n'" >&2; exit 2 ;;
   esac
