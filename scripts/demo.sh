@@ -6,7 +6,7 @@
 # against the emulator's truth is printed and plotted.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
-seconds=${1:-30}
+seconds=${1:-45}
 case "$seconds" in ''|*[!0-9.]*) echo "demo: error: SECONDS must be a number, got '$seconds'" >&2; exit 2 ;; esac
 bash "$root/scripts/deps.sh"
 ht_build release >/dev/null
