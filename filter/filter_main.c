@@ -9,14 +9,9 @@
 #include "filter_node.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
+#include "ht_proc.h"
 #include "ht_time.h"
 
-static volatile sig_atomic_t g_stop;
-static void on_signal(int s)
-{
-    (void)s;
-    g_stop = 1;
-}
 
 static void usage(FILE *f)
 {
@@ -95,11 +90,7 @@ int main(int argc, char **argv)
         lcm_destroy(lcm);
         return 1;
     }
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    ht_install_stop_handler();
     char modes[128] = "";
     for (int k = 0; k < cfg.n_modes; k++)
         snprintf(modes + strlen(modes), sizeof modes - strlen(modes), "%s%s", k ? "," : "",
@@ -107,8 +98,8 @@ int main(int argc, char **argv)
     HT_INFO("modes %s (primary %s), LCM %s%s%s", modes, ht_filter_mode_name(cfg.modes[0]), ht_lcm_url(url),
             out_url ? ", estimates on " : "", out_url ? out_url : "");
     int64_t last = ht_mono_us();
-    while (!g_stop) {
-        if (lcm_handle_timeout(lcm, 200) < 0 && !g_stop && errno != EINTR) {
+    while (!ht_stop_requested) {
+        if (lcm_handle_timeout(lcm, 200) < 0 && !ht_stop_requested && errno != EINTR) {
             HT_ERROR("LCM receive failed");
             break;
         }

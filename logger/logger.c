@@ -1,7 +1,6 @@
 #include "logger.h"
 
 #include <errno.h>
-#include <lcm/eventlog.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +10,7 @@
 
 #include "ht_channels.h"
 #include "ht_driver_status_t.h"
+#include "ht_evlog.h"
 #include "ht_imu_t.h"
 #include "ht_log.h"
 #include "ht_logger_status_t.h"
@@ -35,7 +35,7 @@ struct ht_logger {
     char dir[512], session_id[128], file[700];
     lcm_t *lcm;
     lcm_subscription_t *sub;
-    lcm_eventlog_t *log;
+    struct ht_evlog *log;
     int file_index;
     int64_t file_bytes, file_start_us, last_flush_us, last_status_us;
     struct ht_logger_stats st;
@@ -58,17 +58,11 @@ void ht_logger_cfg_default(struct ht_logger_cfg *c)
 
 static int write_raw(struct ht_logger *l, int64_t ts, const char *chan, const void *data, int len)
 {
-    lcm_eventlog_event_t ev = {0};
-    ev.timestamp = ts;
-    ev.channellen = (int32_t)strlen(chan);
-    ev.channel = (char *)chan;
-    ev.datalen = len;
-    ev.data = (void *)data;
-    if (lcm_eventlog_write_event(l->log, &ev) != 0) {
+    if (ht_evlog_write(l->log, ts, chan, data, len) != 0) {
         l->st.n_write_errors++;
         return -1;
     }
-    int64_t b = 4 + 8 + 8 + 4 + 4 + ev.channellen + len; /* the eventlog record size */
+    int64_t b = 28 + (int64_t)strlen(chan) + len; /* the eventlog record size */
     l->file_bytes += b;
     l->st.bytes_written += b;
     return 0;
@@ -102,7 +96,7 @@ static int open_file(struct ht_logger *l)
         snprintf(l->file, sizeof l->file, "%s/%s.lcm", l->dir, l->session_id);
     else
         snprintf(l->file, sizeof l->file, "%s/%s.%03d.lcm", l->dir, l->session_id, l->file_index);
-    l->log = lcm_eventlog_create(l->file, "w");
+    l->log = ht_evlog_open(l->file, "w");
     if (!l->log) {
         HT_ERROR("%s: %s", l->file, strerror(errno));
         return -1;
@@ -110,7 +104,7 @@ static int open_file(struct ht_logger *l)
     l->file_bytes = 0;
     l->file_start_us = ht_mono_us();
     write_session(l);
-    fflush(l->log->f);
+    ht_evlog_flush(l->log);
     HT_INFO("logging to %s", l->file);
     return 0;
 }
@@ -211,7 +205,7 @@ struct ht_logger *ht_logger_create(const struct ht_logger_cfg *c, lcm_t *lcm, ch
     l->sub = lcm_subscribe(lcm, c->channels, on_event, l);
     if (!l->sub) {
         snprintf(msg, msglen, "cannot subscribe to '%s'", c->channels);
-        lcm_eventlog_destroy(l->log);
+        ht_evlog_close(l->log);
         free(l);
         return NULL;
     }
@@ -241,12 +235,12 @@ ht_logger_err ht_logger_tick(struct ht_logger *l, int64_t now)
     if (l->meta_dirty)
         write_session(l);
     if (now - l->last_flush_us >= (int64_t)l->cfg.flush_ms * 1000) {
-        fflush(l->log->f);
+        ht_evlog_flush(l->log);
         l->last_flush_us = now;
     }
     if ((l->cfg.rotate_mb > 0 && (double)l->file_bytes > l->cfg.rotate_mb * 1048576.0) ||
         (l->cfg.rotate_s > 0 && (double)(now - l->file_start_us) > l->cfg.rotate_s * 1e6)) {
-        lcm_eventlog_destroy(l->log);
+        ht_evlog_close(l->log);
         l->file_index++;
         if (open_file(l) != 0)
             return HT_LOGGER_ERR_IO;
@@ -272,6 +266,7 @@ void ht_logger_destroy(struct ht_logger *l)
         return;
     lcm_unsubscribe(l->lcm, l->sub);
     publish_status(l);
-    lcm_eventlog_destroy(l->log);
+    if (ht_evlog_close(l->log) != 0)
+        HT_ERROR("%s: closing the log failed: %s", l->file, strerror(errno));
     free(l);
 }

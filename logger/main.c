@@ -8,15 +8,10 @@
 
 #include "ht_lcm.h"
 #include "ht_log.h"
+#include "ht_proc.h"
 #include "ht_time.h"
 #include "logger.h"
 
-static volatile sig_atomic_t g_stop;
-static void on_signal(int s)
-{
-    (void)s;
-    g_stop = 1;
-}
 
 static void usage(FILE *f)
 {
@@ -31,16 +26,6 @@ static void usage(FILE *f)
                "      --flush-ms MS      flush period; a SIGKILL loses at most this much (default 100)\n"
                "      --lcm-url URL\n"
                "  -v, -q, -h\n");
-}
-
-static int num(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    double v = strtod(s, &end);
-    if (end == s || *end || !(v >= lo && v <= hi))
-        return -1;
-    *out = v;
-    return 0;
 }
 
 static char *slurp(const char *path)
@@ -82,19 +67,19 @@ int main(int argc, char **argv)
             cfg.config_text = config;
             break;
         case 'R':
-            if (num(optarg, 0.001, 1e6, &cfg.rotate_mb)) {
+            if (ht_parse_double(optarg, 0.001, 1e6, &cfg.rotate_mb)) {
                 HT_ERROR("--rotate-mb: '%s' is not a size in MiB", optarg);
                 return 2;
             }
             break;
         case 'T':
-            if (num(optarg, 0.1, 1e7, &cfg.rotate_s)) {
+            if (ht_parse_double(optarg, 0.1, 1e7, &cfg.rotate_s)) {
                 HT_ERROR("--rotate-s: '%s' is not a number of seconds", optarg);
                 return 2;
             }
             break;
         case 'F':
-            if (num(optarg, 1, 60000, &v)) {
+            if (ht_parse_double(optarg, 1, 60000, &v)) {
                 HT_ERROR("--flush-ms: '%s' is not in 1..60000", optarg);
                 return 2;
             }
@@ -121,15 +106,11 @@ int main(int argc, char **argv)
         lcm_destroy(lcm);
         return 1;
     }
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    ht_install_stop_handler();
     int rc = 0;
     int wait_ms = cfg.flush_ms < 50 ? cfg.flush_ms : 50;
-    while (!g_stop) {
-        if (lcm_handle_timeout(lcm, wait_ms) < 0 && !g_stop && errno != EINTR) {
+    while (!ht_stop_requested) {
+        if (lcm_handle_timeout(lcm, wait_ms) < 0 && !ht_stop_requested && errno != EINTR) {
             HT_ERROR("LCM receive failed");
             rc = 1;
             break;

@@ -7,14 +7,9 @@
 
 #include "ht_lcm.h"
 #include "ht_log.h"
+#include "ht_proc.h"
 #include "yost_driver.h"
 
-static volatile sig_atomic_t g_stop;
-static void on_signal(int s)
-{
-    (void)s;
-    g_stop = 1;
-}
 
 static void usage(FILE *f)
 {
@@ -33,16 +28,6 @@ static void usage(FILE *f)
             "  -v, -q                more / less logging\n"
             "  -h, --help\n"
             "Exit: 0 after SIGINT/SIGTERM (stream stopped), 2 bad option, port or not a Yost sensor.\n");
-}
-
-static int parse_double(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    double v = strtod(s, &end);
-    if (end == s || *end || !(v >= lo && v <= hi))
-        return -1;
-    *out = v;
-    return 0;
 }
 
 int main(int argc, char **argv)
@@ -66,13 +51,13 @@ int main(int argc, char **argv)
         case 'S': cfg.serial_filter = optarg; break;
         case 's': cfg.sensor = optarg; break;
         case 'r':
-            if (parse_double(optarg, 1, 1000, &cfg.rate_hz)) {
+            if (ht_parse_double(optarg, 1, 1000, &cfg.rate_hz)) {
                 HT_ERROR("--rate: '%s' is not a rate in 1..1000 Hz", optarg);
                 return 2;
             }
             break;
         case 'b':
-            if (parse_double(optarg, 1200, 921600, &v)) {
+            if (ht_parse_double(optarg, 1200, 921600, &v)) {
                 HT_ERROR("--baud: '%s' is not a baud rate", optarg);
                 return 2;
             }
@@ -80,7 +65,7 @@ int main(int argc, char **argv)
             break;
         case 'w': cfg.wait = 1; break;
         case 'T':
-            if (parse_double(optarg, 0.01, 3600, &cfg.stall_timeout_s)) {
+            if (ht_parse_double(optarg, 0.01, 3600, &cfg.stall_timeout_s)) {
                 HT_ERROR("--stall-timeout: '%s' is not a number of seconds", optarg);
                 return 2;
             }
@@ -100,14 +85,9 @@ int main(int argc, char **argv)
     lcm_t *lcm = ht_lcm_create(url);
     if (!lcm)
         return 1;
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
+    ht_install_stop_handler();
     HT_INFO("sensor %s on %s at %.1f Hz, LCM %s", cfg.sensor, cfg.port, cfg.rate_hz, ht_lcm_url(url));
-    int rc = ht_yost_driver_run(&cfg, lcm, &g_stop);
+    int rc = ht_yost_driver_run(&cfg, lcm, &ht_stop_requested);
     lcm_destroy(lcm);
     return rc;
 }

@@ -19,6 +19,7 @@
 #include "config.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
+#include "ht_proc.h"
 #include "ht_time.h"
 
 #define MAX_CHILDREN (2 * HT_CFG_MAX_SENSORS + 4)
@@ -39,12 +40,6 @@ struct child {
     char wait_path[600]; /* start only once this exists (emulator pty link) */
 };
 
-static volatile sig_atomic_t g_stop;
-static void on_signal(int s)
-{
-    (void)s;
-    g_stop = 1;
-}
 
 static struct child g_ch[MAX_CHILDREN];
 static int g_n;
@@ -217,7 +212,7 @@ static int supervise(double duration_s)
         if (start_child(&g_ch[i]) != 0)
             return 1;
     int64_t t0 = ht_mono_us();
-    while (!g_stop) {
+    while (!ht_stop_requested) {
         if (duration_s > 0 && ht_mono_us() - t0 > (int64_t)(duration_s * 1e6))
             break;
         int st;
@@ -234,7 +229,7 @@ static int supervise(double duration_s)
                 if (WIFEXITED(st) && WEXITSTATUS(st) == 2) {
                     HT_ERROR("%s exited 2 (bad option or configuration): not restarting; stopping the session",
                              c->name);
-                    g_stop = 1;
+                    ht_stop_requested = 1;
                     break;
                 }
                 HT_WARN("%s (pid %d) %s %d; restarting in %d ms", c->name, (int)pid,
@@ -244,7 +239,7 @@ static int supervise(double duration_s)
                 c->backoff_ms = c->backoff_ms * 2 > 10000 ? 10000 : c->backoff_ms * 2;
             }
         }
-        for (int i = 0; i < g_n && !g_stop; i++) {
+        for (int i = 0; i < g_n && !ht_stop_requested; i++) {
             struct child *c = &g_ch[i];
             if (c->pid == 0 && c->restart_at_us && ht_mono_us() >= c->restart_at_us) {
                 c->restart_at_us = 0;
@@ -395,11 +390,7 @@ int main(int argc, char **argv)
     if (cfg.viewer_port > 0)
         HT_INFO("live 3D view: http://127.0.0.1:%d/", cfg.viewer_port);
     print_plan();
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    ht_install_stop_handler();
     int rc = supervise(cfg.duration_s);
     printf("%s\n", dir); /* for scripts: where the session went */
     return rc;

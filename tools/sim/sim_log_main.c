@@ -7,24 +7,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <lcm/eventlog.h>
 
+#include "ht_evlog.h"
 #include "ht_ground_truth_t.h"
 #include "ht_imu_t.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
 #include "ht_sim.h"
-
-static int put(lcm_eventlog_t *log, int64_t ts, const char *chan, const void *buf, int len)
-{
-    lcm_eventlog_event_t ev = {0};
-    ev.timestamp = ts;
-    ev.channellen = (int32_t)strlen(chan);
-    ev.channel = (char *)chan;
-    ev.datalen = len;
-    ev.data = (void *)buf;
-    return lcm_eventlog_write_event(log, &ev);
-}
 
 int main(int argc, char **argv)
 {
@@ -60,7 +49,7 @@ int main(int argc, char **argv)
         HT_ERROR("need one OUT file, seconds > 0 and 0 < rate <= 10000 (try --help)");
         return 2;
     }
-    lcm_eventlog_t *log = lcm_eventlog_create(argv[optind], "w");
+    struct ht_evlog *log = ht_evlog_open(argv[optind], "w");
     if (!log) {
         HT_ERROR("%s: %s", argv[optind], strerror(errno));
         return 1;
@@ -100,7 +89,7 @@ int main(int argc, char **argv)
             char chan[64], enc[1024];
             int len = ht_imu_t_encode(enc, 0, sizeof enc, &m);
             ht_channel_name(chan, sizeof chan, "IMU_", names[i], "");
-            if (len < 0 || put(log, m.utime, chan, enc, len) != 0) {
+            if (len < 0 || ht_evlog_write(log, m.utime, chan, enc, len) != 0) {
                 HT_ERROR("write failed: %s", strerror(errno));
                 return 1;
             }
@@ -115,13 +104,16 @@ int main(int argc, char **argv)
             g.segment = (int8_t)s.segment;
             len = ht_ground_truth_t_encode(enc, 0, sizeof enc, &g);
             ht_channel_name(chan, sizeof chan, "TRUTH_", names[i], "");
-            if (len < 0 || put(log, m.utime, chan, enc, len) != 0) {
+            if (len < 0 || ht_evlog_write(log, m.utime, chan, enc, len) != 0) {
                 HT_ERROR("write failed: %s", strerror(errno));
                 return 1;
             }
         }
     }
-    lcm_eventlog_destroy(log);
+    if (ht_evlog_close(log) != 0) {
+        HT_ERROR("%s: %s", argv[optind], strerror(errno));
+        return 1;
+    }
     HT_INFO("wrote %lld samples x %d sensors to %s", (long long)n, ns, argv[optind]);
     return 0;
 }

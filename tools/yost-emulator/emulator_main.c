@@ -19,16 +19,11 @@
 #include "ht_ground_truth_t.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
+#include "ht_proc.h"
 #include "ht_sim.h"
 #include "ht_time.h"
 #include "yost_emu.h"
 
-static volatile sig_atomic_t g_stop;
-static void on_signal(int s)
-{
-    (void)s;
-    g_stop = 1;
-}
 
 struct opts {
     const char *link, *sensor, *source, *lcm_url, *stats_file, *sent_csv;
@@ -208,7 +203,7 @@ static void send_packet(struct emu_run *r, int64_t now_mono)
     double q[4];
     if (!next_sample(r, &d, &g, q)) {
         HT_INFO("replay finished (%lld rows)", (long long)r->n_rows);
-        g_stop = 1;
+        ht_stop_requested = 1;
         return;
     }
     uint32_t ts = sensor_clock(r, now_mono);
@@ -405,12 +400,7 @@ int main(int argc, char **argv)
     }
     if (r->sent)
         setvbuf(r->sent, NULL, _IOLBF, 0);
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
+    ht_install_stop_handler();
     ht_yost_emu_init(&r->emu, r->o.serial);
     r->master = r->slave = -1;
     if (open_pty(r) != 0)
@@ -418,7 +408,7 @@ int main(int argc, char **argv)
     r->start_mono = ht_mono_us();
     int64_t last_stats = 0, reconnect_at = -1;
     int was_streaming = 0, garbage_done = 0, disc_done = 0, stall_counted = 0;
-    while (!g_stop) {
+    while (!ht_stop_requested) {
         int64_t now = ht_mono_us();
         if (r->o.duration > 0 && now - r->start_mono > (int64_t)(r->o.duration * 1e6))
             break;

@@ -1,0 +1,25 @@
+/* ht_proc: what every process's main() shares: the stop flag set by
+ * SIGINT/SIGTERM, and strict number parsing for options. */
+#ifndef HT_PROC_H
+#define HT_PROC_H
+
+#include <signal.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Set to 1 by SIGINT or SIGTERM once ht_install_stop_handler() ran. */
+extern volatile sig_atomic_t ht_stop_requested;
+
+/* SIGINT/SIGTERM set ht_stop_requested (no SA_RESTART: blocking calls return
+ * EINTR so loops notice at once); SIGPIPE is ignored. */
+void ht_install_stop_handler(void);
+
+/* The whole string is a number in [lo, hi]: 0 and *out, else -1. */
+int ht_parse_double(const char *s, double lo, double hi, double *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
