@@ -95,7 +95,9 @@ typedef struct ht_filter_params {
 
     /* robust mode (ignored by the others). */
     double tilt_tau_s;              /* low-pass time constant of the accelerometer in the reference frame
-                                       (the tilt correction follows it), s; default 2.5 */
+                                       (the tilt correction follows it), s; default 2.0 */
+    int tilt_lp_order;              /* 1: first-order low-pass; 2: second-order Butterworth (cut-off
+                                       sqrt(2)/(2 pi tilt_tau_s)); default 2 */
     double tilt_dyn_m_s2;           /* the tilt filter slows down as | |a| - g | grows past this (0 = never), m/s^2;
                                        default 0 */
     double heading_tau_s;           /* magnetometer heading correction time constant (at full trust), s;
@@ -103,7 +105,7 @@ typedef struct ht_filter_params {
     double acc_reject_m_s2;         /* | |a| - |A_int| | above = sample left out of the tilt filter (shocks
                                        only: rejecting moderate accelerations biases the filter); 100 */
     double mag_norm_tol;            /* magnetometer trust falls linearly to 0 when |m|/|M_int| - 1 reaches
-                                       this; default 0.10 */
+                                       this; default 0.08 */
     double mag_dip_tol_rad;         /* ... and when the dip differs from the reference's by this, rad;
                                        default 0.15 (8.6 deg) */
     double mag_reaccept_s;          /* a new, steady field is accepted as reference after this long

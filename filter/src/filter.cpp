@@ -55,6 +55,8 @@ struct ht_filter {
     double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
     bool have_acc_lp;
     double acc_dev_lp;           // robust: low-passed | |a| - |A_int| |, m/s^2
+    double lp_s1[3], lp_s2[3];   // robust, tilt_lp_order 2: Butterworth state (transposed direct form II)
+    double lp_b0, lp_b1, lp_b2, lp_a1, lp_a2, lp_dt, lp_tau; // its coefficients, for lp_dt and lp_tau
     double last_mag[3];          // for the lazily computed diagnostics
     int last_has_mag;
     double dqA[4], dqM[4];       // last corrections, for the diagnostics' angles
@@ -164,6 +166,33 @@ double compute_alpha(ht_filter *f, const ht_filter_sample &s, const Vector3d &ac
     }
     const double c = s.confidence < 0.0 ? 0.0 : (s.confidence > 1.0 ? 1.0 : s.confidence);
     return f->p.mode == HT_MODE_GMV_D ? f->alpha_gamma.update(c) : f->alpha_seed.update(c);
+}
+
+// Second-order Butterworth low-pass (cut-off sqrt(2)/(2 pi tau), bilinear
+// transform), per axis; coefficients recomputed only when dt or tau change.
+Vector3d lowpass2(ht_filter *f, const Vector3d &x, double dt, double tau)
+{
+    if (std::fabs(dt - f->lp_dt) > 1e-3 * dt || tau != f->lp_tau) {
+        const double fc = std::sqrt(2.0) / (2.0 * M_PI * tau);
+        const double K = std::tan(M_PI * std::fmin(fc * dt, 0.45));
+        const double norm = 1.0 / (1.0 + std::sqrt(2.0) * K + K * K);
+        f->lp_b0 = K * K * norm;
+        f->lp_b1 = 2.0 * f->lp_b0;
+        f->lp_b2 = f->lp_b0;
+        f->lp_a1 = 2.0 * (K * K - 1.0) * norm;
+        f->lp_a2 = (1.0 - std::sqrt(2.0) * K + K * K) * norm;
+        f->lp_dt = dt;
+        f->lp_tau = tau;
+    }
+    if (!f->have_acc_lp) { // start at the steady state of a constant input
+        put3(f->lp_s1, (1.0 - f->lp_b0) * x);
+        put3(f->lp_s2, (f->lp_b2 - f->lp_a2) * x);
+    }
+    const Vector3d s1 = v3(f->lp_s1), s2 = v3(f->lp_s2);
+    const Vector3d y = f->lp_b0 * x + s1;
+    put3(f->lp_s1, f->lp_b1 * x - f->lp_a1 * y + s2);
+    put3(f->lp_s2, f->lp_b2 * x - f->lp_a2 * y);
+    return y;
 }
 
 void set_reference_derived(ht_filter *f)
@@ -311,10 +340,16 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 f->acc_dev_lp += std::fmin(1.0, dt / 0.1) * (dev - f->acc_dev_lp);
                 const double rel = p.tilt_dyn_m_s2 > 0.0 ? f->acc_dev_lp / p.tilt_dyn_m_s2 : 0.0;
                 const double tau = p.tilt_tau_s * (1.0 + rel * rel);
-                a_lp += std::fmin(1.0, dt / tau) * (a_ref - a_lp);
+                if (p.tilt_lp_order == 2) {
+                    a_lp = lowpass2(f, a_ref, dt, tau);
+                } else {
+                    a_lp += std::fmin(1.0, dt / tau) * (a_ref - a_lp);
+                }
                 const Quaterniond r = vector_alignment(a_lp, up);
                 q = normalized_or_identity(r * qG);
                 put3(f->acc_lp, to_ref(r, a_lp));
+                put3(f->lp_s1, to_ref(r, v3(f->lp_s1))); // the filter's memory turns with the frame
+                put3(f->lp_s2, to_ref(r, v3(f->lp_s2)));
                 f->have_acc_lp = true;
                 if (p.bias_motion_tau_s > 0.0 && !is_static) {
                     // integral action on the tilt correction: the bias that is observable in motion
