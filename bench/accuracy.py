@@ -278,6 +278,8 @@ def main():
     ap.add_argument('--modes', default=','.join(HT_MODES))
     ap.add_argument('--no-peers', action='store_true')
     ap.add_argument('--param', action='append', default=[], help='KEY=VALUE filter parameter override (exploration)')
+    ap.add_argument('--check', action='append', default=[], metavar='DATASET:MODE:MAX',
+                    help='exit 1 if MODE\'s mean total error on DATASET (broad, fiumargdb) exceeds MAX deg (a test)')
     a = ap.parse_args()
     PARAMS.extend(a.param)
     modes = a.modes.split(',')
@@ -345,6 +347,19 @@ def main():
     json.dump(report, open(os.path.join(a.out, 'accuracy.json'), 'w'), indent=1)
     print()
     print(text)
+    bad = False
+    for c in a.check:
+        ds, mode, mx = c.split(':')
+        key = 'broad_means' if ds == 'broad' else 'fiumargdb_means'
+        if key not in report:
+            print(f'check {c}: SKIP (no {ds} data)')
+            continue
+        v = report[key][mode]['all']['total'] if ds == 'broad' else report[key][mode]['all']
+        ok = v <= float(mx)
+        bad |= not ok
+        print(f"check {ds} {mode}: {v:.2f} deg {'<=' if ok else '>'} {mx}: {'ok' if ok else 'FAIL'}")
+    if bad:
+        sys.exit(1)
 
 
 if __name__ == '__main__':

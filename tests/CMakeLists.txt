@@ -84,3 +84,11 @@ add_test(NAME browser_viewer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_
          7921 8743 ${CMAKE_BINARY_DIR}/viewer-screenshot.png)
 set_tests_properties(browser_viewer PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_REGULAR_EXPRESSION "SKIP:")
 ht_cmocka_test(test_fiumargdb_convention SOURCES test_fiumargdb_convention.c LIBS ht_dataset LABELS data)
+
+# Accuracy regression guard on the real datasets (skips without them): the robust mode must stay
+# within a margin of its published figures (README "Accuracy on real data").
+add_test(NAME accuracy_robust_real_data COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python ${PROJECT_SOURCE_DIR}/bench/accuracy.py
+         --data ${HT_SHARED_DATA_DIR} --out ${CMAKE_BINARY_DIR}/accuracy-test --modes robust --no-peers
+         --check broad:robust:2.3 --check fiumargdb:robust:8.0)
+set_tests_properties(accuracy_robust_real_data PROPERTIES LABELS "data" TIMEOUT 600
+                     ENVIRONMENT "HT_BUILD_DIR=${CMAKE_BINARY_DIR}" SKIP_REGULAR_EXPRESSION "SKIP BROAD")
