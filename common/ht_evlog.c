@@ -1,6 +1,8 @@
 #include "ht_evlog.h"
 
 #include <errno.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -56,11 +58,72 @@ struct ht_evlog *ht_evlog_open(const char *path, const char *mode)
     l->f = f;
     l->writing = w;
     setvbuf(f, NULL, _IOFBF, 1 << 20);
+    struct stat st;
+    if (!w && fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+        /* read through a mapping: no copy into a buffer, no read() per event */
+        void *m = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fileno(f), 0);
+        if (m != MAP_FAILED) {
+            madvise(m, (size_t)st.st_size, MADV_SEQUENTIAL);
+            l->map = m;
+            l->map_len = (size_t)st.st_size;
+        }
+    }
     return l;
+}
+
+static int read_mapped(struct ht_evlog *l, struct ht_evlog_event *ev)
+{
+    for (;;) {
+        if (l->map_pos + 4 > l->map_len) {
+            if (l->map_pos < l->map_len)
+                l->truncated = 1;
+            l->map_pos = l->map_len;
+            return 0;
+        }
+        const unsigned char *p = l->map + l->map_pos;
+        if (get32(p) != HT_EVLOG_MAGIC) { /* out of sync: slide to the next magic */
+            l->map_pos++;
+            l->bytes_skipped++;
+            if (l->map_pos + 4 <= l->map_len && get32(l->map + l->map_pos) == HT_EVLOG_MAGIC)
+                l->n_resyncs++;
+            continue;
+        }
+        if (l->map_pos + 28 > l->map_len) {
+            l->truncated = 1;
+            l->map_pos = l->map_len;
+            return 0;
+        }
+        int32_t clen = (int32_t)get32(p + 20), dlen = (int32_t)get32(p + 24);
+        if (clen < 0 || dlen < 0 || clen > 65536 || dlen > (1 << 28)) {
+            l->n_resyncs++;
+            l->map_pos += 4; /* garbage lengths: search on after this magic */
+            continue;
+        }
+        size_t need = 28 + (size_t)clen + (size_t)dlen;
+        if (l->map_pos + need > l->map_len) {
+            /* runs past the end: a cut-short last record, or a false magic in garbage;
+             * search on (reaching the end without another record marks it truncated) */
+            l->map_pos += 4;
+            l->bytes_skipped += 4;
+            continue;
+        }
+        memcpy(l->chan, p + 28, (size_t)clen);
+        l->chan[clen] = 0;
+        ev->eventnum = (int64_t)get64(p + 4);
+        ev->timestamp = (int64_t)get64(p + 12);
+        ev->channel = l->chan;
+        ev->channellen = clen;
+        ev->data = p + 28 + clen;
+        ev->datalen = dlen;
+        l->map_pos += need;
+        return 1;
+    }
 }
 
 int ht_evlog_read(struct ht_evlog *l, struct ht_evlog_event *ev)
 {
+    if (l->map)
+        return read_mapped(l, ev);
     unsigned char h[28];
     size_t got = fread(h, 1, 4, l->f);
     if (got < 4)
@@ -122,12 +185,14 @@ int ht_evlog_write(struct ht_evlog *l, int64_t ts, const char *channel, const vo
 }
 
 int ht_evlog_flush(struct ht_evlog *l) { return fflush(l->f); }
-long ht_evlog_tell(const struct ht_evlog *l) { return ftell(l->f); }
+long ht_evlog_tell(const struct ht_evlog *l) { return l->map ? (long)l->map_pos : ftell(l->f); }
 
 int ht_evlog_close(struct ht_evlog *l)
 {
     if (!l)
         return 0;
+    if (l->map)
+        munmap((void *)l->map, l->map_len);
     int rc = fclose(l->f);
     free(l->buf);
     free(l);

@@ -33,6 +33,9 @@ struct ht_evlog {
     int64_t n_resyncs;      /* reader: times a bad magic was skipped */
     int64_t bytes_skipped;  /* reader: bytes skipped to find the next record */
     int truncated;          /* reader: the file ended inside a record */
+    const unsigned char *map; /* reader: the whole file mapped (regular files), else NULL */
+    size_t map_len, map_pos;
+    char chan[65537];
 };
 
 /* mode "r" or "w". NULL with errno on failure. */

@@ -92,3 +92,4 @@ add_test(NAME accuracy_robust_real_data COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/
          --check broad:robust:2.3 --check fiumargdb:robust:8.0)
 set_tests_properties(accuracy_robust_real_data PROPERTIES LABELS "data" TIMEOUT 600
                      ENVIRONMENT "HT_BUILD_DIR=${CMAKE_BINARY_DIR}" SKIP_REGULAR_EXPRESSION "SKIP BROAD")
+ht_cmocka_test(test_evlog SOURCES test_evlog.c LIBS ht_common PkgConfig::LCM LABELS unit)

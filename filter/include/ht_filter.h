@@ -15,8 +15,10 @@
  *   gmv-d   - the authors' double SLERP (HCII 2022) with mu (seed-followups 3.1).
  *   gmvdmk  - GMVD-muK (Micromachines 2024): accel-derived alpha, mu_K (3.2).
  *   gyro    - bias-corrected gyro integration only (a baseline).
- *   robust  - handtrack's own mode: small-gain tilt correction, heading-only
- *             magnetic correction with disturbance rejection (filter/README.md).
+ *   robust  - handtrack's own mode: the accelerometer low-passed in the
+ *             reference frame levels the estimate; heading-only magnetic
+ *             correction whose trust fades as the field leaves the reference
+ *             (README "Accuracy on real data").
  */
 #ifndef HT_FILTER_H
 #define HT_FILTER_H
