@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Install what handtrack needs on Debian 12: idempotent, fast when everything is present.
-# Usage: scripts/deps.sh [--with-java] [--with-python] [--with-gui] [--with-fuzz]
+# Usage: scripts/deps.sh [--no-java] [--no-python] [--no-viewer] [--with-gui] [--with-fuzz] [--with-browser]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 
@@ -15,16 +15,7 @@ for a in "$@"; do
     --with-fuzz) want_fuzz=1 ;;
     --no-viewer) want_viewer=0 ;;
     --with-browser) want_browser=1 ;;
-    -h|--help) sed -n 2,3p "$0"; if [ "$want_viewer" = 1 ]; then
-  vdir="$here/tools/viewer"
-  if [ ! -f "$vdir/node_modules/.ht-stamp" ] || [ "$vdir/package-lock.json" -nt "$vdir/node_modules/.ht-stamp" ]; then
-    echo "deps.sh: installing the 3D view's npm packages (tools/viewer)" >&2
-    (cd "$vdir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
-      echo "deps.sh: error: npm ci in tools/viewer failed" >&2; exit 1; }
-    touch "$vdir/node_modules/.ht-stamp"
-  fi
-fi
-exit 0 ;;
+    -h|--help) sed -n 2,3p "$0"; exit 0 ;;
     *) echo "deps.sh: error: unknown option '$a'" >&2; exit 2 ;;
   esac
 done
