@@ -3,7 +3,7 @@ add_library(ht_filter_core STATIC src/filter.cpp src/params.cpp src/stillness.cp
 target_include_directories(ht_filter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ht_filter_core PRIVATE Eigen3::Eigen ht_warnings)
-target_compile_options(ht_filter_core PRIVATE -fno-exceptions -fno-rtti)
+target_compile_options(ht_filter_core PRIVATE -fno-exceptions -fno-rtti -fno-math-errno)
 set_target_properties(ht_filter_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(ht-filter-offline offline_main.c)
