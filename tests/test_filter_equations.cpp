@@ -178,6 +178,12 @@ static void test_eq17_slerp(void **)
         // the arc angle is divided linearly
         assert_near(quat_angle(q0, got), h * quat_angle(q0, q1), 1e-9);
     }
+    // left invariance, which the gmv mode uses: SLERP(g a, g b, t) = g SLERP(a, b, t)
+    for (int i = 0; i < 1000; i++) {
+        const Quaterniond g = rand_quat(), a = rand_quat(), b = a * exp_pure(rand_vec(0.3));
+        const double t = urand(0, 1);
+        assert_near(std::fabs(slerp(g * a, g * b, t).dot(g * slerp(a, b, t))), 1.0, 1e-12);
+    }
     // endpoints and a tiny arc (small-angle branch)
     const Quaterniond a = rand_quat();
     const Quaterniond b = a * exp_pure(Vector3d(1e-5, 0, 0));

@@ -285,29 +285,31 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
         const Vector3d a_meas = smooth ? f->acc3.mean() : acc;
         const Vector3d m_meas = smooth ? f->mag3.mean() : mag;
 
-        // 3. gravity correction (Eqs. 7-11).
-        const Vector3d a_pred = to_sensor(qG, A_int);
-        const Quaterniond dqA = vector_alignment(a_meas, a_pred);
-        putq(f->dqA, dqA);
-        const Quaterniond qGA = normalized_or_identity(qG * dqA);
-        // 4. magnetic correction (Eqs. 12-16).
-        Quaterniond qGM = qG;
-        if (mag_ok) {
-            const Vector3d m_pred = to_sensor(qG, M_int);
-            const Quaterniond dqM = vector_alignment(m_meas, m_pred);
-            putq(f->dqM, dqM);
-            qGM = normalized_or_identity(qG * dqM);
+        // 3. gravity correction (Eqs. 7-11) and 4. magnetic correction (Eqs. 12-16),
+        // as the correction quaternions dqA, dqM (q_GA = q_G dqA, q_GM = q_G dqM).
+        Quaterniond dqA = Quaterniond::Identity(), dqM = Quaterniond::Identity();
+        if (p.mode != HT_MODE_ROBUST) {
+            dqA = vector_alignment(a_meas, to_sensor(qG, A_int));
+            putq(f->dqA, dqA);
+            if (mag_ok) {
+                dqM = vector_alignment(m_meas, to_sensor(qG, M_int));
+                putq(f->dqM, dqM);
+            }
         }
 
         switch (p.mode) {
-        case HT_MODE_GMV: // 5. Eq. 19
-            qOut = slerp(qGM, qGA, alpha);
+        case HT_MODE_GMV: // 5. Eq. 19: SLERP(q_GM, q_GA, alpha)
+            // SLERP is left-invariant (SLERP(g a, g b, t) = g SLERP(a, b, t), tested), so this is
+            // q_G SLERP(dqM, dqA, alpha): one product instead of two, the same orientation.
+            qOut = qG * slerp(dqM, dqA, alpha);
             if (!mag_ok) {
                 flags |= HT_FILTER_FLAG_MAG_DISTURBED;
             }
             break;
         case HT_MODE_GMV_D:
         case HT_MODE_GMVDMK: {
+            const Quaterniond qGA = normalized_or_identity(qG * dqA);
+            const Quaterniond qGM = normalized_or_identity(qG * dqM);
             if (!mag_ok) {
                 mu = 0.0;
             } else if (p.mode == HT_MODE_GMV_D) {
@@ -346,6 +348,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                     a_lp += std::fmin(1.0, dt / tau) * (a_ref - a_lp);
                 }
                 const Quaterniond r = vector_alignment(a_lp, up);
+                putq(f->dqA, r); // diagnostics: the filtered gravity's angle to the vertical
                 q = normalized_or_identity(r * qG);
                 put3(f->acc_lp, to_ref(r, a_lp));
                 put3(f->lp_s1, to_ref(r, v3(f->lp_s1))); // the filter's memory turns with the frame

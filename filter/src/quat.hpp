@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#define HT_INLINE inline __attribute__((always_inline))
+
 namespace ht {
 
 using Eigen::Quaterniond;
@@ -15,15 +17,22 @@ inline Quaterniond pure(const Vector3d &v) { return Quaterniond(0.0, v.x(), v.y(
 
 // Reference-frame vector seen in the sensor frame: w = q* (x) v (x) q (paper Eq. 6).
 // (Eigen's optimised vector rotation; equal to the triple product, see tests.)
-inline Vector3d to_sensor(const Quaterniond &q, const Vector3d &v_ref)
+// Rotate v by the unit quaternion (w, r): v + 2w (r x v) + 2 r x (r x v).
+HT_INLINE Vector3d rotate(double w, const Vector3d &r, const Vector3d &v)
 {
-    return q.conjugate()._transformVector(v_ref);
+    const Vector3d t = 2.0 * r.cross(v);
+    return v + w * t + r.cross(t);
+}
+
+HT_INLINE Vector3d to_sensor(const Quaterniond &q, const Vector3d &v_ref)
+{
+    return rotate(q.w(), -q.vec(), v_ref);
 }
 
 // Sensor-frame vector in the reference frame: q (x) v (x) q*.
-inline Vector3d to_ref(const Quaterniond &q, const Vector3d &v_sensor)
+HT_INLINE Vector3d to_ref(const Quaterniond &q, const Vector3d &v_sensor)
 {
-    return q._transformVector(v_sensor);
+    return rotate(q.w(), q.vec(), v_sensor);
 }
 
 // exp of the pure quaternion [0, v]: [cos|v|, sin|v| v/|v|] (a rotation by 2|v|).
@@ -96,31 +105,33 @@ inline Quaterniond normalized_or_identity(const Quaterniond &q)
 // u = measured, v = predicted, q (x) dq then predicts the measurement
 // (proved in tests/test_filter_equations.c). Opposite vectors get a
 // rotation by pi about an axis perpendicular to u; a zero vector gives identity.
-inline Quaterniond vector_alignment(const Vector3d &u, const Vector3d &v)
+HT_INLINE Quaterniond vector_alignment(const Vector3d &u, const Vector3d &v)
 {
-    const double nu = u.norm();
-    const double nv = v.norm();
-    if (!(nu > 0.0) || !(nv > 0.0)) {
+    const double uu = u.squaredNorm(), vv = v.squaredNorm();
+    if (!(uu > 0.0) || !(vv > 0.0)) {
         return Quaterniond::Identity();
     }
+    const double nn = std::sqrt(uu * vv); // |u||v|
     const Vector3d c = u.cross(v);
-    const double w = nu * nv + u.dot(v);
-    if (w <= 1e-12 * nu * nv) {
+    const double w = nn + u.dot(v);
+    if (!(w > 1e-12 * nn)) {
         // antiparallel: any axis perpendicular to u
         Vector3d axis = u.cross(Vector3d::UnitX());
-        if (axis.squaredNorm() < 1e-12 * nu * nu) {
+        if (axis.squaredNorm() < 1e-12 * uu) {
             axis = u.cross(Vector3d::UnitY());
         }
         axis.normalize();
         return Quaterniond(0.0, axis.x(), axis.y(), axis.z());
     }
-    return normalized_or_identity(Quaterniond(w, c.x(), c.y(), c.z()));
+    // |(w, c)|^2 = |u x v|^2 + w^2 = 2 |u||v| w: the norm without another square root of sums
+    const double k = 1.0 / std::sqrt(2.0 * nn * w);
+    return Quaterniond(w * k, c.x() * k, c.y() * k, c.z() * k);
 }
 
 // Paper Eq. 17-18: SLERP(q0, q1, h), h in [0,1] (0 gives q0, 1 gives q1).
 // Shortest path (q1 negated when q0.q1 < 0) and normalized linear
 // interpolation when the arc is too small for sin(Omega) to be trusted.
-inline Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, double h)
+HT_INLINE Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, double h)
 {
     if (h <= 0.0) {
         return q0;
@@ -148,10 +159,12 @@ inline Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, double
         k0 = sin_small((1.0 - h) * omega) * inv_s;
         k1 = sin_small(h * omega) * inv_s;
     } else {
+        // sin((1-h) W) = sin W cos(hW) - cos W sin(hW): one sincos instead of two sines
         const double omega = std::acos(d);
-        const double inv_s = 1.0 / std::sqrt(1.0 - d * d); // 1/sin(Omega), d < 1 here
-        k0 = std::sin((1.0 - h) * omega) * inv_s;
-        k1 = std::sin(h * omega) * inv_s;
+        const double inv_s = 1.0 / std::sqrt(1.0 - d * d); // 1/sin(Omega); d < 1 here
+        const double sh = std::sin(h * omega), ch = std::cos(h * omega);
+        k1 = sh * inv_s;
+        k0 = ch - d * k1;
     }
     Quaterniond r(k0 * q0.w() + k1 * q1.w(), k0 * q0.x() + k1 * q1.x(), k0 * q0.y() + k1 * q1.y(),
                   k0 * q0.z() + k1 * q1.z());
