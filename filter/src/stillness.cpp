@@ -40,13 +40,8 @@ bool Stillness::push(const double g[3])
             sum[j] = s;
         }
     }
-    max_avg = 0.0;
-    for (int j = 0; j < 3; j++) {
-        const double a = std::fabs(sum[j] / count);
-        if (a > max_avg) {
-            max_avg = a;
-        }
-    }
+    const double inv = 1.0 / count;
+    max_avg = std::fmax(std::fabs(sum[0]), std::fmax(std::fabs(sum[1]), std::fabs(sum[2]))) * inv;
     if (max_avg < threshold) {
         if (run < static_count) {
             run++;

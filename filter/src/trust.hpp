@@ -92,7 +92,9 @@ struct AlphaGamma {
 // d = max over axes |abar_{k-5} - abar_k|, s = max(0, 1 - d/0.5 g),
 // alpha_k = 0.5 s^2 + 0.5 alpha_{k-1}, alpha_0 = 1.
 struct AlphaAccel {
-    TrailingMean3<3> a3;
+    double sum3[3];    // running sum of the last 3 samples (g)
+    double last3[3][3];
+    int n3, h3;
     double hist[6][3]; // last 6 smoothed values, for the 5-sample lag
     int head;
     int count;
@@ -104,11 +106,23 @@ struct AlphaAccel {
             alpha = 1.0;
             started = true;
         }
-        const double v[3] = {accel_g.x(), accel_g.y(), accel_g.z()};
-        a3.push(v);
-        const Vector3d m = a3.mean();
+        if (n3 == 3) {
+            for (int j = 0; j < 3; j++) {
+                sum3[j] -= last3[h3][j];
+            }
+        } else {
+            n3++;
+        }
         for (int j = 0; j < 3; j++) {
-            hist[head][j] = m[j];
+            last3[h3][j] = accel_g[j];
+            sum3[j] += accel_g[j];
+        }
+        if (++h3 == 3) {
+            h3 = 0;
+        }
+        const double inv = 1.0 / n3;
+        for (int j = 0; j < 3; j++) {
+            hist[head][j] = sum3[j] * inv;
         }
         const int cur = head;
         if (++head == 6) {
@@ -121,8 +135,7 @@ struct AlphaAccel {
         if (count == 6) {
             const int lag = head; // oldest = k-5
             for (int j = 0; j < 3; j++) {
-                const double e = std::fabs(hist[lag][j] - hist[cur][j]);
-                d = e > d ? e : d;
+                d = std::fmax(d, std::fabs(hist[lag][j] - hist[cur][j]));
             }
         }
         const double s = d <= 0.5 ? 1.0 - d / 0.5 : 0.0;
