@@ -9,6 +9,7 @@
 #include "ht_filter_sample_conv.h"
 #include "ht_hand_pose_t.h"
 #include "ht_log.h"
+#include "ht_quat.h"
 #include "ht_time.h"
 
 struct sensor {
@@ -117,32 +118,20 @@ static struct sensor *find_sensor(struct ht_filter_node *n, const char *name)
     return s;
 }
 
-static void qmul(const double a[4], const double b[4], double o[4])
-{
-    o[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-    o[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-    o[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-    o[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-}
-
 static void publish_pose(struct ht_filter_node *n, struct sensor *hand, struct sensor *index, int64_t utime)
 {
     double rh[4], ri[4], qh[4], qi[4], hc[4], rel[4];
     if (ht_filter_ref_to_enu(hand->f[0], rh) != HT_FILTER_OK || ht_filter_ref_to_enu(index->f[0], ri) != HT_FILTER_OK)
         return;
-    qmul(rh, hand->last[0].q_wxyz, qh); /* both in the common ENU frame */
-    qmul(ri, index->last[0].q_wxyz, qi);
-    hc[0] = qh[0];
-    hc[1] = -qh[1];
-    hc[2] = -qh[2];
-    hc[3] = -qh[3];
-    qmul(hc, qi, rel);
+    ht_qmul(rh, hand->last[0].q_wxyz, qh); /* both in the common ENU frame */
+    ht_qmul(ri, index->last[0].q_wxyz, qi);
+    ht_qconj(qh, hc);
+    ht_qmul(hc, qi, rel);
     if (!n->have_rel0) {
         memcpy(n->rel0, rel, sizeof rel);
         n->have_rel0 = 1;
     }
-    double r0c[4] = {n->rel0[0], -n->rel0[1], -n->rel0[2], -n->rel0[3]}, d[4];
-    qmul(r0c, rel, d);
+
     ht_hand_pose_t m = {0};
     m.utime = utime;
     m.mode = (char *)ht_filter_mode_name(n->cfg.modes[0]);
@@ -151,7 +140,7 @@ static void publish_pose(struct ht_filter_node *n, struct sensor *hand, struct s
     memcpy(m.q_hand_wxyz, qh, sizeof qh);
     memcpy(m.q_index_wxyz, qi, sizeof qi);
     memcpy(m.q_index_rel_hand_wxyz, rel, sizeof rel);
-    m.flexion_rad = 2.0 * atan2(sqrt(d[1] * d[1] + d[2] * d[2] + d[3] * d[3]), fabs(d[0]));
+    m.flexion_rad = ht_qangle(n->rel0, rel);
     m.valid = (hand->last[0].flags & HT_FILTER_FLAG_VALID) && (index->last[0].flags & HT_FILTER_FLAG_VALID);
     ht_hand_pose_t_publish(n->lcm, HT_CHANNEL_HAND_POSE, &m);
 }

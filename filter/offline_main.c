@@ -19,6 +19,7 @@
 #include "ht_evlog.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
+#include "ht_quat.h"
 
 #define MAX_SENSORS 64
 #define RING 8192 /* new estimates kept per sensor and mode for --compare */
@@ -202,14 +203,9 @@ static void compare_recorded(struct run *r, const ht_orient_t *o)
         r->cmp_unmatched++;
         return;
     }
-    const double *a = e->q, *b = o->q_wxyz;
-    double w = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
-    double x = a[0] * b[1] - a[1] * b[0] - a[2] * b[3] + a[3] * b[2];
-    double y = a[0] * b[2] + a[1] * b[3] - a[2] * b[0] - a[3] * b[1];
-    double z = a[0] * b[3] - a[1] * b[2] + a[2] * b[1] - a[3] * b[0];
     struct cmp_stats *c = &r->cmp[si][k];
-    int same = memcmp(a, b, 4 * sizeof(double)) == 0;
-    double deg = same ? 0.0 : 2.0 * atan2(sqrt(x * x + y * y + z * z), fabs(w)) * 57.29577951308232;
+    int same = memcmp(e->q, o->q_wxyz, sizeof e->q) == 0;
+    double deg = same ? 0.0 : ht_qangle(e->q, o->q_wxyz) * 57.29577951308232;
     c->n++;
     c->identical += same;
     c->sum_deg += deg;

@@ -1,5 +1,5 @@
 # Tests, in tiers (labels): unit, lcm (multi-process over udpm), pty, golden, e2e, data (real datasets).
-include_directories(${CMOCKA_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+include_directories(${CMOCKA_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common)
 
 function(ht_cmocka_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})

@@ -6,17 +6,10 @@
 
 #include "cmocka_wrap.h"
 #include "ht_filter.h"
+#include "ht_quat.h"
 #include "ht_sim.h"
 
-static double qangle(const double a[4], const double b[4])
-{
-    /* angle of a* b, sign-invariant */
-    double w = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
-    double x = a[0] * b[1] - a[1] * b[0] - a[2] * b[3] + a[3] * b[2];
-    double y = a[0] * b[2] + a[1] * b[3] - a[2] * b[0] - a[3] * b[1];
-    double z = a[0] * b[3] - a[1] * b[2] + a[2] * b[1] - a[3] * b[0];
-    return 2.0 * atan2(sqrt(x * x + y * y + z * z), fabs(w));
-}
+#define qangle ht_qangle
 
 static ht_filter *make(ht_filter_mode mode)
 {

@@ -10,21 +10,8 @@
 
 #include "cmocka_wrap.h"
 #include "ht_dataset.h"
+#include "ht_quat.h"
 
-static void qmul(const double a[4], const double b[4], double o[4])
-{
-    double r[4] = {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3], a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-                   a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1], a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-    memcpy(o, r, sizeof r);
-}
-/* v_sensor_later = q* v_sensor_start q, q = integrated body rotation */
-static void rot_inv(const double q[4], const double v[3], double o[3])
-{
-    double qc[4] = {q[0], -q[1], -q[2], -q[3]}, p[4] = {0, v[0], v[1], v[2]}, t[4], r[4];
-    qmul(qc, p, t);
-    qmul(t, q, r);
-    o[0] = r[1], o[1] = r[2], o[2] = r[3];
-}
 static double angle(const double a[3], const double b[3])
 {
     double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -87,7 +74,7 @@ static void evaluate(const struct ht_dataset_row *r, int64_t n, int wrong_hand, 
             still = g_smooth[m] < 0.15 ? still + 1 : 0;
             double h = 0.5 * gn / 120.0, s = gn > 1e-12 ? sin(h) / gn : 0.5 / 120.0;
             double dq[4] = {cos(h), g[0] * s, g[1] * s, g[2] * s};
-            qmul(q, dq, q);
+            ht_qmul(q, dq, q);
         }
         if (m >= n - 30)
             break;
@@ -102,8 +89,8 @@ static void evaluate(const struct ht_dataset_row *r, int64_t n, int wrong_hand, 
                 m1[c] += r[m + t].mag_ut[c];
             }
         double pa[3], pm[3];
-        rot_inv(q, a0, pa);
-        rot_inv(q, m0, pm);
+        ht_qrotate_inv(q, a0, pa);
+        ht_qrotate_inv(q, m0, pm);
         /* only movements that turned the sensor, outside the distorted area */
         if (angle(a0, a1) > 10 && r[end_rest].pos_m[0] > 0.03 && r[m].pos_m[0] > 0.03) {
             ea[k] = angle(pa, a1);

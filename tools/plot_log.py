@@ -9,21 +9,12 @@ Writes to DIR (default: next to the log, LOG without .lcm + '-plots'):
   error_<SENSOR>.png        angle to the truth over time (each filter run tared once at its start)
   diagnostics_<SENSOR>.png  gyro bias estimate, alpha and mu, stillness, over time
 """
-import argparse, math, os, sys
+import argparse, os, sys
 
 import lcm
 import numpy as np
 from ht import filter_diag_t, ground_truth_t, imu_t, orient_t
-
-
-def qmul(a, b):
-    w1, x1, y1, z1 = np.moveaxis(a, -1, 0); w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
-    return np.stack([w1*w2 - x1*x2 - y1*y2 - z1*z2, w1*x2 + x1*w2 + y1*z2 - z1*y2,
-                     w1*y2 - x1*z2 + y1*w2 + z1*x2, w1*z2 + x1*y2 - y1*x2 + z1*w2], axis=-1)
-
-
-def conj(q):
-    return q * np.array([1, -1, -1, -1])
+from session_report import tared_errors
 
 
 def canon(q):
@@ -94,25 +85,13 @@ def main():
         fig.tight_layout()
         p = os.path.join(out, f'quaternions_{s}.png'); fig.savefig(p, dpi=85); plt.close(fig); written.append(p)
         if s in truth:
-            tq = {d & 0xFFFFFFFF: np.array(q) for _, d, q in truth[s]}
+            tq = {d & 0xFFFFFFFF: tuple(q) for _, d, q in truth[s]}
             fig, ax = plt.subplots(figsize=(10, 3.2))
             for (ss, mode), v in sorted(orient.items()):
                 if ss != s:
                     continue
-                ts, es, align, prev = [], [], None, False
-                for u, d, q, fl in v:
-                    g = tq.get(d & 0xFFFFFFFF)
-                    valid = bool(fl & 1)
-                    if g is None or not valid:
-                        prev = prev and valid
-                        continue
-                    q = np.array(q)
-                    if not prev:
-                        align = qmul(g, conj(q))
-                    prev = True
-                    e = qmul(conj(g), qmul(align, q))
-                    ts.append((u - t0) * 1e-6)
-                    es.append(math.degrees(2 * math.atan2(np.linalg.norm(e[1:]), abs(e[0]))))
+                ts, es = tared_errors(v, tq)
+                ts = [(u - t0) * 1e-6 for u in ts]
                 ax.plot(ts, es, lw=0.8, label=mode)
             ax.set_ylabel('error vs truth (deg)'); ax.set_xlabel('time (s)'); ax.grid(alpha=0.3); ax.legend(fontsize=8)
             ax.set_title(f'{s}: orientation error')

@@ -34,6 +34,29 @@ def angle_deg(a, b):
     return math.degrees(2 * math.atan2(math.sqrt(d[1]**2 + d[2]**2 + d[3]**2), abs(d[0])))
 
 
+def tared_errors(estimates, truth_q, skip_s=0.0):
+    """Angle to the truth (deg) of one sensor's estimates [(utime, device_utime, q, flags)], matched
+    by device time in truth_q {device_utime & 0xFFFFFFFF: q}. The filter's frame is the sensor frame
+    at its start, so each run (also after a restart: not VALID -> VALID) is tared once, at its first
+    valid estimate, and the next skip_s seconds are left out. Returns (utimes, errors)."""
+    align, t_align, errs, ts = None, None, [], []
+    prev_valid = False
+    for utime, dev, q, flags in estimates:
+        valid = bool(flags & FLAG_VALID)
+        tq = truth_q.get(dev & 0xFFFFFFFF)
+        if not valid or tq is None:
+            prev_valid = prev_valid and valid
+            continue
+        if not prev_valid or align is None:  # start or restart of a filter: tare once
+            align, t_align = qmul(tq, conj(q)), utime
+        prev_valid = True
+        if (utime - t_align) * 1e-6 < skip_s:
+            continue
+        errs.append(angle_deg(tq, qmul(align, q)))
+        ts.append(utime)
+    return ts, errs
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('log')
@@ -56,22 +79,8 @@ def main():
         sys.exit(f'session_report: no TRUTH_* in {a.log} (not an emulated session?)')
     rows, series = [], {}
     for (sensor, mode), lst in sorted(est.items()):
-        align, t_align, errs, ts = None, None, [], []
-        prev_valid = False
-        for utime, dev, q, flags in lst:
-            valid = bool(flags & FLAG_VALID)
-            tq = truth.get((sensor, dev))
-            if not valid or tq is None:
-                prev_valid = prev_valid and valid
-                continue
-            if not prev_valid or align is None:  # start or restart of a filter: tare once
-                align, t_align = qmul(tq, conj(q)), utime
-            prev_valid = True
-            if (utime - t_align) * 1e-6 < a.skip_s:
-                continue
-            e = angle_deg(tq, qmul(align, q))
-            errs.append(e)
-            ts.append(utime)
+        tq = {dev: q for (s, dev), q in truth.items() if s == sensor}
+        ts, errs = tared_errors(lst, tq, a.skip_s)
         if not errs:
             continue
         e = np.array(errs)

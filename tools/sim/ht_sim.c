@@ -3,6 +3,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "ht_quat.h"
+
 /* One phase of the script: duration, body-rate peak (axis * rad/s), linear
  * acceleration peak (reference frame, m/s^2), magnetic disturbance flag. */
 struct phase {
@@ -107,26 +109,6 @@ static void phase_at(double t, const struct phase **ph, double *u, int *idx)
     }
 }
 
-static void qmul(const double a[4], const double b[4], double o[4])
-{
-    double r[4] = {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-                   a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-                   a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-                   a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
-    memcpy(o, r, sizeof r);
-}
-
-/* v_sensor = q* v_ref q */
-static void to_sensor(const double q[4], const double v[3], double o[3])
-{
-    double qc[4] = {q[0], -q[1], -q[2], -q[3]}, pv[4] = {0, v[0], v[1], v[2]}, t[4], r[4];
-    qmul(qc, pv, t);
-    qmul(t, q, r);
-    o[0] = r[1];
-    o[1] = r[2];
-    o[2] = r[3];
-}
-
 static void body_rate(const struct ht_sim *s, double t, double w[3], double a[3], int *idx, int *mag)
 {
     const struct phase *ph;
@@ -157,7 +139,7 @@ void ht_sim_next(struct ht_sim *s, struct ht_sim_sample *out)
             double h = 0.5 * dt / 8.0, n = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * h;
             double sc = n > 1e-12 ? sin(n) / n * h : h;
             double dq[4] = {cos(n), w[0] * sc, w[1] * sc, w[2] * sc};
-            qmul(s->q, dq, s->q);
+            ht_qmul(s->q, dq, s->q);
             double qn = sqrt(s->q[0] * s->q[0] + s->q[1] * s->q[1] + s->q[2] * s->q[2] + s->q[3] * s->q[3]);
             for (int j = 0; j < 4; j++)
                 s->q[j] /= qn;
@@ -180,8 +162,8 @@ void ht_sim_next(struct ht_sim *s, struct ht_sim_sample *out)
         m_ref[2] += 25.0;
     }
     double fs[3], ms[3];
-    to_sensor(s->q, f_ref, fs);
-    to_sensor(s->q, m_ref, ms);
+    ht_qrotate_inv(s->q, f_ref, fs);
+    ht_qrotate_inv(s->q, m_ref, ms);
     for (int j = 0; j < 3; j++) {
         double b = p->gyro_bias_rad_s[j] + p->gyro_bias_drift_rad_s2[j] * t;
         double g = w[j] + b + p->gyro_noise_rad_s * gauss(&s->rng);
