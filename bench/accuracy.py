@@ -157,8 +157,6 @@ def broad_metric(est, ref, movement):
 
 
 def run_broad(data_dir, modes, peers, out_dir):
-    meta = json.load(open(os.path.join(data_dir, 'broad_trials.json')))
-    trials = meta['trials'] if isinstance(meta.get('trials'), list) else list(meta.get('trials', {}).values())
     files = sorted(f for f in os.listdir(data_dir) if f.endswith('.csv'))
     results, curves = {}, {}
     for f in files:

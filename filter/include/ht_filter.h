@@ -100,8 +100,6 @@ typedef struct ht_filter_params {
                                        (the tilt correction follows it), s; default 2.0 */
     int tilt_lp_order;              /* 1: first-order low-pass; 2: second-order Butterworth (cut-off
                                        sqrt(2)/(2 pi tilt_tau_s)); default 2 */
-    double tilt_dyn_m_s2;           /* the tilt filter slows down as | |a| - g | grows past this (0 = never), m/s^2;
-                                       default 0 */
     double heading_tau_s;           /* magnetometer heading correction time constant (at full trust), s;
                                        default 5.0 */
     double acc_reject_m_s2;         /* | |a| - |A_int| | above = sample left out of the tilt filter (shocks

@@ -54,7 +54,6 @@ struct ht_filter {
     double mag_disturbed_s;
     double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
     bool have_acc_lp;
-    double acc_dev_lp;           // robust: low-passed | |a| - |A_int| |, m/s^2
     double lp_s1[3], lp_s2[3];   // robust, tilt_lp_order 2: Butterworth state (transposed direct form II)
     double lp_b0, lp_b1, lp_b2, lp_a1, lp_a2, lp_dt, lp_tau; // its coefficients, for lp_dt and lp_tau
     double last_mag[3];          // for the lazily computed diagnostics
@@ -336,12 +335,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
             if (std::fabs(acc.norm() - A_int.norm()) < p.acc_reject_m_s2) {
                 const Vector3d a_ref = to_ref(qG, acc);
                 Vector3d a_lp = f->have_acc_lp ? v3(f->acc_lp) : a_ref;
-                // slower while the specific force is away from gravity (linear acceleration):
-                // tau = tilt_tau * (1 + (dev/tilt_dyn)^2), dev = low-passed | |a| - |A_int| |
-                const double dev = std::fabs(acc.norm() - A_int.norm());
-                f->acc_dev_lp += std::fmin(1.0, dt / 0.1) * (dev - f->acc_dev_lp);
-                const double rel = p.tilt_dyn_m_s2 > 0.0 ? f->acc_dev_lp / p.tilt_dyn_m_s2 : 0.0;
-                const double tau = p.tilt_tau_s * (1.0 + rel * rel);
+                const double tau = p.tilt_tau_s;
                 if (p.tilt_lp_order == 2) {
                     a_lp = lowpass2(f, a_ref, dt, tau);
                 } else {
@@ -360,10 +354,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                     put3(f->bias_motion, v3(f->bias_motion) - e / p.bias_motion_tau_s);
                 }
             } else {
-                flags |= HT_FILTER_FLAG_ACC_REJECTED;
-                if (f->have_acc_lp) { /* keep the filtered vector consistent with the gyro-only update */
-                    put3(f->acc_lp, v3(f->acc_lp));
-                }
+                flags |= HT_FILTER_FLAG_ACC_REJECTED; // a shock: the filtered vector is kept as it is
             }
             // Heading: rotate about the reference vertical only, so magnetic errors
             // never move the inclination; skip when norm or dip disagree with M_int.

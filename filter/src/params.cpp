@@ -133,7 +133,6 @@ extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, ch
     CHECK(pos(p->max_mag_ut), "max_mag_ut: %g must be > 0", p->max_mag_ut);
     CHECK(pos(p->tilt_tau_s), "tilt_tau_s: %g must be > 0", p->tilt_tau_s);
     CHECK(p->tilt_lp_order == 1 || p->tilt_lp_order == 2, "tilt_lp_order: %d is not 1 or 2", p->tilt_lp_order);
-    CHECK(nonneg(p->tilt_dyn_m_s2), "tilt_dyn_m_s2: %g must be >= 0", p->tilt_dyn_m_s2);
     CHECK(pos(p->heading_tau_s), "heading_tau_s: %g must be > 0", p->heading_tau_s);
     CHECK(pos(p->acc_reject_m_s2), "acc_reject_m_s2: %g must be > 0", p->acc_reject_m_s2);
     CHECK(pos(p->mag_norm_tol) && p->mag_norm_tol < 1.0, "mag_norm_tol: %g not in (0, 1)", p->mag_norm_tol);
@@ -158,7 +157,7 @@ struct Field {
 const Field kFields[] = {
     I(gyro_avg_window), I(static_count), D(gyro_threshold_rad_s), D(bias_forget_tau_s), D(bias_min_span_s),
     I(bias_extrapolate), D(bias_max_extrapolate_s), I(ref_init_samples), D(nominal_dt_s), D(max_dt_s),
-    D(clock_jump_s), D(max_gyro_rad_s), D(max_accel_m_s2), D(max_mag_ut), D(tilt_tau_s), I(tilt_lp_order), D(tilt_dyn_m_s2), D(heading_tau_s),
+    D(clock_jump_s), D(max_gyro_rad_s), D(max_accel_m_s2), D(max_mag_ut), D(tilt_tau_s), I(tilt_lp_order), D(heading_tau_s),
     D(acc_reject_m_s2), D(mag_norm_tol), D(mag_dip_tol_rad), D(mag_reaccept_s), D(bias_motion_tau_s),
 };
 #undef D

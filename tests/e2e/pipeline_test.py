@@ -3,12 +3,12 @@
 
 usage: pipeline_test.py CASE PORT   (CASE: demo, restart, logplayer)
 """
-import glob, json, os, re, signal, subprocess, sys, tempfile, time
+import glob, os, re, signal, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'pty'))
 from harness import BIN, Bus, Proc, check, fail, read_json
 import lcm
-from ht import imu_t, orient_t, session_t, hand_pose_t
+from ht import imu_t, orient_t, session_t
 
 case, port = sys.argv[1], int(sys.argv[2])
 url = f'udpm://239.255.76.67:{port}?ttl=0'
@@ -25,7 +25,7 @@ def launch(seconds, *extra):
 
 def read_log(path):
     counts, first = {}, None
-    imu, orient, pose = {}, {}, 0
+    imu, orient = {}, {}
     for ev in lcm.EventLog(path, 'r'):
         if first is None:
             first = ev.channel
