@@ -1,6 +1,6 @@
 /* Per-sample cost of every filter mode on a real recording (in memory).
  * Prints one JSON object per mode: {"mode":..., "ns_per_sample":..., "samples":...}.
- * Usage: filter_speed DATASET.csv [REPEATS] */
+ * Usage: filter_speed DATASET.csv [REPEATS [MODE]] (MODE: only that one, e.g. for a profiler) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,7 +12,7 @@
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        fprintf(stderr, "usage: %s DATASET.csv [REPEATS]\n", argv[0]);
+        fprintf(stderr, "usage: %s DATASET.csv [REPEATS [MODE]]\n", argv[0]);
         return 2;
     }
     int repeats = argc > 2 ? atoi(argv[2]) : 5;
@@ -33,7 +33,11 @@ int main(int argc, char **argv)
         s[i].has_confidence = rows[i].has_confidence;
         s[i].confidence = rows[i].confidence;
     }
+    const char *only = argc > 3 ? argv[3] : NULL;
     for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
+        if (only && strcmp(only, ht_filter_mode_name((ht_filter_mode)mode)) != 0) {
+            continue;
+        }
         ht_filter_params p;
         ht_filter_params_default(&p, (ht_filter_mode)mode);
         ht_filter *f = ht_filter_create(&p, NULL, NULL, 0);

@@ -1,52 +1,79 @@
 #!/usr/bin/env python3
 """Filter cost per sample: every handtrack mode vs VQF's C++ batch update, same samples, same run.
 
-Usage: filter_speed.py [DATASET.csv] (default: the first BROAD trial in ../shared/data/broad)
-Prints a Markdown table and the ratio of each mode to VQF 9D.
+Usage: filter_speed.py [DATASET.csv ...]
+(default: the first BROAD trial and the three FIUMARGDB recordings in ../shared/data)
+
+The machine's speed drifts (a shared VM: +-30 % between runs), so each dataset is timed in
+ROUNDS rounds, each round running handtrack (every mode, best of 7) and then VQF (best of 7)
+back to back; the best of each over the rounds is reported. Prints a Markdown table per
+dataset and the ratio of each mode to VQF 9D.
 """
 import json, os, subprocess, sys, time
 import numpy as np
 
+ROUNDS = int(os.environ.get('HT_SPEED_ROUNDS', '3'))
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-data = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, '..', 'shared', 'data', 'broad',
-                                                          '01_undisturbed_slow_rotation_A.csv')
-if not os.path.exists(data):
-    print(f'filter_speed: SKIP: dataset {data} not found (../shared/data absent)')
+shared = os.path.join(root, '..', 'shared', 'data')
+datasets = sys.argv[1:] or [os.path.join(shared, 'broad', '01_undisturbed_slow_rotation_A.csv')] + \
+    [os.path.join(shared, 'fiumargdb', f'rec{i}.csv') for i in (11, 12, 13)]
+present = [d for d in datasets if os.path.exists(d)]
+for d in datasets:
+    if d not in present:
+        print(f'filter_speed: SKIP {d}: not found (../shared/data absent?)')
+if not present:
     sys.exit(0)
 build = os.environ.get('HT_BUILD_DIR', os.path.join(root, 'build', 'release'))
-out = subprocess.run([os.path.join(build, 'bin', 'filter_speed'), data, '7'], check=True,
-                     capture_output=True, text=True).stdout
-modes = [json.loads(l) for l in out.splitlines() if l.strip()]
 
 from vqf import VQF
-d = np.genfromtxt(data, delimiter=',', names=True)
-if 'gyr_x' in d.dtype.names:
-    gyr = np.ascontiguousarray(np.column_stack([d['gyr_x'], d['gyr_y'], d['gyr_z']]))
-    acc = np.ascontiguousarray(np.column_stack([d['acc_x'], d['acc_y'], d['acc_z']]))
-    mag = np.ascontiguousarray(np.column_stack([d['mag_x'], d['mag_y'], d['mag_z']]))
-    ts = float(d['t'][1] - d['t'][0])
-else:
-    gyr = np.ascontiguousarray(np.column_stack([-d['gyro_x'], -d['gyro_y'], d['gyro_z']]))
-    acc = np.ascontiguousarray(np.column_stack([d['acc_x'], d['acc_y'], -d['acc_z']]) * 9.80665)
-    mag = np.ascontiguousarray(np.column_stack([d['mag_x'], d['mag_y'], -d['mag_z']]) * 100)
-    ts = 1 / 120
-n = len(gyr)
-peers = {}
-for name, use_mag in (('vqf-9d', True), ('vqf-6d', False)):
+
+
+def load(data):
+    d = np.genfromtxt(data, delimiter=',', names=True)
+    if 'gyr_x' in d.dtype.names:  # BROAD (already in the shared convention)
+        gyr = np.column_stack([d['gyr_x'], d['gyr_y'], d['gyr_z']])
+        acc = np.column_stack([d['acc_x'], d['acc_y'], d['acc_z']])
+        mag = np.column_stack([d['mag_x'], d['mag_y'], d['mag_z']])
+        ts = float(d['t'][1] - d['t'][0])
+    else:  # FIUMARGDB: the documented mirror, g -> m/s^2, G -> uT
+        gyr = np.column_stack([-d['gyro_x'], -d['gyro_y'], d['gyro_z']])
+        acc = np.column_stack([d['acc_x'], d['acc_y'], -d['acc_z']]) * 9.80665
+        mag = np.column_stack([d['mag_x'], d['mag_y'], -d['mag_z']]) * 100
+        ts = 1 / 120
+    return [np.ascontiguousarray(a) for a in (gyr, acc, mag)] + [ts]
+
+
+def time_vqf(gyr, acc, mag, ts, use_mag):
     best = 1e30
     for _ in range(7):
         v = VQF(ts)
         t0 = time.perf_counter_ns()
         v.updateBatch(gyr, acc, mag) if use_mag else v.updateBatch(gyr, acc)
-        best = min(best, (time.perf_counter_ns() - t0) / n)
-    peers[name] = best
-ref = peers['vqf-9d']
-print(f'Filter cost per sample on {os.path.basename(data)} ({n} samples), best of 7 runs\n')
-print('| filter | ns/sample | ratio to VQF 9D |')
-print('|---|---:|---:|')
-for m in modes:
-    print(f"| handtrack {m['mode']} | {m['ns_per_sample']:.0f} | {m['ns_per_sample'] / ref:.2f} |")
-for k, v in peers.items():
-    print(f'| {k} (C++ updateBatch) | {v:.0f} | {v / ref:.2f} |')
-gmv = next(m for m in modes if m['mode'] == 'gmv')['ns_per_sample']
-print(f"\npaper mode (gmv) / VQF 9D = {gmv / ref:.2f} (target <= 0.5)")
+        best = min(best, (time.perf_counter_ns() - t0) / len(gyr))
+    return best
+
+
+worst = 0.0
+for data in present:
+    gyr, acc, mag, ts = load(data)
+    n = len(gyr)
+    ours, peers = {}, {}
+    for _ in range(ROUNDS):
+        out = subprocess.run([os.path.join(build, 'bin', 'filter_speed'), data, '7'], check=True,
+                             capture_output=True, text=True).stdout
+        for m in (json.loads(l) for l in out.splitlines() if l.strip()):
+            ours[m['mode']] = min(ours.get(m['mode'], 1e30), m['ns_per_sample'])
+        for name, use_mag in (('vqf-9d', True), ('vqf-6d', False)):
+            peers[name] = min(peers.get(name, 1e30), time_vqf(gyr, acc, mag, ts, use_mag))
+    ref = peers['vqf-9d']
+    print(f'\nFilter cost per sample on {os.path.basename(data)} ({n} samples), best of {ROUNDS}x7 runs\n')
+    print('| filter | ns/sample | ratio to VQF 9D |')
+    print('|---|---:|---:|')
+    for mode, ns in ours.items():
+        print(f'| handtrack {mode} | {ns:.0f} | {ns / ref:.2f} |')
+    for k, v in peers.items():
+        print(f'| {k} (C++ updateBatch) | {v:.0f} | {v / ref:.2f} |')
+    ratio = ours['gmv'] / ref
+    worst = max(worst, ratio)
+    print(f'\npaper mode (gmv) / VQF 9D on {os.path.basename(data)} = {ratio:.2f} (target <= 0.5)')
+print(f'\nworst paper mode (gmv) / VQF 9D over {len(present)} recordings = {worst:.2f} (target <= 0.5)')

@@ -4,6 +4,9 @@ target_include_directories(ht_filter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ht_filter_core PRIVATE Eigen3::Eigen ht_warnings)
 target_compile_options(ht_filter_core PRIVATE -fno-exceptions -fno-rtti -fno-math-errno)
+# -O3 (not the build type's -O2): full inlining of Eigen's small fixed-size
+# expressions; bench/filter_speed measured gmv 278 -> 228 ns/sample, same goldens.
+target_compile_options(ht_filter_core PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
 set_target_properties(ht_filter_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(ht-filter-offline offline_main.c)

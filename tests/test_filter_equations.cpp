@@ -196,6 +196,52 @@ static void test_eq17_slerp(void **)
     assert_near(std::fabs(slerp(a, nb, 0.5).dot(slerp(a, b, 0.5))), 1.0, 1e-15);
 }
 
+// The SLERP weights sin(tW)/sin(W): the series form (arcs up to acos(15/16))
+// and the acos/sincos form, against long double trigonometry, from identical
+// quaternions up to opposite ones, and continuous where the two forms meet.
+static void test_eq17_slerp_weights_exact(void **)
+{
+    double worst_series = 0.0, worst_all = 0.0;
+    for (int i = 0; i < 200000; i++) {
+        long double W;
+        switch (i % 4) {
+        case 0: W = urand(0, 1e-6); break;                       // (nearly) identical
+        case 1: W = urand(0, std::acos(kSlerpSeriesMinDot)); break; // the series range
+        case 2: W = std::acos(kSlerpSeriesMinDot) * urand(0.999, 1.001); break; // the seam
+        default: W = urand(0, M_PI / 2); break;                   // every shortest-path arc
+        }
+        const double h = urand(0, 1);
+        const double d = (double)cosl(W);
+        const long double Wd = acosl((long double)d); // the arc d really encodes
+        const long double s = sinl(Wd);
+        const long double e1 = s > 0 ? sinl(h * Wd) / s : (long double)h;
+        const long double e0 = s > 0 ? sinl((1.0L - h) * Wd) / s : 1.0L - (long double)h;
+        // slerp() of two unit quaternions with this dot product, weights read back
+        const Quaterniond a(1, 0, 0, 0), b(d, std::sqrt(std::fmax(0.0, 1.0 - d * d)), 0, 0);
+        const Quaterniond r = slerp_unnormalized(a, b, h);
+        const double k1 = b.x() > 0 ? r.x() / b.x() : h, k0 = r.w() - k1 * d;
+        if (d >= kSlerpSeriesMinDot) {
+            double s0, s1;
+            slerp_weights_series(d, h, &s0, &s1);
+            worst_series = std::fmax(worst_series, (double)fabsl(s1 - e1));
+            worst_series = std::fmax(worst_series, (double)fabsl(s0 - e0));
+        }
+        if (b.x() > 1e-3) { // reading k back divides by sin W
+            worst_all = std::fmax(worst_all, (double)fabsl(k1 - e1));
+            worst_all = std::fmax(worst_all, (double)fabsl(k0 - e0));
+        }
+        assert_near(r.norm(), 1.0, 1e-15); // b is unit to rounding itself
+    }
+    printf("slerp weights: worst error series %.3g, all forms %.3g\n", worst_series, worst_all);
+    assert_true(worst_series < 6e-16); // a few units in the last place (measured 4.2e-16)
+    assert_true(worst_all < 1e-15);    // (measured 5.6e-16: the acos/sincos form is no better)
+    // t = 0 and t = 1 give exactly 1 and 0 (no series residue)
+    double k0, k1;
+    slerp_weights_series(0.97, 0.0, &k0, &k1);
+    assert_near(k0, 1.0, 2e-16);
+    assert_near(k1, 0.0, 0.0);
+}
+
 // Eqs. 1-3 against the two-pass textbook formulas.
 static void test_eq1_3_regression_matches_two_pass(void **)
 {
@@ -383,6 +429,7 @@ int main(void)
         cmocka_unit_test(test_eq8_11_correction_reduces_angle),
         cmocka_unit_test(test_eq8_degenerate),
         cmocka_unit_test(test_eq17_slerp),
+        cmocka_unit_test(test_eq17_slerp_weights_exact),
         cmocka_unit_test(test_eq1_3_regression_matches_two_pass),
         cmocka_unit_test(test_bias_forgetting_is_weighted_regression),
         cmocka_unit_test(test_bias_long_run_stable),

@@ -31,9 +31,29 @@ struct BiasRegression {
     void init(double forget_tau, double min_span, bool extrap, double max_extrap);
     void add(double t_s, const double b[3]);
     // beta1 per axis (0 until the samples span min_span_s).
-    void slope(double out[3]) const;
+    void slope(double out[3]) const
+    {
+        for (int j = 0; j < 3; j++) {
+            out[j] = beta1[j];
+        }
+    }
     // Predicted bias at filter time t_s (0 before any static sample).
-    void predict(double t_s, double out[3]) const;
+    void predict(double t_abs_s, double out[3]) const
+    {
+        if (n == 0) {
+            out[0] = out[1] = out[2] = 0.0;
+            return;
+        }
+        double t = t_abs_s - t_origin_s;
+        if (!extrapolate) {
+            t = last_t_s; // hold the last static-period prediction
+        } else if (t > last_t_s + max_extrapolate_s) {
+            t = last_t_s + max_extrapolate_s;
+        }
+        for (int j = 0; j < 3; j++) {
+            out[j] = b_mean[j] + beta1[j] * (t - t_mean); // = beta0 + beta1 t
+        }
+    }
 };
 
 } // namespace ht

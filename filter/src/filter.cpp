@@ -107,6 +107,13 @@ void reset_state(ht_filter *f)
 // 0 = accept; otherwise which counter.
 int classify_sample(const ht_filter_params &p, const ht_filter_sample &s)
 {
+    // Fast path: every squared norm within range (a NaN or Inf fails the <=) and a finite confidence.
+    if (norm3_sq(s.gyro_rad_s) <= p.max_gyro_rad_s * p.max_gyro_rad_s &&
+        norm3_sq(s.accel_m_s2) <= p.max_accel_m_s2 * p.max_accel_m_s2 &&
+        (!s.has_mag || norm3_sq(s.mag_ut) <= p.max_mag_ut * p.max_mag_ut) &&
+        (!s.has_confidence || std::isfinite(s.confidence))) {
+        return 0;
+    }
     if (!finite3(s.gyro_rad_s) || !finite3(s.accel_m_s2) || (s.has_mag && !finite3(s.mag_ut)) ||
         (s.has_confidence && !std::isfinite(s.confidence))) {
         return 1;
@@ -242,7 +249,9 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
 
     // 2. integration (Eqs. 4-5).
     const Quaterniond q0 = getq(f->q);
-    const Quaterniond qG = integrate_body(q0, omega, dt); // Eq. 5 (same value, fewer products)
+    // Eq. 5 (same value, fewer products). Not normalized here: q0 and exp are unit, and q_OUT is
+    // normalized once at the end of the step (one square root and division fewer on the serial path).
+    const Quaterniond qG = integrate_body_unnormalized(q0, omega, dt);
 
     const Vector3d acc = v3(s.accel_m_s2);
     const Vector3d mag = v3(s.mag_ut);
@@ -253,7 +262,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
             f->mag3.push(s.mag_ut);
         }
     }
-    const double alpha = compute_alpha(f, s, acc);
+    const double alpha = p.mode == HT_MODE_GYRO ? 0.0 : compute_alpha(f, s, acc); // gyro: no correction to weigh
 
     Quaterniond qOut = qG;
     double mu = 1.0;
@@ -300,7 +309,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
         case HT_MODE_GMV: // 5. Eq. 19: SLERP(q_GM, q_GA, alpha)
             // SLERP is left-invariant (SLERP(g a, g b, t) = g SLERP(a, b, t), tested), so this is
             // q_G SLERP(dqM, dqA, alpha): one product instead of two, the same orientation.
-            qOut = qG * slerp(dqM, dqA, alpha);
+            qOut = qG * slerp_unnormalized(dqM, dqA, alpha); // normalized once below
             if (!mag_ok) {
                 flags |= HT_FILTER_FLAG_MAG_DISTURBED;
             }
@@ -339,7 +348,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 if (p.tilt_lp_order == 2) {
                     a_lp = lowpass2(f, a_ref, dt, tau);
                 } else {
-                    a_lp += std::fmin(1.0, dt / tau) * (a_ref - a_lp);
+                    a_lp += min2(1.0, dt / tau) * (a_ref - a_lp);
                 }
                 const Quaterniond r = vector_alignment(a_lp, up);
                 putq(f->dqA, r); // diagnostics: the filtered gravity's angle to the vertical
@@ -361,7 +370,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
             if (mag_ok) {
                 const Vector3d m_ref = to_ref(q, mag);
                 const double mn = m_ref.norm(), Mn = f->M_norm;
-                const double dip = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
+                const double dip = mn > 0 ? std::asin(max2(-1.0, min2(1.0, -m_ref.dot(up) / mn))) : 0.0;
                 // trust falls linearly to 0 as the norm or the dip leave the reference
                 const double w_norm = 1.0 - std::fabs(mn / Mn - 1.0) / p.mag_norm_tol;
                 const double w_dip = 1.0 - std::fabs(dip - f->dip_ref) / p.mag_dip_tol_rad;
@@ -371,7 +380,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                     const Vector3d mh = m_ref - m_ref.dot(up) * up;
                     const Vector3d Mh = v3(f->M_h);
                     const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
-                    const double k = std::fmin(1.0, w * dt / p.heading_tau_s);
+                    const double k = min2(1.0, w * dt / p.heading_tau_s);
                     const Quaterniond r(Eigen::AngleAxisd(k * psi, up));
                     q = normalized_or_identity(r * q);
                     mu = w;
@@ -442,7 +451,7 @@ static void fill_counters(const ht_filter *f, ht_filter_diag *d)
         const Vector3d m_ref = to_ref(getq(f->q), v3(f->last_mag));
         const double mn = m_ref.norm();
         d->mag_norm_ut = mn;
-        d->mag_dip_rad = mn > 0 ? std::asin(std::fmax(-1.0, std::fmin(1.0, -m_ref.dot(up) / mn))) : 0.0;
+        d->mag_dip_rad = mn > 0 ? std::asin(max2(-1.0, min2(1.0, -m_ref.dot(up) / mn))) : 0.0;
     }
     d->n_samples = f->c.n_samples;
     d->n_rejected_nonfinite = f->c.n_nonfinite;

@@ -13,6 +13,10 @@ namespace ht {
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
+// max/min of finite values (std::fmax's NaN rules cost a libm call at -O2/-O3).
+HT_INLINE double max2(double a, double b) { return a > b ? a : b; }
+HT_INLINE double min2(double a, double b) { return a < b ? a : b; }
+
 inline Quaterniond pure(const Vector3d &v) { return Quaterniond(0.0, v.x(), v.y(), v.z()); }
 
 // Reference-frame vector seen in the sensor frame: w = q* (x) v (x) q (paper Eq. 6).
@@ -53,13 +57,6 @@ inline Quaterniond exp_pure(const Vector3d &v)
     return Quaterniond(std::cos(n), s * v.x(), s * v.y(), s * v.z());
 }
 
-// sin(x) for |x| <= 0.05 by its series (next term < 1e-22).
-inline double sin_small(double x)
-{
-    const double x2 = x * x;
-    return x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
-}
-
 // Rotation vector (axis * angle, rad) of a unit quaternion, shortest way.
 inline Vector3d rotvec(const Quaterniond &q_in)
 {
@@ -90,7 +87,7 @@ inline double quat_angle(const Quaterniond &a, const Quaterniond &b)
     return 2.0 * std::atan2(d.vec().norm(), std::fabs(d.w()));
 }
 
-inline Quaterniond normalized_or_identity(const Quaterniond &q)
+HT_INLINE Quaterniond normalized_or_identity(const Quaterniond &q)
 {
     const double n = q.norm();
     if (!(n > 1e-300) || !std::isfinite(n)) {
@@ -128,10 +125,40 @@ HT_INLINE Quaterniond vector_alignment(const Vector3d &u, const Vector3d &v)
     return Quaterniond(w * k, c.x() * k, c.y() * k, c.z() * k);
 }
 
+// The SLERP weights sin(t W) / sin(W) for t = h and t = 1 - h from d = cos W
+// alone, by the series in (d - 1) of D. Eberly, "A fast and accurate algorithm
+// for computing SLERP" (J. Graphics, GPU & Game Tools 15(3), 2011):
+//   sin(t W) / sin(W) = sum_i b_i(t) (d - 1)^i,  b_0 = t,  b_i = b_{i-1} (t^2 - i^2) / (i (2i + 1)).
+// |b_i(t)| <= t 2^-i, so for 1 - d <= 1/16 (W <= 0.355 rad: a relative rotation
+// of up to 41 deg) the terms after i = 11 sum below t 2^-60: exact in double
+// (tests/test_filter_equations.cpp checks it against long double trigonometry).
+// No trigonometry, no division, no branch between small and large arcs.
+constexpr int kSlerpSeriesTerms = 11;
+constexpr double kSlerpSeriesMinDot = 15.0 / 16.0;
+
+HT_INLINE void slerp_weights_series(double d, double h, double *k0, double *k1)
+{
+    const double y = d - 1.0;
+    const double t0 = 1.0 - h, t1 = h;
+    const double t0s = t0 * t0, t1s = t1 * t1;
+    double b0 = t0, b1 = t1, s0 = t0, s1 = t1, yp = 1.0;
+    for (int i = 1; i <= kSlerpSeriesTerms; i++) {
+        const double u = 1.0 / (i * (2.0 * i + 1.0)), v = i / (2.0 * i + 1.0); // constants once unrolled
+        yp *= y;
+        b0 *= u * t0s - v;
+        b1 *= u * t1s - v;
+        s0 += b0 * yp;
+        s1 += b1 * yp;
+    }
+    *k0 = s0;
+    *k1 = s1;
+}
+
 // Paper Eq. 17-18: SLERP(q0, q1, h), h in [0,1] (0 gives q0, 1 gives q1).
-// Shortest path (q1 negated when q0.q1 < 0) and normalized linear
-// interpolation when the arc is too small for sin(Omega) to be trusted.
-HT_INLINE Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, double h)
+// Shortest path (q1 negated when q0.q1 < 0). Arcs up to 41 deg (all but the
+// largest corrections) take the series weights above; larger ones acos and sincos.
+// This form leaves the result unit only to rounding (|r| - 1 ~ 1e-16); slerp() below normalizes it.
+HT_INLINE Quaterniond slerp_unnormalized(const Quaterniond &q0, const Quaterniond &q1_in, double h)
 {
     if (h <= 0.0) {
         return q0;
@@ -146,29 +173,23 @@ HT_INLINE Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1_in, dou
         return q1;
     }
     double k0, k1;
-    // the arc from the chord: |q1 - q0| = 2 sin(Omega/2), accurate for small arcs (where acos is not)
-    const double cw = q1.w() - q0.w(), cx = q1.x() - q0.x(), cy = q1.y() - q0.y(), cz = q1.z() - q0.z();
-    const double chord2 = cw * cw + cx * cx + cy * cy + cz * cz;
-    if (chord2 < 1e-24) { // identical to double precision
-        k0 = 1.0 - h;
-        k1 = h;
-    } else if (chord2 < 6.25e-4) { // Omega < 0.05 rad: series for asin and sin (exact in double)
-        const double x = 0.5 * std::sqrt(chord2), x2 = x * x;
-        const double omega = 2.0 * x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * 35.0 / 1152.0))));
-        const double inv_s = 1.0 / sin_small(omega);
-        k0 = sin_small((1.0 - h) * omega) * inv_s;
-        k1 = sin_small(h * omega) * inv_s;
+    if (d >= kSlerpSeriesMinDot) { // also d slightly above 1 from rounding: then k = t to rounding
+        slerp_weights_series(d, h, &k0, &k1);
     } else {
         // sin((1-h) W) = sin W cos(hW) - cos W sin(hW): one sincos instead of two sines
         const double omega = std::acos(d);
-        const double inv_s = 1.0 / std::sqrt(1.0 - d * d); // 1/sin(Omega); d < 1 here
+        const double inv_s = 1.0 / std::sqrt(1.0 - d * d); // 1/sin(Omega); d < 15/16 here
         const double sh = std::sin(h * omega), ch = std::cos(h * omega);
         k1 = sh * inv_s;
         k0 = ch - d * k1;
     }
-    Quaterniond r(k0 * q0.w() + k1 * q1.w(), k0 * q0.x() + k1 * q1.x(), k0 * q0.y() + k1 * q1.y(),
-                  k0 * q0.z() + k1 * q1.z());
-    return normalized_or_identity(r);
+    return Quaterniond(k0 * q0.w() + k1 * q1.w(), k0 * q0.x() + k1 * q1.x(), k0 * q0.y() + k1 * q1.y(),
+                       k0 * q0.z() + k1 * q1.z());
+}
+
+HT_INLINE Quaterniond slerp(const Quaterniond &q0, const Quaterniond &q1, double h)
+{
+    return normalized_or_identity(slerp_unnormalized(q0, q1, h));
 }
 
 // Paper Eqs. 4-5: qdot = 1/2 q0 (x) omega; q_G = exp(dt qdot (x) q0*) (x) q0.
@@ -185,9 +206,16 @@ inline Quaterniond integrate_eq5(const Quaterniond &q0, const Vector3d &omega_ra
 // The same update in one product: q0 (x) exp(1/2 omega dt) (equal to Eq. 5
 // because exp(q0 v q0*) = q0 exp(v) q0*; tests/test_filter_equations.cpp
 // checks the two agree to 1e-15). Used per sample: a third of the products.
+// integrate_body_unnormalized: the product of two unit quaternions, unit to
+// rounding (|q| - 1 ~ 1e-16), for callers that normalize their result anyway.
+HT_INLINE Quaterniond integrate_body_unnormalized(const Quaterniond &q0, const Vector3d &omega_rad_s, double dt_s)
+{
+    return q0 * exp_pure((0.5 * dt_s) * omega_rad_s);
+}
+
 inline Quaterniond integrate_body(const Quaterniond &q0, const Vector3d &omega_rad_s, double dt_s)
 {
-    return normalized_or_identity(q0 * exp_pure((0.5 * dt_s) * omega_rad_s));
+    return normalized_or_identity(integrate_body_unnormalized(q0, omega_rad_s, dt_s));
 }
 
 } // namespace ht

@@ -3,7 +3,10 @@
 // sensor is static once gyroMaxAvg < gyroThreshold for N consecutive samples.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+
+#include "quat.hpp"
 
 namespace ht {
 
@@ -19,12 +22,51 @@ struct Stillness {
     int run;            // consecutive samples below the threshold
     int static_count;
     double threshold;
+    double inv_window;  // 1 / window
     double max_avg;     // last gyroMaxAvg, rad/s
     bool is_static;
 
     void init(int window_samples, int static_samples, double threshold_rad_s);
-    // Push one gyro reading (rad/s); returns is_static.
-    bool push(const double g[3]);
+    // Push one gyro reading (rad/s); returns is_static. (In the header: it runs every sample.)
+    bool push(const double g[3])
+    {
+        if (count == window) {
+            for (int j = 0; j < 3; j++) {
+                sum[j] -= buf[head][j];
+            }
+        } else {
+            count++;
+        }
+        for (int j = 0; j < 3; j++) {
+            buf[head][j] = g[j];
+            sum[j] += g[j];
+        }
+        if (++head == window) {
+            head = 0;
+        }
+        // Re-add from the buffer once per window so rounding cannot accumulate.
+        if (++since_resum >= window) {
+            since_resum = 0;
+            for (int j = 0; j < 3; j++) {
+                double s = 0.0;
+                for (int i = 0; i < count; i++) {
+                    s += buf[i][j];
+                }
+                sum[j] = s;
+            }
+        }
+        const double inv = count == window ? inv_window : 1.0 / count; // the same value, no division when full
+        max_avg = max2(std::fabs(sum[0]), max2(std::fabs(sum[1]), std::fabs(sum[2]))) * inv;
+        if (max_avg < threshold) {
+            if (run < static_count) {
+                run++;
+            }
+        } else {
+            run = 0;
+        }
+        is_static = run >= static_count;
+        return is_static;
+    }
 };
 
 } // namespace ht

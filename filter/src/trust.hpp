@@ -120,7 +120,7 @@ struct AlphaAccel {
         if (++h3 == 3) {
             h3 = 0;
         }
-        const double inv = 1.0 / n3;
+        const double inv = n3 == 3 ? 1.0 / 3.0 : 1.0 / n3; // the same value, no division when full
         for (int j = 0; j < 3; j++) {
             hist[head][j] = sum3[j] * inv;
         }
@@ -135,10 +135,10 @@ struct AlphaAccel {
         if (count == 6) {
             const int lag = head; // oldest = k-5
             for (int j = 0; j < 3; j++) {
-                d = std::fmax(d, std::fabs(hist[lag][j] - hist[cur][j]));
+                d = max2(d, std::fabs(hist[lag][j] - hist[cur][j]));
             }
         }
-        const double s = d <= 0.5 ? 1.0 - d / 0.5 : 0.0;
+        const double s = d <= 0.5 ? 1.0 - 2.0 * d : 0.0; // 1 - d / 0.5, exactly
         alpha = 0.5 * s * s + 0.5 * alpha;
         return alpha;
     }
