@@ -13,7 +13,8 @@ pids=()
 cleanup() { [ ${#pids[@]} -gt 0 ] && kill "${pids[@]}" 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"; return 0; }
 trap cleanup EXIT
 "$bin/ht-logger" --dir "$tmp" --session-id bench -c 'IMU_.*|ORIENT_.*' -q & lg=$!
-"$bin/ht-filter" --modes robust --diag-every 0 -q & fl=$!
+# shellcheck disable=SC2086 # HT_BENCH_FILTER_ARGS: extra ht-filter options for A/B runs (e.g. --io lcm)
+"$bin/ht-filter" --modes robust --diag-every 0 -q ${HT_BENCH_FILTER_ARGS:-} & fl=$!
 for i in $(seq 0 $((n - 1))); do
   "$bin/ht-yost-emulator" --link "$tmp/tty$i" --sensor S$i --clock mono --no-truth --seed $((i + 1)) \
       --stats-file "$tmp/emu$i.json" -q & pids+=($!)

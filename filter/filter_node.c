@@ -11,6 +11,7 @@
 #include "ht_log.h"
 #include "ht_quat.h"
 #include "ht_time.h"
+#include "ht_udpm.h"
 
 struct sensor {
     char name[64];
@@ -23,9 +24,11 @@ struct sensor {
 
 struct ht_filter_node {
     struct ht_filter_node_cfg cfg;
-    lcm_t *lcm;     /* publishing */
-    lcm_t *lcm_in;  /* receiving */
+    lcm_t *lcm;               /* publishing (and the fallback for what tx cannot send) */
+    struct ht_udpm_tx *tx;    /* batched publishing, or NULL */
+    lcm_t *lcm_in;            /* receiving through liblcm, or NULL (ht_filter_node_feed) */
     ht_imu_t_subscription_t *sub;
+    struct ht_ratelimit rl_decode;
     struct sensor s[HT_NODE_MAX_SENSORS];
     int n_sensors;
     char allow[HT_NODE_MAX_SENSORS][64];
@@ -118,6 +121,39 @@ static struct sensor *find_sensor(struct ht_filter_node *n, const char *name)
     return s;
 }
 
+/* Publishes through the batched transmitter when there is one (sent at the
+ * caller's next ht_udpm_tx_flush), else, or for a message too large for one
+ * datagram, through liblcm. 0 on success. */
+static int node_publish(struct ht_filter_node *n, const char *chan, const uint8_t *buf, int len)
+{
+    if (n->tx) {
+        ht_udpm_err e = ht_udpm_tx_queue(n->tx, chan, buf, (size_t)len);
+        if (e != HT_UDPM_ERR_SIZE)
+            return 0; /* queued (a failed send of earlier datagrams is counted by tx) */
+    }
+    if (lcm_publish(n->lcm, chan, buf, (unsigned)len) == 0)
+        return 0;
+    n->st.n_publish_errors++;
+    return -1;
+}
+
+#define DEFINE_PUBLISH(type)                                                                                          \
+    static int publish_##type(struct ht_filter_node *n, const char *chan, const type *m)                             \
+    {                                                                                                                 \
+        uint8_t buf[HT_UDPM_SHORT_MAX];                                                                               \
+        int len = type##_encoded_size(m);                                                                             \
+        if (len <= 0 || len > (int)sizeof buf || type##_encode(buf, 0, len, m) != len) {                              \
+            int r = type##_publish(n->lcm, chan, m); /* large: liblcm fragments it */                                 \
+            if (r != 0)                                                                                               \
+                n->st.n_publish_errors++;                                                                             \
+            return r;                                                                                                 \
+        }                                                                                                             \
+        return node_publish(n, chan, buf, len);                                                                       \
+    }
+DEFINE_PUBLISH(ht_orient_t)
+DEFINE_PUBLISH(ht_filter_diag_t)
+DEFINE_PUBLISH(ht_hand_pose_t)
+
 static void publish_pose(struct ht_filter_node *n, struct sensor *hand, struct sensor *index, int64_t utime)
 {
     double rh[4], ri[4], qh[4], qi[4], hc[4], rel[4];
@@ -142,14 +178,11 @@ static void publish_pose(struct ht_filter_node *n, struct sensor *hand, struct s
     memcpy(m.q_index_rel_hand_wxyz, rel, sizeof rel);
     m.flexion_rad = ht_qangle(n->rel0, rel);
     m.valid = (hand->last[0].flags & HT_FILTER_FLAG_VALID) && (index->last[0].flags & HT_FILTER_FLAG_VALID);
-    ht_hand_pose_t_publish(n->lcm, HT_CHANNEL_HAND_POSE, &m);
+    publish_ht_hand_pose_t(n, HT_CHANNEL_HAND_POSE, &m);
 }
 
-static void on_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t *m, void *user)
+static void process_imu(struct ht_filter_node *n, const ht_imu_t *m)
 {
-    (void)rbuf;
-    (void)chan;
-    struct ht_filter_node *n = user;
     struct sensor *s = find_sensor(n, m->sensor);
     if (!s) {
         n->st.n_ignored++;
@@ -171,12 +204,12 @@ static void on_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t 
         const char *mode = ht_filter_mode_name(n->cfg.modes[k]);
         ht_orient_t o;
         ht_fill_orient(&o, m, mode, &s->last[k]);
-        if (ht_orient_t_publish(n->lcm, s->orient_chan[k], &o) == 0)
+        if (publish_ht_orient_t(n, s->orient_chan[k], &o) == 0)
             n->st.n_published++;
         if (want_diag) {
             ht_filter_diag_t dm;
             ht_fill_diag(&dm, m, mode, &d);
-            ht_filter_diag_t_publish(n->lcm, s->diag_chan[k], &dm);
+            publish_ht_filter_diag_t(n, s->diag_chan[k], &dm);
         }
     }
     if (n->cfg.hand && n->cfg.index && (strcmp(s->name, n->cfg.hand) == 0 || strcmp(s->name, n->cfg.index) == 0)) {
@@ -192,15 +225,36 @@ static void on_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t 
     }
 }
 
-struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm_in, lcm_t *lcm_out)
+static void on_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t *m, void *user)
 {
-    lcm_t *lcm = lcm_out;
+    (void)rbuf;
+    (void)chan;
+    process_imu(user, m);
+}
+
+void ht_filter_node_feed(struct ht_filter_node *n, const char *chan, const uint8_t *data, uint32_t len)
+{
+    ht_imu_t m;
+    if (len > INT32_MAX || ht_imu_t_decode(data, 0, (int)len, &m) < 0) {
+        n->st.n_decode_errors++;
+        if (ht_ratelimit_ok(&n->rl_decode, ht_mono_us(), 1000000))
+            HT_WARN("%s: a message that does not decode as ht_imu_t (%u bytes; %lld so far)", chan, len,
+                    (long long)n->st.n_decode_errors);
+        return;
+    }
+    process_imu(n, &m);
+    ht_imu_t_decode_cleanup(&m);
+}
+
+struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm_out,
+                                             struct ht_udpm_tx *tx)
+{
     struct ht_filter_node *n = calloc(1, sizeof *n);
     if (!n)
         return NULL;
     n->cfg = *cfg;
-    n->lcm = lcm;
-    n->lcm_in = lcm_in;
+    n->lcm = lcm_out;
+    n->tx = tx;
     if (cfg->sensors) {
         char buf[1024];
         snprintf(buf, sizeof buf, "%s", cfg->sensors);
@@ -208,21 +262,26 @@ struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cf
              t = strtok_r(NULL, ",", &save))
             snprintf(n->allow[n->n_allow++], 64, "%s", t);
     }
-    n->sub = ht_imu_t_subscribe(lcm_in, "IMU_.*", on_imu, n);
-    if (!n->sub) {
-        free(n);
-        return NULL;
-    }
+    return n;
+}
+
+int ht_filter_node_subscribe(struct ht_filter_node *n, lcm_t *lcm_in)
+{
+    n->sub = ht_imu_t_subscribe(lcm_in, HT_FILTER_NODE_CHANNELS, on_imu, n);
+    if (!n->sub)
+        return -1;
+    n->lcm_in = lcm_in;
     /* 16 sensors x 1 kHz must never overflow the receive queue */
     ht_imu_t_subscription_set_queue_capacity(n->sub, 100000);
-    return n;
+    return 0;
 }
 
 void ht_filter_node_destroy(struct ht_filter_node *n)
 {
     if (!n)
         return;
-    ht_imu_t_unsubscribe(n->lcm_in, n->sub);
+    if (n->sub)
+        ht_imu_t_unsubscribe(n->lcm_in, n->sub);
     for (int i = 0; i < n->n_sensors; i++)
         for (int k = 0; k < n->cfg.n_modes; k++)
             ht_filter_destroy(n->s[i].f[k]);

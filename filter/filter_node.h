@@ -25,7 +25,7 @@ struct ht_filter_node_cfg {
 };
 
 struct ht_filter_node_stats {
-    int64_t n_in, n_rejected, n_decode_errors, n_published, n_ignored, n_seq_gaps;
+    int64_t n_in, n_rejected, n_decode_errors, n_published, n_publish_errors, n_ignored, n_seq_gaps;
     int n_sensors;
 };
 
@@ -34,10 +34,20 @@ struct ht_filter_node;
 /* Parses "gmv,robust" into cfg->modes; -1 on an unknown name (msg says which). */
 int ht_filter_node_parse_modes(struct ht_filter_node_cfg *cfg, const char *csv, char *msg, size_t msglen);
 void ht_filter_node_cfg_default(struct ht_filter_node_cfg *cfg);
-/* lcm_in: where IMU_* is received; lcm_out: where estimates are published
- * (the same instance, or a second URL so that the filter does not receive its
- * own output: half the receive work, see README). */
-struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm_in, lcm_t *lcm_out);
+/* The channels the filter takes samples from (an LCM subscription pattern). */
+#define HT_FILTER_NODE_CHANNELS "IMU_.*"
+
+struct ht_udpm_tx;
+/* lcm_out: where estimates are published; tx (optional): the batched
+ * transmitter for the same URL, used first (the caller flushes it after each
+ * batch of input). Samples arrive by ht_filter_node_subscribe (liblcm's
+ * receive path) or ht_filter_node_feed (the caller's). */
+struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm_out,
+                                             struct ht_udpm_tx *tx);
+int ht_filter_node_subscribe(struct ht_filter_node *n, lcm_t *lcm_in);
+/* One encoded ht_imu_t from channel chan; undecodable ones are counted
+ * (n_decode_errors) and warned about once a second. */
+void ht_filter_node_feed(struct ht_filter_node *n, const char *chan, const uint8_t *data, uint32_t len);
 void ht_filter_node_destroy(struct ht_filter_node *n);
 void ht_filter_node_get_stats(const struct ht_filter_node *n, struct ht_filter_node_stats *s);
 

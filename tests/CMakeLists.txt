@@ -14,6 +14,9 @@ ht_cmocka_test(test_filter_equations SOURCES test_filter_equations.cpp LIBS ht_f
 target_include_directories(test_filter_equations PRIVATE ${PROJECT_SOURCE_DIR}/filter/src)
 ht_cmocka_test(test_filter_api SOURCES test_filter_api.c LIBS ht_filter_core ht_sim LABELS unit golden)
 ht_cmocka_test(test_lcmtypes SOURCES test_lcmtypes.c LIBS ht_lcmtypes LABELS unit)
+ht_cmocka_test(test_udpm SOURCES test_udpm.c LIBS ht_common LABELS unit)
+ht_cmocka_test(test_udpm_interop SOURCES test_udpm_interop.c LIBS ht_common ht_lcmtypes LABELS lcm)
+set_property(TEST test_udpm_interop APPEND PROPERTY ENVIRONMENT "HT_UDPM_TEST_PORT=7841")
 
 add_executable(lcm_pubsub lcm_pubsub.c)
 target_link_libraries(lcm_pubsub PRIVATE ht_lcmtypes ht_common ht_warnings)
@@ -61,6 +64,11 @@ if(HT_BUILD_FUZZ)
   target_compile_options(fuzz_yost PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_yost PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_yost PRIVATE m ht_warnings)
+  add_executable(fuzz_udpm fuzz/fuzz_udpm.c ${PROJECT_SOURCE_DIR}/common/ht_udpm_wire.c)
+  target_include_directories(fuzz_udpm PRIVATE ${PROJECT_SOURCE_DIR}/common)
+  target_compile_options(fuzz_udpm PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_udpm PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_udpm PRIVATE ht_warnings)
 endif()
 
 # End-to-end: the whole pipeline as separate processes over real LCM.

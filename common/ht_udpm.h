@@ -1,0 +1,140 @@
+/* ht_udpm: LCM's UDP-multicast transport with batched system calls, for the
+ * processes that carry every sample (the filter: 16 sensors x 1 kHz in, as
+ * many estimates out).
+ *
+ * Wire-compatible with liblcm's udpm provider (LCM's "UDP Multicast
+ * Protocol"): a short message is one datagram
+ *     "LC02" (u32 BE) | sequence number (u32 BE) | channel, NUL-terminated | payload
+ * and a long one is fragmented ("LC03" header). liblcm, lcm-spy, lcm-logger
+ * and ht-logger see these messages like any other; this module receives the
+ * same datagrams from the same group and port.
+ *
+ * Why: liblcm 1.3-1.5 hands every datagram from a receive thread to the
+ * caller through a pipe (select + recvmsg + write + select + read per
+ * message). Here one recvmmsg() reads every queued datagram and one
+ * sendmmsg() sends every queued estimate, in the caller's thread.
+ *
+ * Limits (counted, never silent): the receiver takes datagrams up to 4 KiB
+ * (an ht_imu_t is ~100 bytes; liblcm on Linux sends up to 65,499 bytes as
+ * one LC02 datagram: larger ones are counted as truncated) and does not
+ * reassemble LC03 fragments (counted). The transmitter sends a message only
+ * if its datagram stays below 1400 bytes (one Ethernet frame); it refuses
+ * larger ones with HT_UDPM_ERR_SIZE, for the caller to publish with liblcm.
+ *
+ * The parsing and encoding functions are pure (no I/O) and fuzzed. */
+#ifndef HT_UDPM_H
+#define HT_UDPM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+    HT_UDPM_OK = 0,
+    HT_UDPM_ERR_ARG,      /* NULL or out-of-range argument */
+    HT_UDPM_ERR_URL,      /* not a udpm:// URL this module understands */
+    HT_UDPM_ERR_SOCKET,   /* socket set-up failed (errno kept in the message) */
+    HT_UDPM_ERR_SIZE,     /* message too large for one short datagram */
+    HT_UDPM_ERR_IO,       /* recvmmsg/sendmmsg failed */
+} ht_udpm_err;
+
+const char *ht_udpm_strerror(ht_udpm_err e);
+
+/* LCM's limits (lcm.h, lcm_udpm.c). */
+#define HT_UDPM_MAX_CHANNEL 63
+#define HT_UDPM_SHORT_MAX 1400 /* the transmitter's datagrams stay below this */
+#define HT_UDPM_MAGIC_SHORT 0x4c433032u
+#define HT_UDPM_MAGIC_LONG 0x4c433033u
+
+/* ---- pure: URL ---- */
+struct ht_udpm_url {
+    uint8_t group[4]; /* IPv4 multicast group */
+    uint16_t port;
+    int ttl;              /* 0 = this host only */
+    int recv_buf_size;    /* SO_RCVBUF request, bytes; 0 = the system default */
+};
+/* Parses "udpm://A.B.C.D:PORT?ttl=N&recv_buf_size=N" (LCM's defaults for what
+ * is left out: 239.255.76.67:7667, ttl 0). HT_UDPM_ERR_URL with a reason in
+ * msg for anything else (other providers, bad numbers, unknown options). */
+ht_udpm_err ht_udpm_parse_url(const char *url, struct ht_udpm_url *out, char *msg, size_t msglen);
+
+/* ---- pure: datagrams ---- */
+typedef enum {
+    HT_UDPM_DGRAM_SHORT = 0, /* a complete message: channel and payload set */
+    HT_UDPM_DGRAM_FRAGMENT,  /* an LC03 fragment (not reassembled here) */
+    HT_UDPM_DGRAM_BAD,       /* not LCM, truncated, or a bad channel name */
+} ht_udpm_dgram_kind;
+
+struct ht_udpm_msg {
+    const char *channel; /* points into the datagram (NUL-terminated there) */
+    const uint8_t *payload;
+    uint32_t payload_len;
+    uint32_t seqno;
+};
+ht_udpm_dgram_kind ht_udpm_parse_dgram(const uint8_t *buf, size_t len, struct ht_udpm_msg *out);
+
+/* Encodes an LC02 datagram into out (capacity cap). Returns its length, or
+ * -1 if the channel is empty or too long, or the datagram would not be
+ * below HT_UDPM_SHORT_MAX or not fit in cap. */
+int ht_udpm_encode_short(uint8_t *out, size_t cap, uint32_t seqno, const char *channel, const void *payload,
+                         size_t payload_len);
+
+/* A classic BPF program (for SO_ATTACH_FILTER on a UDP socket) that keeps
+ * the LC02 datagrams whose channel starts with prefix, and every datagram
+ * that is not LC02. Returns its length, or -1 (prefix empty or too long, or
+ * cap too small: 2 + 2 * strlen(prefix) + 2 instructions suffice). */
+struct sock_filter;
+int ht_udpm_prefix_filter(const char *prefix, struct sock_filter *prog, int cap);
+
+/* ---- I/O: receiver ---- */
+struct ht_udpm_rx;
+/* Called once per complete message on a subscribed channel. data is valid
+ * during the call only. */
+typedef void (*ht_udpm_handler)(const char *channel, const uint8_t *data, uint32_t len, void *user);
+
+struct ht_udpm_rx_stats {
+    int64_t datagrams;    /* read from the socket */
+    int64_t messages;     /* delivered to the handler */
+    int64_t other;        /* complete messages on channels not subscribed */
+    int64_t fragments;    /* LC03 fragments, not reassembled */
+    int64_t bad;          /* not LCM, or a malformed header */
+    int64_t truncated;    /* datagrams over the 4 KiB slot, cut by the kernel */
+    int64_t reads;        /* recvmmsg calls that returned data */
+};
+
+/* Joins the URL's group and port. channel_regex is matched against the whole
+ * channel name (POSIX extended, anchored like LCM's subscriptions). A pattern
+ * of the form LITERAL.* is matched by prefix, and the kernel drops the other
+ * channels before they reach the socket (then "other" stays 0). */
+ht_udpm_err ht_udpm_rx_open(struct ht_udpm_rx **out, const char *url, const char *channel_regex,
+                            ht_udpm_handler handler, void *user, char *msg, size_t msglen);
+/* The socket, for poll(). */
+int ht_udpm_rx_fd(const struct ht_udpm_rx *rx);
+/* Reads every datagram queued now (non-blocking) and dispatches them.
+ * Returns the number delivered (>= 0) or -1 (HT_UDPM_ERR_IO; errno set). */
+int ht_udpm_rx_drain(struct ht_udpm_rx *rx);
+void ht_udpm_rx_stats(const struct ht_udpm_rx *rx, struct ht_udpm_rx_stats *out);
+void ht_udpm_rx_close(struct ht_udpm_rx *rx);
+
+/* ---- I/O: transmitter ---- */
+struct ht_udpm_tx;
+struct ht_udpm_tx_stats {
+    int64_t sent;       /* datagrams the kernel accepted */
+    int64_t failed;     /* datagrams sendmmsg refused (counted, dropped) */
+    int64_t writes;     /* sendmmsg calls */
+};
+ht_udpm_err ht_udpm_tx_open(struct ht_udpm_tx **out, const char *url, char *msg, size_t msglen);
+/* Queues one message (copied); sends the queue first when it is full. */
+ht_udpm_err ht_udpm_tx_queue(struct ht_udpm_tx *tx, const char *channel, const void *payload, size_t len);
+/* Sends everything queued, in one sendmmsg() where the kernel allows. */
+ht_udpm_err ht_udpm_tx_flush(struct ht_udpm_tx *tx);
+void ht_udpm_tx_stats(const struct ht_udpm_tx *tx, struct ht_udpm_tx_stats *out);
+void ht_udpm_tx_close(struct ht_udpm_tx *tx); /* flushes first */
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,209 @@
+/* ht_udpm against liblcm over real UDP multicast (needs a multicast route;
+ * ctest runs it in the test namespace): liblcm publishes, ht_udpm_rx
+ * receives; ht_udpm_tx publishes, liblcm receives. Port from HT_UDPM_TEST_PORT. */
+#include "cmocka_wrap.h"
+
+#include <lcm/lcm.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ht_imu_t.h"
+#include "ht_time.h"
+#include "ht_udpm.h"
+
+static char g_url[128];
+
+struct got {
+    int n;
+    int64_t seq_sum;
+    char last_channel[64];
+};
+
+static void on_dgram(const char *channel, const uint8_t *data, uint32_t len, void *user)
+{
+    struct got *g = user;
+    ht_imu_t m;
+    assert_true(ht_imu_t_decode(data, 0, (int)len, &m) >= 0);
+    g->n++;
+    g->seq_sum += m.seq;
+    snprintf(g->last_channel, sizeof g->last_channel, "%s", channel);
+    ht_imu_t_decode_cleanup(&m);
+}
+
+/* Drains rx until want messages arrived or 2 s passed. */
+static void drain_until(struct ht_udpm_rx *rx, const struct got *g, int want)
+{
+    int64_t t0 = ht_mono_us();
+    while (g->n < want && ht_mono_us() - t0 < 2000000) {
+        struct pollfd p = {.fd = ht_udpm_rx_fd(rx), .events = POLLIN};
+        if (poll(&p, 1, 50) > 0)
+            assert_true(ht_udpm_rx_drain(rx) >= 0);
+    }
+}
+
+static void test_liblcm_to_rx(void **st)
+{
+    (void)st;
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    struct got g = {0};
+    struct ht_udpm_rx *rx;
+    char msg[256];
+    assert_int_equal(ht_udpm_rx_open(&rx, g_url, "IMU_.*", on_dgram, &g, msg, sizeof msg), HT_UDPM_OK);
+    ht_imu_t m = {0};
+    m.sensor = "HAND";
+    m.device_utime = -1;
+    const int N = 200;
+    for (int i = 0; i < N; i++) {
+        m.seq = i;
+        assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
+        assert_int_equal(ht_imu_t_publish(lcm, "ORIENT_HAND", &m), 0); /* another channel: dropped by the kernel */
+    }
+    drain_until(rx, &g, N);
+    /* liblcm on Linux sends up to 65,499 bytes as one LC02 datagram: this one is over the
+     * receiver's 4 KiB slot (counted as truncated); and above that in LC03 fragments (counted).
+     * One at a time: the socket's default buffer holds one 64 KiB datagram, not many. */
+    static uint8_t big[5000], huge[100000];
+    struct ht_udpm_rx_stats s;
+    assert_int_equal(lcm_publish(lcm, "IMU_BIG", big, sizeof big), 0);
+    int64_t t0 = ht_mono_us();
+    do {
+        ht_udpm_rx_drain(rx);
+        ht_udpm_rx_stats(rx, &s);
+    } while (s.truncated < 1 && ht_mono_us() - t0 < 1000000);
+    assert_int_equal(lcm_publish(lcm, "IMU_HUGE", huge, sizeof huge), 0);
+    t0 = ht_mono_us();
+    do {
+        ht_udpm_rx_drain(rx);
+        ht_udpm_rx_stats(rx, &s);
+    } while (s.fragments < 2 && ht_mono_us() - t0 < 1000000);
+    m.seq = N;
+    assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
+    drain_until(rx, &g, N + 1);
+    ht_udpm_rx_stats(rx, &s);
+    if (s.truncated != 1 || s.fragments != 2)
+        fail_msg("fragments %lld (want 2), truncated %lld (want 1), bad %lld, datagrams %lld", (long long)s.fragments,
+                 (long long)s.truncated, (long long)s.bad, (long long)s.datagrams);
+    assert_int_equal(g.n, N + 1);
+    assert_int_equal(g.seq_sum, (int64_t)N * (N + 1) / 2);
+    assert_string_equal(g.last_channel, "IMU_HAND");
+    assert_int_equal(s.messages, N + 1);
+    assert_int_equal(s.other, 0);        /* ORIENT_HAND never reached the socket */
+    assert_int_equal(s.bad, 0);
+    assert_true(s.reads <= s.datagrams); /* batched reads */
+    ht_udpm_rx_close(rx);
+    lcm_destroy(lcm);
+}
+
+/* A regex that is not a plain prefix: matched in user space, the rest counted as other. */
+static void test_regex_subscription(void **st)
+{
+    (void)st;
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    struct got g = {0};
+    struct ht_udpm_rx *rx;
+    char msg[256];
+    assert_int_equal(ht_udpm_rx_open(&rx, g_url, "IMU_(HAND|INDEX)", on_dgram, &g, msg, sizeof msg), HT_UDPM_OK);
+    ht_imu_t m = {0};
+    m.sensor = "X";
+    for (int i = 0; i < 10; i++) {
+        assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
+        assert_int_equal(ht_imu_t_publish(lcm, "IMU_HANDX", &m), 0); /* anchored: not a match */
+        assert_int_equal(ht_imu_t_publish(lcm, "IMU_INDEX", &m), 0);
+    }
+    drain_until(rx, &g, 20);
+    int64_t t0 = ht_mono_us(); /* let the non-matching ones arrive too */
+    struct ht_udpm_rx_stats s;
+    do {
+        ht_udpm_rx_drain(rx);
+        ht_udpm_rx_stats(rx, &s);
+    } while (s.other < 10 && ht_mono_us() - t0 < 1000000);
+    assert_int_equal(g.n, 20);
+    assert_int_equal(s.other, 10);
+    ht_udpm_rx_close(rx);
+    lcm_destroy(lcm);
+}
+
+struct lcm_got {
+    int n;
+    int64_t seq_sum;
+};
+
+static void on_lcm_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t *m, void *user)
+{
+    (void)rbuf;
+    assert_string_equal(chan, "IMU_TX");
+    assert_string_equal(m->sensor, "TX");
+    struct lcm_got *g = user;
+    g->n++;
+    g->seq_sum += m->seq;
+}
+
+static void test_tx_to_liblcm(void **st)
+{
+    (void)st;
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    struct lcm_got g = {0};
+    ht_imu_t_subscription_t *sub = ht_imu_t_subscribe(lcm, "IMU_TX", on_lcm_imu, &g);
+    ht_imu_t_subscription_set_queue_capacity(sub, 1000);
+    struct ht_udpm_tx *tx;
+    char msg[256];
+    assert_int_equal(ht_udpm_tx_open(&tx, g_url, msg, sizeof msg), HT_UDPM_OK);
+    const int N = 150; /* more than one sendmmsg batch */
+    ht_imu_t m = {0};
+    m.sensor = "TX";
+    for (int i = 0; i < N; i++) {
+        uint8_t buf[512];
+        m.seq = i;
+        int len = ht_imu_t_encode(buf, 0, (int)sizeof buf, &m);
+        assert_true(len > 0);
+        assert_int_equal(ht_udpm_tx_queue(tx, "IMU_TX", buf, (size_t)len), HT_UDPM_OK);
+    }
+    assert_int_equal(ht_udpm_tx_flush(tx), HT_UDPM_OK);
+    static uint8_t big[2000];
+    assert_int_equal(ht_udpm_tx_queue(tx, "IMU_TX", big, sizeof big), HT_UDPM_ERR_SIZE); /* caller uses liblcm */
+    int64_t t0 = ht_mono_us();
+    while (g.n < N && ht_mono_us() - t0 < 2000000)
+        lcm_handle_timeout(lcm, 50);
+    assert_int_equal(g.n, N);
+    assert_int_equal(g.seq_sum, (int64_t)N * (N - 1) / 2);
+    struct ht_udpm_tx_stats s;
+    ht_udpm_tx_stats(tx, &s);
+    assert_int_equal(s.sent, N);
+    assert_int_equal(s.failed, 0);
+    assert_true(s.writes < N); /* batched */
+    ht_udpm_tx_close(tx);
+    ht_imu_t_unsubscribe(lcm, sub);
+    lcm_destroy(lcm);
+}
+
+static void test_open_errors(void **st)
+{
+    (void)st;
+    struct ht_udpm_rx *rx;
+    struct ht_udpm_tx *tx;
+    char msg[256] = "";
+    struct got g = {0};
+    assert_int_equal(ht_udpm_rx_open(&rx, "file:///tmp/x", "IMU_.*", on_dgram, &g, msg, sizeof msg), HT_UDPM_ERR_URL);
+    assert_non_null(strstr(msg, "not a udpm"));
+    assert_int_equal(ht_udpm_rx_open(&rx, g_url, "IMU_(", on_dgram, &g, msg, sizeof msg), HT_UDPM_ERR_ARG);
+    assert_non_null(strstr(msg, "bad channel pattern"));
+    assert_int_equal(ht_udpm_tx_open(&tx, "udpm://1.2.3.4:7667", msg, sizeof msg), HT_UDPM_ERR_URL);
+}
+
+int main(void)
+{
+    const char *port = getenv("HT_UDPM_TEST_PORT");
+    snprintf(g_url, sizeof g_url, "udpm://239.255.76.67:%s?ttl=0", port ? port : "7841");
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_liblcm_to_rx),
+        cmocka_unit_test(test_regex_subscription),
+        cmocka_unit_test(test_tx_to_liblcm),
+        cmocka_unit_test(test_open_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
