@@ -101,6 +101,10 @@ static int run_batched(struct ht_filter_node *node, struct ht_udpm_rx *rx, struc
             last_dbg = now;
         }
     }
+    /* what arrived before the stop request is still processed (the last batch period) */
+    if (ht_udpm_rx_drain(rx) < 0)
+        HT_WARN("final read failed: %s", strerror(errno));
+    ht_udpm_tx_flush(tx);
     return 0;
 }
 

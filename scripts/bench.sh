@@ -3,7 +3,8 @@
 #   speed      filter cost per sample, every mode vs VQF (same samples, same run)
 #   accuracy   BROAD + FIUMARGDB accuracy vs VQF, Fusion, Madgwick, Mahony (bench/accuracy.py)
 #   driver     emulator frame -> IMU_* latency at 1 kHz
-#   pipeline   2 sensors at 1 kHz: frame -> ORIENT_* latency; 16 sensors at 1 kHz: drops, filter CPU
+#   pipeline   2 sensors at 1 kHz: frame -> ORIENT_* latency; 16 sensors at 1 kHz: drops, filter CPU;
+#              16 x 1 kHz from one publisher: filter CPU vs liblcm and a bare batched loop
 #   logger     50k msg/s for 60 s into ht-logger; the tail a SIGKILL loses
 #   replay     one hour of two sensors at 1 kHz replayed in-process
 # Default: all. Multi-process ones run in a private network namespace when possible.
@@ -25,7 +26,8 @@ for n in "${names[@]}"; do
     accuracy) python "$root/bench/accuracy.py" --data "${HT_DATA_DIR:-$root/../shared/data}" --out "$root/out/accuracy" ;;
     driver) netns bash "$root/bench/driver_latency.sh" 10000 ;;
     pipeline) netns bash "$root/bench/pipeline_sensors.sh" 2 1000 20
-              netns bash "$root/bench/pipeline_sensors.sh" 16 1000 30 ;;
+              netns bash "$root/bench/pipeline_sensors.sh" 16 1000 30
+              netns bash "$root/bench/filter_cpu.sh" 16000 16 10 ;;
     logger) netns bash "$root/bench/logger_throughput.sh" 50000 60
             netns bash "$root/bench/logger_sigkill.sh" 1000 5 100 ;;
     replay) HT_BENCH_TMP="$root/out" bash "$root/bench/replay_speed.sh" 3600 ;;
