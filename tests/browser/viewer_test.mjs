@@ -31,12 +31,19 @@ try {
                                    && window.htView.sensors.INDEX, null, { timeout: 30000 });
   const seen = [];
   for (let i = 0; i < 8; i++) {
-    // the page's rendered quaternion and the server's latest state, taken back to back
+    // the server's state just before and just after the page's rendered quaternion: the
+    // rendering must be near the stream's path between the two (on a loaded machine the reads
+    // can be far apart in time while the hand moves ~15 deg/s)
+    const state = async () => (await fetch(url.replace(/\/$/, '') + '/state')).json();
+    const st0 = await state();
     const view = await page.evaluate(() => JSON.parse(JSON.stringify(window.htView)));
-    const st = await (await fetch(url.replace(/\/$/, '') + '/state')).json();
+    const st1 = await state();
     for (const s of ['HAND', 'INDEX']) {
-      const lag = angleDeg(view.sensors[s].q, st.sensors[s].q);
-      if (lag > 10) fail(`${s}: rendered orientation ${lag.toFixed(1)} deg away from the stream`);
+      const v = view.sensors[s].q, a = st0.sensors[s].q, b = st1.sensors[s].q;
+      const offPath = angleDeg(v, a) + angleDeg(v, b) - angleDeg(a, b); // 0 on the arc from a to b
+      const lag = Math.min(angleDeg(v, a), offPath);
+      if (lag > 10) fail(`${s}: rendered orientation ${lag.toFixed(1)} deg away from the stream ` +
+                         `(server moved ${angleDeg(a, b).toFixed(1)} deg between the reads)`);
     }
     seen.push(view.sensors.HAND.q);
     if (view.frames < 2) fail('the page does not render');
@@ -46,7 +53,7 @@ try {
   for (const q of seen) moved = Math.max(moved, angleDeg(seen[0], q));
   if (moved < 5) fail(`the hand did not move on the page (${moved.toFixed(1)} deg)`);
   console.log(`ok: rendered orientation follows the stream (hand moved ${moved.toFixed(1)} deg over 5 s, ` +
-              `each reading within 10 deg of the server's)`);
+              `each reading within 10 deg of the server's stream)`);
   await page.screenshot({ path: shot });
   console.log('ok: screenshot ' + shot);
 } catch (e) {
