@@ -39,13 +39,10 @@ int main(int argc, char **argv)
     struct ht_udpm_tx *tx;
     struct ht_udpm_rx *rx;
     if (ht_udpm_tx_open(&tx, out_url, msg, sizeof msg) != HT_UDPM_OK ||
-        ht_udpm_rx_open(&rx, argv[1], ".*", on_dgram, NULL, msg, sizeof msg) != HT_UDPM_OK) {
+        ht_udpm_rx_open(&rx, argv[1], ".*", on_dgram, tx, msg, sizeof msg) != HT_UDPM_OK) {
         fprintf(stderr, "udp_floor: %s\n", msg);
         return 1;
     }
-    ht_udpm_rx_close(rx); /* reopen with the transmitter as the handler's argument */
-    if (ht_udpm_rx_open(&rx, argv[1], ".*", on_dgram, tx, msg, sizeof msg) != HT_UDPM_OK)
-        return 1;
     signal(SIGTERM, on_term);
     signal(SIGINT, on_term);
     struct pollfd p = {.fd = ht_udpm_rx_fd(rx), .events = POLLIN};
