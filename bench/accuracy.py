@@ -330,8 +330,11 @@ def main():
             md.append('| filter | all | before B | at B | after B |')
             md.append('|---|---:|---:|---:|---:|')
             means = {}
+            def mean_present(vals):  # nan where no record has the segment (e.g. the authors' direct figure)
+                vals = [v for v in vals if not np.isnan(v)]
+                return float(np.mean(vals)) if vals else float('nan')
             for k in keys:
-                means[k] = {s: float(np.nanmean([res[r]['rmse'][k].get(s, np.nan) for r in res]))
+                means[k] = {s: mean_present([res[r]['rmse'][k].get(s, np.nan) for r in res])
                             for s in ('all', 'before_B', 'at_B', 'after_B')}
                 fmt = lambda v: '' if np.isnan(v) else f'{v:.1f}'
                 md.append(f"| {k} | {fmt(means[k]['all'])} | {fmt(means[k]['before_B'])} | {fmt(means[k]['at_B'])} | {fmt(means[k]['after_B'])} |")
