@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #define BATCH 64          /* datagrams per recvmmsg / sendmmsg */
+#define MAX_ROUNDS 16     /* recvmmsg calls per drain: a flood cannot keep the caller in here */
 #define RX_SLOT 4096      /* per datagram; larger ones are cut by the kernel and counted as truncated */
 
 /* ---------------------------------------------------------------- receiver */
@@ -95,7 +96,7 @@ ht_udpm_err ht_udpm_rx_open(struct ht_udpm_rx **out, const char *url, const char
         rx->prefix_len = plen - 2;
         memcpy(rx->prefix, channel_regex, rx->prefix_len);
         /* and the kernel drops the other channels (e.g. our own estimates) before they are queued */
-        struct sock_filter prog[2 + 2 * HT_UDPM_MAX_CHANNEL + 2];
+        struct sock_filter prog[4 + 2 * HT_UDPM_MAX_CHANNEL + 2];
         int n = ht_udpm_prefix_filter(rx->prefix, prog, (int)(sizeof prog / sizeof prog[0]));
         struct sock_fprog fp = {.len = (unsigned short)n, .filter = prog};
         if (e == HT_UDPM_OK && n > 0 && setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &fp, sizeof fp) != 0)
@@ -127,7 +128,7 @@ int ht_udpm_rx_drain(struct ht_udpm_rx *rx)
     if (!rx)
         return -1;
     int delivered = 0;
-    for (;;) {
+    for (int round = 0; round < MAX_ROUNDS; round++) {
         int k = recvmmsg(rx->fd, rx->mm, BATCH, MSG_DONTWAIT, NULL);
         if (k < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK)
@@ -168,6 +169,7 @@ int ht_udpm_rx_drain(struct ht_udpm_rx *rx)
         if (k < BATCH)
             return delivered;
     }
+    return delivered; /* more may be queued: the caller polls again (and sees its stop flag) */
 }
 
 void ht_udpm_rx_stats(const struct ht_udpm_rx *rx, struct ht_udpm_rx_stats *out)

@@ -84,8 +84,9 @@ int ht_udpm_encode_short(uint8_t *out, size_t cap, uint32_t seqno, const char *c
 
 /* A classic BPF program (for SO_ATTACH_FILTER on a UDP socket) that keeps
  * the LC02 datagrams whose channel starts with prefix, and every datagram
- * that is not LC02. Returns its length, or -1 (prefix empty or too long, or
- * cap too small: 2 + 2 * strlen(prefix) + 2 instructions suffice). */
+ * that is not LC02 or too short to tell (user space counts those). Returns
+ * its length, or -1 (prefix empty or too long, or cap too small:
+ * 4 + 2 * strlen(prefix) + 2 instructions suffice). */
 struct sock_filter;
 int ht_udpm_prefix_filter(const char *prefix, struct sock_filter *prog, int cap);
 
@@ -113,7 +114,8 @@ ht_udpm_err ht_udpm_rx_open(struct ht_udpm_rx **out, const char *url, const char
                             ht_udpm_handler handler, void *user, char *msg, size_t msglen);
 /* The socket, for poll(). */
 int ht_udpm_rx_fd(const struct ht_udpm_rx *rx);
-/* Reads every datagram queued now (non-blocking) and dispatches them.
+/* Reads the datagrams queued now (non-blocking; at most 1024 per call, so
+ * that a flood cannot hold the caller) and dispatches them.
  * Returns the number delivered (>= 0) or -1 (HT_UDPM_ERR_IO; errno set). */
 int ht_udpm_rx_drain(struct ht_udpm_rx *rx);
 void ht_udpm_rx_stats(const struct ht_udpm_rx *rx, struct ht_udpm_rx_stats *out);

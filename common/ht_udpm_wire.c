@@ -168,19 +168,23 @@ int ht_udpm_encode_short(uint8_t *out, size_t cap, uint32_t seqno, const char *c
 int ht_udpm_prefix_filter(const char *prefix, struct sock_filter *prog, int cap)
 {
     /* Classic BPF on a UDP socket sees the datagram from its UDP header:
-     * the LCM magic is at byte 8, the channel at byte 16. Accept whatever is
-     * not LC02 (fragments and junk are counted in user space); accept an LC02
-     * datagram only if its channel starts with prefix. Loads past the end of
-     * a datagram end the program with "drop" (too short to be ours). */
+     * the LCM magic is at byte 8, the channel at byte 16. Keep whatever is
+     * too short to hold the prefix or is not LC02 (user space counts it as
+     * bad, a fragment or another channel); of the rest, keep an LC02 datagram
+     * only if its channel starts with prefix. Every load is in bounds. */
     size_t n = prefix ? strlen(prefix) : 0;
     if (n == 0 || n > HT_UDPM_MAX_CHANNEL)
         return -1;
     int words = (int)(n / 4), bytes = (int)(n % 4);
-    int len = 2 + 2 * (words + bytes) + 2;
-    if (len > cap)
+    int len = 4 + 2 * (words + bytes) + 2;
+    if (!prog || len > cap)
         return -1;
     int i = 0;
     const int accept = len - 2, drop = len - 1;
+    prog[i++] = (struct sock_filter)BPF_STMT(BPF_LD | BPF_W | BPF_LEN, 0);
+    prog[i] = (struct sock_filter)BPF_JUMP(BPF_JMP | BPF_JGE | BPF_K, (uint32_t)(16 + n), 0, 0);
+    prog[i].jf = (uint8_t)(accept - i - 1);
+    i++;
     prog[i++] = (struct sock_filter)BPF_STMT(BPF_LD | BPF_W | BPF_ABS, 8);
     prog[i] = (struct sock_filter)BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, HT_UDPM_MAGIC_SHORT, 0, 0);
     prog[i].jf = (uint8_t)(accept - i - 1);
@@ -200,7 +204,7 @@ int ht_udpm_prefix_filter(const char *prefix, struct sock_filter *prog, int cap)
         prog[i].jf = (uint8_t)(drop - i - 1);
         i++;
     }
-    prog[i++] = (struct sock_filter)BPF_STMT(BPF_RET | BPF_K, 0xFFFFFFFFu); /* accept, whole datagram */
+    prog[i++] = (struct sock_filter)BPF_STMT(BPF_RET | BPF_K, 0xFFFFFFFFu); /* keep, whole datagram */
     prog[i++] = (struct sock_filter)BPF_STMT(BPF_RET | BPF_K, 0);           /* drop */
     return i;
 }

@@ -123,8 +123,9 @@ static void test_parse_rejects_malformed(void **st)
     assert_int_equal(ht_udpm_parse_dgram(b, sizeof b, &m), HT_UDPM_DGRAM_BAD);
 }
 
-/* A classic-BPF interpreter for the instructions the filter uses (LD W/B ABS,
- * JEQ K, RET K), with the kernel's rule that a load past the end returns 0. */
+/* A classic-BPF interpreter for the instructions the filter uses (LD LEN,
+ * LD W/B ABS, JEQ/JGE K, RET K), with the kernel's rule that a load past the
+ * end drops the packet. */
 static unsigned run_bpf(const struct sock_filter *p, int n, const uint8_t *pkt, size_t len)
 {
     uint32_t A = 0;
@@ -141,7 +142,9 @@ static unsigned run_bpf(const struct sock_filter *p, int n, const uint8_t *pkt, 
                 return 0;
             A = pkt[f->k];
             break;
+        case BPF_LD | BPF_W | BPF_LEN: A = (uint32_t)len; break;
         case BPF_JMP | BPF_JEQ | BPF_K: pc += A == f->k ? f->jt : f->jf; break;
+        case BPF_JMP | BPF_JGE | BPF_K: pc += A >= f->k ? f->jt : f->jf; break;
         case BPF_RET | BPF_K: return f->k;
         default: fail_msg("unexpected BPF opcode 0x%x", f->code);
         }
@@ -152,7 +155,7 @@ static unsigned run_bpf(const struct sock_filter *p, int n, const uint8_t *pkt, 
 
 static unsigned filter_dgram(const char *prefix, const uint8_t *dgram, size_t len)
 {
-    struct sock_filter prog[2 + 2 * 63 + 2];
+    struct sock_filter prog[4 + 2 * 63 + 2];
     int n = ht_udpm_prefix_filter(prefix, prog, (int)(sizeof prog / sizeof prog[0]));
     assert_true(n > 0);
     uint8_t pkt[2048] = {0}; /* the kernel runs it from the UDP header: 8 bytes before the datagram */
@@ -179,9 +182,14 @@ static void test_bpf_prefix_filter(void **st)
     assert_true(filter_dgram("IMU_", junk, sizeof junk) != 0);
     uint8_t frag[40] = "LC03";
     assert_true(filter_dgram("IMU_", frag, sizeof frag) != 0);
+    /* too short to hold the prefix: kept (bad or another channel for user space), never a load past the end */
+    assert_true(filter_dgram("IMU_", (const uint8_t *)"LC02", 4) != 0);
+    assert_true(filter_dgram("IMU_", (const uint8_t *)"", 0) != 0);
+    assert_true(filter_dgram("IMU_HAND_", (const uint8_t *)"LC02\0\0\0\1IMU_H", 14) != 0);
     assert_int_equal(ht_udpm_prefix_filter("", NULL, 0), -1);
-    struct sock_filter small[4];
-    assert_int_equal(ht_udpm_prefix_filter("IMU_", small, 4), -1);
+    struct sock_filter small[7];
+    assert_int_equal(ht_udpm_prefix_filter("IMU_", small, 7), -1); /* needs 8 */
+    assert_int_equal(ht_udpm_prefix_filter("IMU_", NULL, 100), -1);
 }
 
 int main(void)

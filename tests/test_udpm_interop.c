@@ -3,8 +3,12 @@
  * receives; ht_udpm_tx publishes, liblcm receives. Port from HT_UDPM_TEST_PORT. */
 #include "cmocka_wrap.h"
 
+#include <arpa/inet.h>
 #include <lcm/lcm.h>
+#include <netinet/in.h>
 #include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -181,6 +185,44 @@ static void test_tx_to_liblcm(void **st)
     lcm_destroy(lcm);
 }
 
+/* Datagrams from anyone on the group that are not LCM: counted as bad, nothing delivered, the
+ * next real message still arrives. */
+static void test_junk_counted(void **st)
+{
+    (void)st;
+    struct got g = {0};
+    struct ht_udpm_rx *rx;
+    char msg[256];
+    assert_int_equal(ht_udpm_rx_open(&rx, g_url, "IMU_.*", on_dgram, &g, msg, sizeof msg), HT_UDPM_OK);
+    struct ht_udpm_url u;
+    assert_int_equal(ht_udpm_parse_url(g_url, &u, NULL, 0), HT_UDPM_OK);
+    int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    assert_true(fd >= 0);
+    struct sockaddr_in d = {.sin_family = AF_INET, .sin_port = htons(u.port)};
+    memcpy(&d.sin_addr, u.group, 4);
+    unsigned char ttl = 0;
+    setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl);
+    static const struct {
+        const char *b;
+        size_t n;
+    } junk[] = {{"garbage", 7}, {"LC02", 4}, {"LC02\0\0\0\1IMU_unterminated", 24}, {"LC03short", 9}, {"", 0}};
+    for (int i = 0; i < 5; i++)
+        assert_int_equal(sendto(fd, junk[i].b, junk[i].n, 0, (struct sockaddr *)&d, sizeof d), (ssize_t)junk[i].n);
+    close(fd);
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    ht_imu_t m = {0};
+    m.sensor = "HAND";
+    assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
+    drain_until(rx, &g, 1);
+    struct ht_udpm_rx_stats s;
+    ht_udpm_rx_stats(rx, &s);
+    assert_int_equal(g.n, 1);
+    assert_int_equal(s.bad, 5);
+    ht_udpm_rx_close(rx);
+    lcm_destroy(lcm);
+}
+
 static void test_open_errors(void **st)
 {
     (void)st;
@@ -203,6 +245,7 @@ int main(void)
         cmocka_unit_test(test_liblcm_to_rx),
         cmocka_unit_test(test_regex_subscription),
         cmocka_unit_test(test_tx_to_liblcm),
+        cmocka_unit_test(test_junk_counted),
         cmocka_unit_test(test_open_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
