@@ -15,6 +15,7 @@ target_include_directories(test_filter_equations PRIVATE ${PROJECT_SOURCE_DIR}/f
 ht_cmocka_test(test_filter_api SOURCES test_filter_api.c LIBS ht_filter_core ht_sim LABELS unit golden)
 ht_cmocka_test(test_lcmtypes SOURCES test_lcmtypes.c LIBS ht_lcmtypes LABELS unit)
 ht_cmocka_test(test_udpm SOURCES test_udpm.c LIBS ht_common LABELS unit)
+ht_cmocka_test(test_launch_config SOURCES test_launch_config.c LIBS ht_launch_config LABELS unit)
 ht_cmocka_test(test_udpm_interop SOURCES test_udpm_interop.c LIBS ht_common ht_lcmtypes LABELS lcm)
 set_property(TEST test_udpm_interop APPEND PROPERTY ENVIRONMENT "HT_UDPM_TEST_PORT=7841")
 

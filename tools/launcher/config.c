@@ -17,6 +17,8 @@ void ht_session_cfg_default(struct ht_session_cfg *c)
     c->flush_ms = 100;
     c->diag_every = 10;
     c->viewer_port = 8642;
+    snprintf(c->filter_io, sizeof c->filter_io, "auto");
+    c->filter_batch_us = 1000;
 }
 
 static char *trim(char *s)
@@ -75,6 +77,16 @@ static int check_modes(const char *v, char *bad, size_t n)
     if (!count)
         snprintf(bad, n, "(empty)");
     return count ? 0 : -1;
+}
+
+/* Is key one of the space-separated words of known? (a whole word: "mode" is not "modes") */
+static int known_key(const char *known, const char *key)
+{
+    size_t n = strlen(key);
+    for (const char *p = known; n && (p = strstr(p, key)); p += n)
+        if ((p == known || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0'))
+            return 1;
+    return 0;
 }
 
 int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char *text, char *msg, size_t msglen)
@@ -190,10 +202,16 @@ int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char 
                 c->diag_every = (int)d;
             else if (strcmp(key, "viewer_port") == 0 && !num(val, 0, 65535, &d) && d == (int)d)
                 c->viewer_port = (int)d;
+            else if (strcmp(key, "filter_io") == 0 &&
+                     (strcmp(val, "auto") == 0 || strcmp(val, "batched") == 0 || strcmp(val, "lcm") == 0))
+                snprintf(c->filter_io, sizeof c->filter_io, "%s", val);
+            else if (strcmp(key, "filter_batch_us") == 0 && !num(val, 1, 100000, &d))
+                c->filter_batch_us = d;
             else {
                 rc = -1;
-                const char *known = "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port";
-                if (strstr(known, key) && *key)
+                const char *known = "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port "
+                                    "filter_io filter_batch_us";
+                if (known_key(known, key))
                     snprintf(msg, msglen, "%s:%d: [session] %s: invalid value '%s'", path, line, key, val);
                 else
                     snprintf(msg, msglen, "%s:%d: [session]: unknown key '%s' (known: %s)", path, line, key, known);
@@ -218,7 +236,7 @@ int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char 
             else {
                 rc = -1;
                 const char *known = "port serial rate_hz baud emulator_source emulator_seed emulator_phase_s";
-                if (strstr(known, key) && *key)
+                if (known_key(known, key))
                     snprintf(msg, msglen, "%s:%d: [sensor %s] %s: invalid value '%s'", path, line, sec->name, key, val);
                 else
                     snprintf(msg, msglen, "%s:%d: [sensor %s]: unknown key '%s' (known: %s)", path, line, sec->name,

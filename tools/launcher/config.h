@@ -11,6 +11,8 @@
  *   diag_every = 10
  *   duration_s = 0              # 0 = until Ctrl-C
  *   viewer_port = 8642          # the live 3D view (http://127.0.0.1:PORT/); 0 = off
+ *   filter_io = auto            # ht-filter --io: auto (batched on udpm://), batched or lcm
+ *   filter_batch_us = 1000      # ht-filter --batch-us: read period above 4 kHz of input
  *
  *   [sensor HAND]
  *   port = /dev/ttyACM0         # a path, "auto" (USB vendor 0x2476) or "emulator"
@@ -47,6 +49,8 @@ struct ht_session_cfg {
     double rotate_mb, rotate_s, duration_s;
     int flush_ms, diag_every;
     int viewer_port; /* 0 = no 3D view */
+    char filter_io[16]; /* "auto", "batched" or "lcm" */
+    double filter_batch_us;
     struct ht_sensor_cfg sensors[HT_CFG_MAX_SENSORS];
     int n_sensors;
     char text[16384]; /* the file as read, for the session metadata */

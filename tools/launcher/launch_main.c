@@ -173,6 +173,9 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
         arg(lg, "--rotate-s"), argf(lg, "%g", cfg->rotate_s);
     struct child *fl = add_child("filter", ROLE_FILTER, "ht-filter");
     arg(fl, "--modes"), arg(fl, cfg->modes), arg(fl, "--diag-every"), argf(fl, "%.0f", cfg->diag_every);
+    if (strcmp(cfg->filter_io, "auto") != 0)
+        arg(fl, "--io"), arg(fl, cfg->filter_io);
+    arg(fl, "--batch-us"), argf(fl, "%g", cfg->filter_batch_us);
     if (cfg->viewer_port > 0) {
         struct child *v = add_child("viewer", ROLE_VIEWER, "ht-viewer");
         arg(v, "--port"), argf(v, "%.0f", cfg->viewer_port);
