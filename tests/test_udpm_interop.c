@@ -47,15 +47,22 @@ static void drain_until(struct ht_udpm_rx *rx, const struct got *g, int want)
     }
 }
 
+/* A liblcm publisher and an ht_udpm receiver on pattern, delivering into g. */
+static lcm_t *open_pair(const char *pattern, struct got *g, struct ht_udpm_rx **rx)
+{
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    char msg[256];
+    assert_int_equal(ht_udpm_rx_open(rx, g_url, pattern, on_dgram, g, msg, sizeof msg), HT_UDPM_OK);
+    return lcm;
+}
+
 static void test_liblcm_to_rx(void **st)
 {
     (void)st;
-    lcm_t *lcm = lcm_create(g_url);
-    assert_non_null(lcm);
     struct got g = {0};
     struct ht_udpm_rx *rx;
-    char msg[256];
-    assert_int_equal(ht_udpm_rx_open(&rx, g_url, "IMU_.*", on_dgram, &g, msg, sizeof msg), HT_UDPM_OK);
+    lcm_t *lcm = open_pair("IMU_.*", &g, &rx);
     ht_imu_t m = {0};
     m.sensor = "HAND";
     m.device_utime = -1;
@@ -105,12 +112,9 @@ static void test_liblcm_to_rx(void **st)
 static void test_regex_subscription(void **st)
 {
     (void)st;
-    lcm_t *lcm = lcm_create(g_url);
-    assert_non_null(lcm);
     struct got g = {0};
     struct ht_udpm_rx *rx;
-    char msg[256];
-    assert_int_equal(ht_udpm_rx_open(&rx, g_url, "IMU_(HAND|INDEX)", on_dgram, &g, msg, sizeof msg), HT_UDPM_OK);
+    lcm_t *lcm = open_pair("IMU_(HAND|INDEX)", &g, &rx);
     ht_imu_t m = {0};
     m.sensor = "X";
     for (int i = 0; i < 10; i++) {
@@ -192,8 +196,7 @@ static void test_junk_counted(void **st)
     (void)st;
     struct got g = {0};
     struct ht_udpm_rx *rx;
-    char msg[256];
-    assert_int_equal(ht_udpm_rx_open(&rx, g_url, "IMU_.*", on_dgram, &g, msg, sizeof msg), HT_UDPM_OK);
+    lcm_t *lcm = open_pair("IMU_.*", &g, &rx);
     struct ht_udpm_url u;
     assert_int_equal(ht_udpm_parse_url(g_url, &u, NULL, 0), HT_UDPM_OK);
     int fd = socket(AF_INET, SOCK_DGRAM, 0);
@@ -209,8 +212,6 @@ static void test_junk_counted(void **st)
     for (int i = 0; i < 5; i++)
         assert_int_equal(sendto(fd, junk[i].b, junk[i].n, 0, (struct sockaddr *)&d, sizeof d), (ssize_t)junk[i].n);
     close(fd);
-    lcm_t *lcm = lcm_create(g_url);
-    assert_non_null(lcm);
     ht_imu_t m = {0};
     m.sensor = "HAND";
     assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
