@@ -102,3 +102,15 @@ add_test(NAME accuracy_robust_real_data COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/
 set_tests_properties(accuracy_robust_real_data PROPERTIES LABELS "data" TIMEOUT 600
                      ENVIRONMENT "HT_BUILD_DIR=${CMAKE_BINARY_DIR}" SKIP_REGULAR_EXPRESSION "SKIP BROAD")
 ht_cmocka_test(test_evlog SOURCES test_evlog.c LIBS ht_common PkgConfig::LCM LABELS unit)
+
+# Sanitizer builds: the same options for a bare `ctest` as scripts/test-inner.sh passes
+# (lcm-gen's decoders leak on a failed decode: tests/lsan.supp).
+if(HT_SANITIZE)
+  get_property(_all_tests DIRECTORY PROPERTY TESTS)
+  foreach(_t IN LISTS _all_tests)
+    set_property(TEST ${_t} APPEND PROPERTY ENVIRONMENT
+                 "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1"
+                 "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp"
+                 "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  endforeach()
+endif()
