@@ -99,8 +99,9 @@ ht_udpm_err ht_udpm_rx_open(struct ht_udpm_rx **out, const char *url, const char
         struct sock_filter prog[4 + 2 * HT_UDPM_MAX_CHANNEL + 2];
         int n = ht_udpm_prefix_filter(rx->prefix, prog, (int)(sizeof prog / sizeof prog[0]));
         struct sock_fprog fp = {.len = (unsigned short)n, .filter = prog};
-        if (e == HT_UDPM_OK && n > 0 && setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &fp, sizeof fp) != 0)
-            e = sock_fail(fd, "SO_ATTACH_FILTER", msg, msglen);
+        /* not fatal: without it the other channels are dropped here instead (counted as other) */
+        rx->st.kernel_filter =
+            e == HT_UDPM_OK && n > 0 && setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &fp, sizeof fp) == 0;
     }
     if (e != HT_UDPM_OK) {
         regfree(&rx->re);

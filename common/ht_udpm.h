@@ -104,12 +104,14 @@ struct ht_udpm_rx_stats {
     int64_t bad;          /* not LCM, or a malformed header */
     int64_t truncated;    /* datagrams over the 4 KiB slot, cut by the kernel */
     int64_t reads;        /* recvmmsg calls that returned data */
+    int kernel_filter;    /* 1: the kernel drops the other channels (SO_ATTACH_FILTER took) */
 };
 
 /* Joins the URL's group and port. channel_regex is matched against the whole
  * channel name (POSIX extended, anchored like LCM's subscriptions). A pattern
  * of the form LITERAL.* is matched by prefix, and the kernel drops the other
- * channels before they reach the socket (then "other" stays 0). */
+ * channels before they reach the socket (then "other" stays 0; stats say
+ * whether the kernel took the filter). */
 ht_udpm_err ht_udpm_rx_open(struct ht_udpm_rx **out, const char *url, const char *channel_regex,
                             ht_udpm_handler handler, void *user, char *msg, size_t msglen);
 /* The socket, for poll(). */

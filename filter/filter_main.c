@@ -258,11 +258,11 @@ int main(int argc, char **argv)
         struct ht_udpm_tx_stats t;
         ht_udpm_rx_stats(rx, &r);
         ht_udpm_tx_stats(tx, &t);
-        HT_INFO("batched I/O: %lld datagrams in %lld reads (%lld on other channels, %lld fragments, %lld bad, "
+        HT_INFO("batched I/O: %lld datagrams in %lld reads (%lld on other channels%s, %lld fragments, %lld bad, "
                 "%lld truncated); %lld sent in %lld writes, %lld refused",
-                (long long)r.datagrams, (long long)r.reads, (long long)r.other, (long long)r.fragments,
-                (long long)r.bad, (long long)r.truncated, (long long)t.sent, (long long)t.writes,
-                (long long)t.failed);
+                (long long)r.datagrams, (long long)r.reads, (long long)r.other,
+                r.kernel_filter ? ", the rest dropped by the kernel" : "", (long long)r.fragments, (long long)r.bad,
+                (long long)r.truncated, (long long)t.sent, (long long)t.writes, (long long)t.failed);
     }
     rc = rc == 0 ? 0 : 1;
 out:

@@ -101,6 +101,7 @@ static void test_liblcm_to_rx(void **st)
     assert_int_equal(g.seq_sum, (int64_t)N * (N + 1) / 2);
     assert_string_equal(g.last_channel, "IMU_HAND");
     assert_int_equal(s.messages, N + 1);
+    assert_int_equal(s.kernel_filter, 1);
     assert_int_equal(s.other, 0);        /* ORIENT_HAND never reached the socket */
     assert_int_equal(s.bad, 0);
     assert_true(s.reads <= s.datagrams); /* batched reads */
@@ -130,6 +131,7 @@ static void test_regex_subscription(void **st)
         ht_udpm_rx_stats(rx, &s);
     } while (s.other < 10 && ht_mono_us() - t0 < 1000000);
     assert_int_equal(g.n, 20);
+    assert_int_equal(s.kernel_filter, 0); /* not a prefix pattern */
     assert_int_equal(s.other, 10);
     ht_udpm_rx_close(rx);
     lcm_destroy(lcm);
