@@ -40,6 +40,21 @@ static void usage(FILE *f)
             "  -v, -q, -h\n");
 }
 
+/* At -v, every 10 s: the node's counters (and the input rate when known, >= 0). */
+static void debug_progress(const struct ht_filter_node *node, int64_t *last_us, int64_t now_us, double rate_hz)
+{
+    if (now_us - *last_us <= 10000000)
+        return;
+    struct ht_filter_node_stats s;
+    ht_filter_node_get_stats(node, &s);
+    char rate[48] = "";
+    if (rate_hz >= 0)
+        snprintf(rate, sizeof rate, ", %.0f samples/s", rate_hz);
+    HT_DEBUG("%d sensors, %lld samples in, %lld rejected, %lld seq gaps%s", s.n_sensors, (long long)s.n_in,
+             (long long)s.n_rejected, (long long)s.n_seq_gaps, rate);
+    *last_us = now_us;
+}
+
 /* The batched loop: poll, drain every queued datagram, flush the estimates.
  * Above batch_above_hz it sleeps batch_us between reads (one wake-up per
  * period instead of one per sample). Returns 0, or -1 on a socket error. */
@@ -93,13 +108,7 @@ static int run_batched(struct ht_filter_node *node, struct ht_udpm_rx *rx, struc
             struct timespec ts = {0, batch_us * 1000L};
             nanosleep(&ts, NULL);
         }
-        if (now - last_dbg > 10000000) {
-            struct ht_filter_node_stats s;
-            ht_filter_node_get_stats(node, &s);
-            HT_DEBUG("%d sensors, %lld samples in, %lld rejected, %lld seq gaps, %.0f samples/s", s.n_sensors,
-                     (long long)s.n_in, (long long)s.n_rejected, (long long)s.n_seq_gaps, rate_hz);
-            last_dbg = now;
-        }
+        debug_progress(node, &last_dbg, now, rate_hz);
     }
     /* what arrived before the stop request is still processed (the last batch period) */
     if (ht_udpm_rx_drain(rx) < 0)
@@ -122,13 +131,7 @@ static int run_lcm(struct ht_filter_node *node, lcm_t *lcm)
             HT_ERROR("LCM receive failed");
             return -1;
         }
-        if (ht_mono_us() - last > 10000000) {
-            struct ht_filter_node_stats s;
-            ht_filter_node_get_stats(node, &s);
-            HT_DEBUG("%d sensors, %lld samples in, %lld rejected, %lld seq gaps", s.n_sensors, (long long)s.n_in,
-                     (long long)s.n_rejected, (long long)s.n_seq_gaps);
-            last = ht_mono_us();
-        }
+        debug_progress(node, &last, ht_mono_us(), -1.0);
     }
     return 0;
 }
