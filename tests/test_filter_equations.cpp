@@ -90,7 +90,7 @@ static void test_eq5_fast_form_equals_literal(void **)
         const Quaterniond q0 = rand_quat();
         const Vector3d w = rand_vec(10);
         const double dt = urand(1e-4, 0.05);
-        assert_near(std::fabs(integrate_eq5(q0, w, dt).dot(integrate_body(q0, w, dt))), 1.0, 1e-15);
+        assert_near(std::fabs(integrate_eq5(q0, w, dt).dot(integrate_body_unnormalized(q0, w, dt))), 1.0, 1e-15);
         assert_true((to_sensor(q0, w) - (q0.conjugate() * pure(w) * q0).vec()).norm() < 1e-12);
     }
 }

@@ -206,16 +206,11 @@ inline Quaterniond integrate_eq5(const Quaterniond &q0, const Vector3d &omega_ra
 // The same update in one product: q0 (x) exp(1/2 omega dt) (equal to Eq. 5
 // because exp(q0 v q0*) = q0 exp(v) q0*; tests/test_filter_equations.cpp
 // checks the two agree to 1e-15). Used per sample: a third of the products.
-// integrate_body_unnormalized: the product of two unit quaternions, unit to
-// rounding (|q| - 1 ~ 1e-16), for callers that normalize their result anyway.
+// Not normalized: the product of two unit quaternions is unit to rounding
+// (|q| - 1 ~ 1e-16), and the filter normalizes q_OUT once per step.
 HT_INLINE Quaterniond integrate_body_unnormalized(const Quaterniond &q0, const Vector3d &omega_rad_s, double dt_s)
 {
     return q0 * exp_pure((0.5 * dt_s) * omega_rad_s);
-}
-
-inline Quaterniond integrate_body(const Quaterniond &q0, const Vector3d &omega_rad_s, double dt_s)
-{
-    return normalized_or_identity(integrate_body_unnormalized(q0, omega_rad_s, dt_s));
 }
 
 } // namespace ht
