@@ -156,15 +156,26 @@ def broad_metric(est, ref, movement):
     return {'total': rm(tot), 'heading': rm(head), 'inclination': rm(incl)}, np.degrees(tot)
 
 
+def broad_imu(d):
+    """Gyro (rad/s), accelerometer (m/s^2), magnetometer (uT) of a BROAD trial: as recorded."""
+    return tuple(np.column_stack([d[f'{s}_x'], d[f'{s}_y'], d[f'{s}_z']]) for s in ('gyr', 'acc', 'mag'))
+
+
+def fiumargdb_imu(d):
+    """The same for a FIUMARGDB recording, right-handed (README 'Frame conventions' 3), g and G to SI."""
+    gyr = np.column_stack([-d['gyro_x'], -d['gyro_y'], d['gyro_z']])
+    acc = np.column_stack([d['acc_x'], d['acc_y'], -d['acc_z']]) * G
+    mag = np.column_stack([d['mag_x'], d['mag_y'], -d['mag_z']]) * 100
+    return gyr, acc, mag
+
+
 def run_broad(data_dir, modes, peers, out_dir):
     files = sorted(f for f in os.listdir(data_dir) if f.endswith('.csv'))
     results, curves = {}, {}
     for f in files:
         name = f[:-4]
         d = np.genfromtxt(os.path.join(data_dir, f), delimiter=',', names=True)
-        gyr = np.column_stack([d['gyr_x'], d['gyr_y'], d['gyr_z']])
-        acc = np.column_stack([d['acc_x'], d['acc_y'], d['acc_z']])
-        mag = np.column_stack([d['mag_x'], d['mag_y'], d['mag_z']])
+        gyr, acc, mag = broad_imu(d)
         ref = np.column_stack([d['q_w'], d['q_x'], d['q_y'], d['q_z']])
         mov = d['movement'].astype(bool)
         ts = float(np.median(np.diff(d['t'])))
@@ -215,10 +226,7 @@ def run_fiumargdb(data_dir, modes, peers, out_dir):
         name = f[:-4]
         d = np.genfromtxt(os.path.join(data_dir, f), delimiter=',', names=True, autostrip=True)
         skip = 2 if name == 'rec13' else 0  # two stale rows from another pose (README)
-        # right-handed conversion (README 'Frame conventions' 3)
-        gyr = np.column_stack([-d['gyro_x'], -d['gyro_y'], d['gyro_z']])
-        acc = np.column_stack([d['acc_x'], d['acc_y'], -d['acc_z']]) * G
-        mag = np.column_stack([d['mag_x'], d['mag_y'], -d['mag_z']]) * 100
+        gyr, acc, mag = fiumargdb_imu(d)
         cam = np.column_stack([d['cam_qw'], -d['cam_qx'], -d['cam_qy'], d['cam_qz']])
         kf = np.column_stack([d['ss_qw'], -d['ss_qx'], -d['ss_qy'], d['ss_qz']])
         tracked = d['isTracked'].astype(bool)

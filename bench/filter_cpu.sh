@@ -12,20 +12,14 @@ rate=${1:-16000}; nch=${2:-16}; secs=${3:-10}
 port=${HT_BENCH_PORT:-7956}
 url="udpm://239.255.76.67:$port?ttl=0&recv_buf_size=4194304"
 export LCM_DEFAULT_URL="$url"
-cpu_of() { # PID SECONDS -> share of one core over that window
-  local a b t0 t1
-  a=$(awk '{print $14 + $15}' "/proc/$1/stat"); t0=$(date +%s.%N)
-  sleep "$2"
-  b=$(awk '{print $14 + $15}' "/proc/$1/stat"); t1=$(date +%s.%N)
-  python3 -c "print(round(($b - $a) / $(getconf CLK_TCK) / ($t1 - $t0), 4))"
-}
+. "$(dirname "$0")/cpu_share.sh"
 run() { # NAME CMD...: start CMD, blast, measure, stop
   local name=$1; shift
   "$@" & local pid=$!
   sleep 0.5
   "$bin/lcm_blast" "$rate" $((secs + 2)) "$nch" "$url" > /dev/null & local bl=$!
   sleep 1
-  local c; c=$(cpu_of $pid "$secs")
+  local c; c=$(cpu_share $pid "$secs")
   wait $bl; kill $pid; wait $pid 2>/dev/null || true
   echo "$name $c"
 }

@@ -26,21 +26,16 @@ if not present:
 build = os.environ.get('HT_BUILD_DIR', os.path.join(root, 'build', 'release'))
 
 from vqf import VQF
+from accuracy import broad_imu, fiumargdb_imu  # the datasets' columns and conventions, in one place
 
 
 def load(data):
     d = np.genfromtxt(data, delimiter=',', names=True)
-    if 'gyr_x' in d.dtype.names:  # BROAD (already in the shared convention)
-        gyr = np.column_stack([d['gyr_x'], d['gyr_y'], d['gyr_z']])
-        acc = np.column_stack([d['acc_x'], d['acc_y'], d['acc_z']])
-        mag = np.column_stack([d['mag_x'], d['mag_y'], d['mag_z']])
-        ts = float(d['t'][1] - d['t'][0])
-    else:  # FIUMARGDB: the documented mirror, g -> m/s^2, G -> uT
-        gyr = np.column_stack([-d['gyro_x'], -d['gyro_y'], d['gyro_z']])
-        acc = np.column_stack([d['acc_x'], d['acc_y'], -d['acc_z']]) * 9.80665
-        mag = np.column_stack([d['mag_x'], d['mag_y'], -d['mag_z']]) * 100
-        ts = 1 / 120
-    return [np.ascontiguousarray(a) for a in (gyr, acc, mag)] + [ts]
+    if 'gyr_x' in d.dtype.names:  # BROAD
+        imu, ts = broad_imu(d), float(np.median(np.diff(d['t'])))
+    else:  # FIUMARGDB, 120 Hz
+        imu, ts = fiumargdb_imu(d), 1 / 120
+    return [np.ascontiguousarray(a) for a in imu] + [ts]
 
 
 def time_vqf(gyr, acc, mag, ts, use_mag):

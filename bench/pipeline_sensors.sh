@@ -3,6 +3,7 @@
 # Reports dropped samples (IMU vs ORIENT in the log, seq gaps), the filter's CPU
 # use, and the serial-frame -> ORIENT latency of sensor S0 (emulator --clock mono).
 set -euo pipefail
+. "$(dirname "$0")/cpu_share.sh"
 bin=${HT_BUILD_DIR:?}/bin
 n=${1:-16}; rate=${2:-1000}; secs=${3:-30}
 port=${HT_BENCH_PORT:-7953}
@@ -26,11 +27,7 @@ for i in $(seq 0 $((n - 1))); do
   "$bin/ht-yost-driver" --port "$tmp/tty$i" --sensor S$i --rate "$rate" -q & drivers+=($!)
 done
 sleep 2
-read -r u0 s0 < <(awk '{print $14, $15}' /proc/$fl/stat)
-t0=$(date +%s.%N)
-sleep "$secs"
-read -r u1 s1 < <(awk '{print $14, $15}' /proc/$fl/stat)
-t1=$(date +%s.%N)
+cpu=$(cpu_share $fl "$secs")
 wait $probe || true
 kill "${drivers[@]}"; wait "${drivers[@]}" 2>/dev/null || true
 kill "${pids[@]}"; wait "${pids[@]}" 2>/dev/null || true
@@ -38,12 +35,10 @@ pids=()
 sleep 0.5
 kill $fl; wait $fl || true
 kill $lg; wait $lg || true
-hz=$(getconf CLK_TCK)
-python3 - "$tmp" "$n" "$u0" "$s0" "$u1" "$s1" "$t0" "$t1" "$hz" <<'PY'
+python3 - "$tmp" "$n" "$cpu" <<'PY'
 import json, struct, sys
 tmp, n = sys.argv[1], int(sys.argv[2])
-u0, s0, u1, s1 = map(int, sys.argv[3:7]); t0, t1 = float(sys.argv[7]), float(sys.argv[8]); hz = int(sys.argv[9])
-cpu = (u1 + s1 - u0 - s0) / hz / (t1 - t0)
+cpu = float(sys.argv[3])
 sent = sum(json.load(open(f'{tmp}/emu{i}.json'))['packets_sent'] for i in range(n))
 data = open(f'{tmp}/bench.lcm', 'rb').read()
 off, imu, orient = 0, 0, 0
