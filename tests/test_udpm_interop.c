@@ -47,6 +47,16 @@ static void drain_until(struct ht_udpm_rx *rx, const struct got *g, int want)
     }
 }
 
+/* Drains rx until *counter (a field of *s, the stats read after each drain) reaches want, or 1 s passed. */
+static void drain_until_stat(struct ht_udpm_rx *rx, struct ht_udpm_rx_stats *s, const int64_t *counter, int64_t want)
+{
+    int64_t t0 = ht_mono_us();
+    do {
+        ht_udpm_rx_drain(rx);
+        ht_udpm_rx_stats(rx, s);
+    } while (*counter < want && ht_mono_us() - t0 < 1000000);
+}
+
 /* A liblcm publisher and an ht_udpm receiver on pattern, delivering into g. */
 static lcm_t *open_pair(const char *pattern, struct got *g, struct ht_udpm_rx **rx)
 {
@@ -79,17 +89,9 @@ static void test_liblcm_to_rx(void **st)
     static uint8_t big[5000], huge[100000];
     struct ht_udpm_rx_stats s;
     assert_int_equal(lcm_publish(lcm, "IMU_BIG", big, sizeof big), 0);
-    int64_t t0 = ht_mono_us();
-    do {
-        ht_udpm_rx_drain(rx);
-        ht_udpm_rx_stats(rx, &s);
-    } while (s.truncated < 1 && ht_mono_us() - t0 < 1000000);
+    drain_until_stat(rx, &s, &s.truncated, 1);
     assert_int_equal(lcm_publish(lcm, "IMU_HUGE", huge, sizeof huge), 0);
-    t0 = ht_mono_us();
-    do {
-        ht_udpm_rx_drain(rx);
-        ht_udpm_rx_stats(rx, &s);
-    } while (s.fragments < 2 && ht_mono_us() - t0 < 1000000);
+    drain_until_stat(rx, &s, &s.fragments, 2);
     m.seq = N;
     assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
     drain_until(rx, &g, N + 1);
@@ -124,12 +126,8 @@ static void test_regex_subscription(void **st)
         assert_int_equal(ht_imu_t_publish(lcm, "IMU_INDEX", &m), 0);
     }
     drain_until(rx, &g, 20);
-    int64_t t0 = ht_mono_us(); /* let the non-matching ones arrive too */
     struct ht_udpm_rx_stats s;
-    do {
-        ht_udpm_rx_drain(rx);
-        ht_udpm_rx_stats(rx, &s);
-    } while (s.other < 10 && ht_mono_us() - t0 < 1000000);
+    drain_until_stat(rx, &s, &s.other, 10); /* let the non-matching ones arrive too */
     assert_int_equal(g.n, 20);
     assert_int_equal(s.kernel_filter, 0); /* not a prefix pattern */
     assert_int_equal(s.other, 10);
