@@ -58,18 +58,19 @@ foreach(case clean faults replug stall notyost replay)
 endforeach()
 
 if(HT_BUILD_FUZZ)
-  # the libraries' sources compiled into the target with the fuzzer's instrumentation
-  add_executable(fuzz_yost fuzz/fuzz_yost.c ${PROJECT_SOURCE_DIR}/drivers/yost/yost_proto.c
-                 ${PROJECT_SOURCE_DIR}/tools/yost-emulator/yost_emu.c)
-  target_include_directories(fuzz_yost PRIVATE ${PROJECT_SOURCE_DIR}/drivers/yost ${PROJECT_SOURCE_DIR}/tools/yost-emulator)
-  target_compile_options(fuzz_yost PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_yost PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_yost PRIVATE m ht_warnings)
-  add_executable(fuzz_udpm fuzz/fuzz_udpm.c ${PROJECT_SOURCE_DIR}/common/ht_udpm_wire.c)
-  target_include_directories(fuzz_udpm PRIVATE ${PROJECT_SOURCE_DIR}/common)
-  target_compile_options(fuzz_udpm PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_udpm PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_udpm PRIVATE ht_warnings)
+  # the libraries' sources compiled into each target with the fuzzer's instrumentation
+  function(ht_fuzz_target name)
+    cmake_parse_arguments(F "" "" "SOURCES;INCLUDES;LIBS" ${ARGN})
+    add_executable(${name} fuzz/${name}.c ${F_SOURCES})
+    target_include_directories(${name} PRIVATE ${F_INCLUDES})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${name} PRIVATE ${F_LIBS} ht_warnings)
+  endfunction()
+  ht_fuzz_target(fuzz_yost
+                 SOURCES ${PROJECT_SOURCE_DIR}/drivers/yost/yost_proto.c ${PROJECT_SOURCE_DIR}/tools/yost-emulator/yost_emu.c
+                 INCLUDES ${PROJECT_SOURCE_DIR}/drivers/yost ${PROJECT_SOURCE_DIR}/tools/yost-emulator LIBS m)
+  ht_fuzz_target(fuzz_udpm SOURCES ${PROJECT_SOURCE_DIR}/common/ht_udpm_wire.c INCLUDES ${PROJECT_SOURCE_DIR}/common)
 endif()
 
 # End-to-end: the whole pipeline as separate processes over real LCM.
