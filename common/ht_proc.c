@@ -1,5 +1,7 @@
 #include "ht_proc.h"
 
+#include "ht_log.h"
+
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,4 +35,12 @@ int ht_parse_double(const char *s, double lo, double hi, double *out)
         return -1;
     *out = v;
     return 0;
+}
+
+int ht_no_extra_args(int argc, char **argv, int first)
+{
+    if (first >= argc)
+        return 0;
+    HT_ERROR("unexpected argument '%s' (try --help)", argv[first]);
+    return 2;
 }

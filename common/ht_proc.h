@@ -16,6 +16,10 @@ extern volatile sig_atomic_t ht_stop_requested;
  * EINTR so loops notice at once); SIGPIPE is ignored. */
 void ht_install_stop_handler(void);
 
+/* After getopt: 0 if argv[first..] is empty, else an "unexpected argument"
+ * error is logged and 2 (the exit status for a bad option) returned. */
+int ht_no_extra_args(int argc, char **argv, int first);
+
 /* The whole string is a number in [lo, hi]: 0 and *out, else -1. */
 int ht_parse_double(const char *s, double lo, double hi, double *out);
 

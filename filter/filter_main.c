@@ -201,10 +201,8 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
-    if (optind < argc) {
-        HT_ERROR("unexpected argument '%s' (try --help)", argv[optind]);
+    if (ht_no_extra_args(argc, argv, optind))
         return 2;
-    }
     const char *in_u = ht_lcm_url(url), *out_u = out_url ? out_url : in_u;
     const int in_udpm = strncmp(in_u, "udpm://", 7) == 0, out_udpm = strncmp(out_u, "udpm://", 7) == 0;
     const int batched = io ? strcmp(io, "batched") == 0 : in_udpm && out_udpm;

@@ -78,10 +78,8 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
-    if (optind < argc) {
-        HT_ERROR("unexpected argument '%s' (try --help)", argv[optind]);
+    if (ht_no_extra_args(argc, argv, optind))
         return 2;
-    }
     lcm_t *lcm = ht_lcm_create(url);
     if (!lcm)
         return 1;
