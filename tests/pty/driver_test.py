@@ -55,6 +55,19 @@ def compare_values(imus, sent):
     return worst
 
 
+def stream_for(seconds, *emu_args):
+    """The emulator (with emu_args) and the driver for SECONDS, the driver stopped by SIGTERM
+    (it must exit 0); returns the emulator's stats."""
+    emu = emulator(*emu_args)
+    drv = driver()
+    time.sleep(seconds)
+    check(drv.stop() == 0, 'driver exits 0 on SIGTERM')
+    time.sleep(0.3)
+    s = read_json(stats)
+    emu.stop()
+    return s
+
+
 def status_last(bus):
     st = bus.get('DRIVER_STATUS_HAND')
     return st[-1][1] if st else None
@@ -63,13 +76,7 @@ def status_last(bus):
 bus = Bus(url, {'IMU_.*': imu_t, 'DRIVER_STATUS_.*': driver_status_t, 'TRUTH_.*': ground_truth_t})
 try:
     if case == 'clean':
-        emu = emulator()
-        drv = driver()
-        time.sleep(3.0)
-        check(drv.stop() == 0, 'driver exits 0 on SIGTERM')
-        time.sleep(0.3)
-        s = read_json(stats)
-        emu.stop()
+        s = stream_for(3.0)
         imus = [m for _, m in bus.get('IMU_HAND')]
         check(s['streaming'] == 0, 'the driver stopped the stream on exit')
         check(s['commits'] == 0, 'the driver never wrote the sensor flash (0 commits)')
@@ -90,13 +97,7 @@ try:
         g = imus[-1].accel_m_s2
         check(abs(math.sqrt(sum(x * x for x in g)) - 9.81) < 1.0, 'accel in m/s^2')
     elif case == 'faults':
-        emu = emulator('--flip-bits', '0.0005', '--drop-bytes', '0.0005', '--garbage-at', '1.0', '--garbage-n', '97')
-        drv = driver()
-        time.sleep(4.0)
-        check(drv.stop() == 0, 'driver exits 0')
-        time.sleep(0.3)
-        s = read_json(stats)
-        emu.stop()
+        s = stream_for(4.0, '--flip-bits', '0.0005', '--drop-bytes', '0.0005', '--garbage-at', '1.0', '--garbage-n', '97')
         imus = [m for _, m in bus.get('IMU_HAND')]
         clean = s['packets_sent'] - s['packets_faulted']
         print(f'sent {s["packets_sent"]}, faulted {s["packets_faulted"]} (time stamp only {s["ts_only_faults"]}), '
