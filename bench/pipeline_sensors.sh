@@ -21,14 +21,15 @@ for i in $(seq 0 $((n - 1))); do
       --stats-file "$tmp/emu$i.json" -q & pids+=($!)
 done
 for i in $(seq 0 $((n - 1))); do for k in $(seq 50); do [ -e "$tmp/tty$i" ] && break; sleep 0.05; done; done
-"$bin/latency_probe" ORIENT_S0 orient $((rate * 10)) > "$tmp/lat.json" & probe=$!
 drivers=()
 for i in $(seq 0 $((n - 1))); do
   "$bin/ht-yost-driver" --port "$tmp/tty$i" --sensor S$i --rate "$rate" -q & drivers+=($!)
 done
 sleep 2
+# latency first (10 s of S0), then the filter's CPU without the probe's receive thread in the
+# picture: every subscriber on the port is woken at the sender's expense
+"$bin/latency_probe" ORIENT_S0 orient $((rate * 10)) > "$tmp/lat.json" || true
 cpu=$(cpu_share $fl "$secs")
-wait $probe || true
 kill "${drivers[@]}"; wait "${drivers[@]}" 2>/dev/null || true
 kill "${pids[@]}"; wait "${pids[@]}" 2>/dev/null || true
 pids=()

@@ -18,11 +18,12 @@
 static volatile sig_atomic_t g_stop;
 static void on_term(int sig) { (void)sig; g_stop = 1; }
 
-static void on_dgram(const char *channel, const uint8_t *data, uint32_t len, void *user)
+static void on_dgram(const char *channel, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
 {
     (void)channel;
     (void)data;
     (void)len;
+    (void)recv_utime;
     static const uint8_t reply[150];
     ht_udpm_tx_queue(user, "FLOOR", reply, sizeof reply);
 }

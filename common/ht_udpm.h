@@ -14,12 +14,17 @@
  * message). Here one recvmmsg() reads every queued datagram and one
  * sendmmsg() sends every queued estimate, in the caller's thread.
  *
- * Limits (counted, never silent): the receiver takes datagrams up to 4 KiB
- * (an ht_imu_t is ~100 bytes; liblcm on Linux sends up to 65,499 bytes as
- * one LC02 datagram: larger ones are counted as truncated) and does not
- * reassemble LC03 fragments (counted). The transmitter sends a message only
- * if its datagram stays below 1400 bytes (one Ethernet frame); it refuses
- * larger ones with HT_UDPM_ERR_SIZE, for the caller to publish with liblcm.
+ * Limits (counted, never silent): by default the receiver takes datagrams up
+ * to 4 KiB (an ht_imu_t is ~100 bytes; larger ones are counted as truncated)
+ * and does not reassemble LC03 fragments (counted) - what the filter needs.
+ * With struct ht_udpm_rx_opts it takes any datagram (liblcm on Linux sends up
+ * to 65,499 bytes as one LC02 datagram), reassembles LC03 messages up to
+ * HT_UDPM_MAX_MESSAGE bytes, and reports the kernel's receive time stamp
+ * (SO_TIMESTAMP, as liblcm's recv_utime) and the datagrams the kernel dropped
+ * for a full socket buffer (SO_RXQ_OVFL) - what a logger needs.
+ * The transmitter sends a message only if its datagram stays below 1400
+ * bytes (one Ethernet frame); it refuses larger ones with HT_UDPM_ERR_SIZE,
+ * for the caller to publish with liblcm.
  *
  * The parsing and encoding functions are pure (no I/O) and fuzzed. */
 #ifndef HT_UDPM_H
@@ -48,6 +53,7 @@ const char *ht_udpm_strerror(ht_udpm_err e);
 #define HT_UDPM_SHORT_MAX 1400 /* the transmitter's datagrams stay below this */
 #define HT_UDPM_MAGIC_SHORT 0x4c433032u
 #define HT_UDPM_MAGIC_LONG 0x4c433033u
+#define HT_UDPM_MAX_MESSAGE (64u << 20) /* reassembled messages up to 64 MiB (liblcm: 256 MiB) */
 
 /* ---- pure: URL ---- */
 struct ht_udpm_url {
@@ -76,6 +82,40 @@ struct ht_udpm_msg {
 };
 ht_udpm_dgram_kind ht_udpm_parse_dgram(const uint8_t *buf, size_t len, struct ht_udpm_msg *out);
 
+/* An LC03 fragment: "LC03" | message seqno | message payload size |
+ * fragment offset (u32 BE each) | fragment number | fragments in the message
+ * (u16 BE each) | data; fragment 0's data starts with the channel,
+ * NUL-terminated. */
+struct ht_udpm_frag {
+    uint32_t seqno, msg_size, offset;
+    uint16_t no, count;
+    const char *channel; /* fragment 0 only, else NULL */
+    const uint8_t *data; /* this fragment's part of the payload, at offset */
+    uint32_t data_len;
+};
+/* HT_UDPM_DGRAM_FRAGMENT with out set, or HT_UDPM_DGRAM_BAD (not LC03, a bad
+ * channel, a part outside the message, more than HT_UDPM_MAX_MESSAGE bytes). */
+ht_udpm_dgram_kind ht_udpm_parse_fragment(const uint8_t *buf, size_t len, struct ht_udpm_frag *out);
+
+/* Reassembly of fragmented messages, one in progress per sender (as liblcm:
+ * a new message from a sender abandons its unfinished one). Fragments may
+ * come in any order; duplicates are ignored. Memory stays below max_bytes
+ * (the least recently used unfinished message is abandoned for a new one). */
+struct ht_udpm_reasm;
+struct ht_udpm_reasm_stats {
+    int64_t completed; /* messages put together */
+    int64_t abandoned; /* unfinished messages given up (a newer one from the sender, or memory) */
+    int64_t rejected;  /* fragments that contradict their message, or do not fit in memory */
+    int64_t duplicates;
+};
+struct ht_udpm_reasm *ht_udpm_reasm_new(size_t max_bytes);
+/* Returns 1 when f completes a message (out set, valid until the next call),
+ * 0 while it is unfinished, -1 if f was rejected. sender: any key unique per
+ * sending socket (address and port). */
+int ht_udpm_reasm_add(struct ht_udpm_reasm *r, uint64_t sender, const struct ht_udpm_frag *f, struct ht_udpm_msg *out);
+void ht_udpm_reasm_stats(const struct ht_udpm_reasm *r, struct ht_udpm_reasm_stats *out);
+void ht_udpm_reasm_free(struct ht_udpm_reasm *r);
+
 /* Encodes an LC02 datagram into out (capacity cap). Returns its length, or
  * -1 if the channel is empty or too long, or the datagram would not be
  * below HT_UDPM_SHORT_MAX or not fit in cap. */
@@ -93,17 +133,27 @@ int ht_udpm_prefix_filter(const char *prefix, struct sock_filter *prog, int cap)
 /* ---- I/O: receiver ---- */
 struct ht_udpm_rx;
 /* Called once per complete message on a subscribed channel. data is valid
- * during the call only. */
-typedef void (*ht_udpm_handler)(const char *channel, const uint8_t *data, uint32_t len, void *user);
+ * during the call only. recv_utime: the kernel's receive time (us since the
+ * epoch, of the last fragment) with opts.timestamps, else 0. */
+typedef void (*ht_udpm_handler)(const char *channel, const uint8_t *data, uint32_t len, int64_t recv_utime,
+                                void *user);
+
+struct ht_udpm_rx_opts {
+    uint32_t max_datagram; /* receive slot, bytes: 4096 (default) .. 65536 */
+    int reassemble;        /* put LC03 fragments together (else counted as fragments) */
+    int timestamps;        /* SO_TIMESTAMP for recv_utime, and SO_RXQ_OVFL for kernel_dropped */
+};
 
 struct ht_udpm_rx_stats {
     int64_t datagrams;    /* read from the socket */
     int64_t messages;     /* delivered to the handler */
     int64_t other;        /* complete messages on channels not subscribed */
-    int64_t fragments;    /* LC03 fragments, not reassembled */
+    int64_t fragments;    /* LC03 fragments received (reassembled only with opts.reassemble) */
     int64_t bad;          /* not LCM, or a malformed header */
-    int64_t truncated;    /* datagrams over the 4 KiB slot, cut by the kernel */
+    int64_t truncated;    /* datagrams over the receive slot, cut by the kernel */
     int64_t reads;        /* recvmmsg calls that returned data */
+    int64_t kernel_dropped; /* datagrams the kernel dropped for a full socket buffer (opts.timestamps) */
+    struct ht_udpm_reasm_stats reasm; /* opts.reassemble */
     int kernel_filter;    /* 1: the kernel drops the other channels (SO_ATTACH_FILTER took) */
 };
 
@@ -111,9 +161,14 @@ struct ht_udpm_rx_stats {
  * channel name (POSIX extended, anchored like LCM's subscriptions). A pattern
  * of the form LITERAL.* is matched by prefix, and the kernel drops the other
  * channels before they reach the socket (then "other" stays 0; stats say
- * whether the kernel took the filter). */
+ * whether the kernel took the filter) - except with opts.timestamps, where
+ * the kernel's drop count must mean lost datagrams only. */
 ht_udpm_err ht_udpm_rx_open(struct ht_udpm_rx **out, const char *url, const char *channel_regex,
                             ht_udpm_handler handler, void *user, char *msg, size_t msglen);
+/* The same with options (NULL: the defaults above). */
+ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const char *channel_regex,
+                                 const struct ht_udpm_rx_opts *opts, ht_udpm_handler handler, void *user, char *msg,
+                                 size_t msglen);
 /* The socket, for poll(). */
 int ht_udpm_rx_fd(const struct ht_udpm_rx *rx);
 /* Reads the datagrams queued now (non-blocking; at most 1024 per call, so
@@ -129,11 +184,14 @@ struct ht_udpm_tx_stats {
     int64_t sent;       /* datagrams the kernel accepted */
     int64_t failed;     /* datagrams sendmmsg refused (counted, dropped) */
     int64_t writes;     /* sendmmsg calls */
+    int64_t gso_writes; /* messages of datagrams of one size the kernel cut up (UDP_SEGMENT) */
+    int gso_refused;    /* 1: the kernel refused UDP_SEGMENT once; one datagram per message since */
 };
 ht_udpm_err ht_udpm_tx_open(struct ht_udpm_tx **out, const char *url, char *msg, size_t msglen);
 /* Queues one message (copied); sends the queue first when it is full. */
 ht_udpm_err ht_udpm_tx_queue(struct ht_udpm_tx *tx, const char *channel, const void *payload, size_t len);
-/* Sends everything queued, in one sendmmsg() where the kernel allows. */
+/* Sends everything queued, in one sendmmsg() where the kernel allows; the
+ * datagrams of one size as one segmented send (UDP_SEGMENT) where it can. */
 ht_udpm_err ht_udpm_tx_flush(struct ht_udpm_tx *tx);
 void ht_udpm_tx_stats(const struct ht_udpm_tx *tx, struct ht_udpm_tx_stats *out);
 void ht_udpm_tx_close(struct ht_udpm_tx *tx); /* flushes first */

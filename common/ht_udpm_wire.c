@@ -144,6 +144,187 @@ ht_udpm_dgram_kind ht_udpm_parse_dgram(const uint8_t *buf, size_t len, struct ht
     return HT_UDPM_DGRAM_SHORT;
 }
 
+static uint16_t get_be16(const uint8_t *p) { return (uint16_t)(p[0] << 8 | p[1]); }
+
+ht_udpm_dgram_kind ht_udpm_parse_fragment(const uint8_t *buf, size_t len, struct ht_udpm_frag *out)
+{
+    if (!buf || !out || len < 20 || get_be32(buf) != HT_UDPM_MAGIC_LONG)
+        return HT_UDPM_DGRAM_BAD;
+    struct ht_udpm_frag f = {
+        .seqno = get_be32(buf + 4),
+        .msg_size = get_be32(buf + 8),
+        .offset = get_be32(buf + 12),
+        .no = get_be16(buf + 16),
+        .count = get_be16(buf + 18),
+        .data = buf + 20,
+        .data_len = (uint32_t)(len - 20),
+    };
+    if (f.count == 0 || f.no >= f.count || f.msg_size > HT_UDPM_MAX_MESSAGE)
+        return HT_UDPM_DGRAM_BAD;
+    if (f.no == 0) {
+        size_t room = len - 20;
+        const uint8_t *nul = memchr(f.data, '\0', room < HT_UDPM_MAX_CHANNEL + 1 ? room : HT_UDPM_MAX_CHANNEL + 1);
+        if (!nul || nul == f.data || f.offset != 0)
+            return HT_UDPM_DGRAM_BAD;
+        f.channel = (const char *)f.data;
+        f.data_len -= (uint32_t)(nul + 1 - f.data);
+        f.data = nul + 1;
+    }
+    if ((uint64_t)f.offset + f.data_len > f.msg_size)
+        return HT_UDPM_DGRAM_BAD;
+    *out = f;
+    return HT_UDPM_DGRAM_FRAGMENT;
+}
+
+/* ---------------------------------------------------------------- reassembly */
+
+#define REASM_SLOTS 16 /* senders with an unfinished message at once */
+
+struct reasm_entry {
+    int used;
+    uint64_t sender, last_use;
+    uint32_t seqno, msg_size, bytes;
+    uint16_t count, received;
+    char channel[HT_UDPM_MAX_CHANNEL + 1];
+    uint8_t *data, *seen; /* payload; one bit per fragment */
+};
+
+struct ht_udpm_reasm {
+    size_t max_bytes, in_use;
+    uint64_t clock;
+    struct reasm_entry e[REASM_SLOTS];
+    struct reasm_entry done; /* the message handed out last, freed at the next call */
+    struct ht_udpm_reasm_stats st;
+};
+
+static size_t entry_bytes(const struct reasm_entry *e) { return (size_t)e->msg_size + (e->count + 7u) / 8u; }
+
+static void entry_free(struct ht_udpm_reasm *r, struct reasm_entry *e)
+{
+    if (!e->used)
+        return;
+    r->in_use -= entry_bytes(e);
+    free(e->data);
+    free(e->seen);
+    memset(e, 0, sizeof *e);
+}
+
+struct ht_udpm_reasm *ht_udpm_reasm_new(size_t max_bytes)
+{
+    struct ht_udpm_reasm *r = calloc(1, sizeof *r);
+    if (r)
+        r->max_bytes = max_bytes;
+    return r;
+}
+
+void ht_udpm_reasm_free(struct ht_udpm_reasm *r)
+{
+    if (!r)
+        return;
+    for (int i = 0; i < REASM_SLOTS; i++)
+        entry_free(r, &r->e[i]);
+    entry_free(r, &r->done);
+    free(r);
+}
+
+void ht_udpm_reasm_stats(const struct ht_udpm_reasm *r, struct ht_udpm_reasm_stats *out)
+{
+    if (r && out)
+        *out = r->st;
+}
+
+/* A slot for a new message of need bytes: a free one, else the least recently
+ * used unfinished one; then older ones go until the memory bound holds. */
+static struct reasm_entry *entry_new(struct ht_udpm_reasm *r, size_t need)
+{
+    if (need > r->max_bytes)
+        return NULL;
+    for (;;) {
+        struct reasm_entry *free_slot = NULL, *oldest = NULL;
+        for (int i = 0; i < REASM_SLOTS; i++) {
+            struct reasm_entry *e = &r->e[i];
+            if (!e->used) {
+                if (!free_slot)
+                    free_slot = e;
+            } else if (!oldest || e->last_use < oldest->last_use) {
+                oldest = e;
+            }
+        }
+        if (free_slot && r->in_use + need <= r->max_bytes)
+            return free_slot;
+        if (!oldest)
+            return NULL;
+        entry_free(r, oldest);
+        r->st.abandoned++;
+    }
+}
+
+int ht_udpm_reasm_add(struct ht_udpm_reasm *r, uint64_t sender, const struct ht_udpm_frag *f, struct ht_udpm_msg *out)
+{
+    if (!r || !f || !out)
+        return -1;
+    entry_free(r, &r->done);
+    struct reasm_entry *e = NULL;
+    for (int i = 0; i < REASM_SLOTS && !e; i++)
+        if (r->e[i].used && r->e[i].sender == sender)
+            e = &r->e[i];
+    if (e && (e->seqno != f->seqno || e->msg_size != f->msg_size || e->count != f->count)) {
+        if (e->seqno == f->seqno) { /* the same message with another shape: a corrupt fragment */
+            r->st.rejected++;
+            return -1;
+        }
+        entry_free(r, e); /* the sender moved on: liblcm gives up the unfinished one too */
+        r->st.abandoned++;
+        e = NULL;
+    }
+    if (!e) {
+        size_t need = (size_t)f->msg_size + (f->count + 7u) / 8u;
+        e = entry_new(r, need);
+        uint8_t *data = e ? calloc(f->msg_size ? f->msg_size : 1, 1) : NULL; /* zeroed: parts may overlap */
+        uint8_t *seen = data ? calloc((f->count + 7u) / 8u, 1) : NULL;
+        if (!seen) {
+            free(data);
+            r->st.rejected++;
+            return -1;
+        }
+        *e = (struct reasm_entry){.used = 1, .sender = sender, .seqno = f->seqno, .msg_size = f->msg_size,
+                                  .count = f->count, .data = data, .seen = seen};
+        r->in_use += need;
+    }
+    e->last_use = ++r->clock;
+    uint8_t bit = (uint8_t)(1u << (f->no & 7));
+    if (e->seen[f->no / 8] & bit) {
+        r->st.duplicates++;
+        return 0;
+    }
+    if ((uint64_t)e->bytes + f->data_len > e->msg_size) {
+        r->st.rejected++;
+        return -1;
+    }
+    e->seen[f->no / 8] |= bit;
+    e->received++;
+    e->bytes += f->data_len;
+    if (f->data_len)
+        memcpy(e->data + f->offset, f->data, f->data_len);
+    if (f->channel)
+        snprintf(e->channel, sizeof e->channel, "%s", f->channel);
+    if (e->received < e->count)
+        return 0;
+    if (e->bytes != e->msg_size || !e->channel[0]) { /* every part came but they do not cover the message */
+        entry_free(r, e);
+        r->st.rejected++;
+        return -1;
+    }
+    r->done = *e; /* handed out until the next call */
+    memset(e, 0, sizeof *e);
+    r->st.completed++;
+    out->channel = r->done.channel;
+    out->payload = r->done.data;
+    out->payload_len = r->done.msg_size;
+    out->seqno = r->done.seqno;
+    return 1;
+}
+
 int ht_udpm_encode_short(uint8_t *out, size_t cap, uint32_t seqno, const char *channel, const void *payload,
                          size_t payload_len)
 {

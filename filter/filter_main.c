@@ -117,8 +117,9 @@ static int run_batched(struct ht_filter_node *node, struct ht_udpm_rx *rx, struc
     return 0;
 }
 
-static void on_datagram(const char *channel, const uint8_t *data, uint32_t len, void *user)
+static void on_datagram(const char *channel, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
 {
+    (void)recv_utime;
     ht_filter_node_feed(user, channel, data, len);
 }
 
@@ -260,10 +261,11 @@ int main(int argc, char **argv)
         ht_udpm_rx_stats(rx, &r);
         ht_udpm_tx_stats(tx, &t);
         HT_INFO("batched I/O: %lld datagrams in %lld reads (%lld on other channels%s, %lld fragments, %lld bad, "
-                "%lld truncated); %lld sent in %lld writes, %lld refused",
+                "%lld truncated); %lld sent in %lld writes (%lld segmented sends%s), %lld refused",
                 (long long)r.datagrams, (long long)r.reads, (long long)r.other,
                 r.kernel_filter ? ", the rest dropped by the kernel" : "", (long long)r.fragments, (long long)r.bad,
-                (long long)r.truncated, (long long)t.sent, (long long)t.writes, (long long)t.failed);
+                (long long)r.truncated, (long long)t.sent, (long long)t.writes, (long long)t.gso_writes,
+                t.gso_refused ? "; the kernel refused UDP_SEGMENT" : "", (long long)t.failed);
     }
     rc = rc == 0 ? 0 : 1;
 out:

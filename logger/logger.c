@@ -34,7 +34,6 @@ struct ht_logger {
     struct ht_logger_cfg cfg;
     char dir[512], session_id[128], file[700];
     lcm_t *lcm;
-    lcm_subscription_t *sub;
     struct ht_evlog *log;
     int file_index;
     int64_t file_bytes, file_start_us, last_flush_us, last_status_us;
@@ -109,24 +108,24 @@ static int open_file(struct ht_logger *l)
     return 0;
 }
 
-static void track_seq(struct ht_logger *l, const char *chan, const lcm_recv_buf_t *rbuf)
+static void track_seq(struct ht_logger *l, const char *chan, const void *data, int len)
 {
     int64_t seq;
     if (strncmp(chan, "IMU_", 4) == 0) {
         ht_imu_t m;
-        if (ht_imu_t_decode(rbuf->data, 0, (int)rbuf->data_size, &m) < 0)
+        if (ht_imu_t_decode(data, 0, len, &m) < 0)
             return;
         seq = m.seq;
         ht_imu_t_decode_cleanup(&m);
     } else if (strncmp(chan, "ORIENT_", 7) == 0) {
         ht_orient_t m;
-        if (ht_orient_t_decode(rbuf->data, 0, (int)rbuf->data_size, &m) < 0)
+        if (ht_orient_t_decode(data, 0, len, &m) < 0)
             return;
         seq = m.seq;
         ht_orient_t_decode_cleanup(&m);
     } else if (strncmp(chan, "DRIVER_STATUS_", 14) == 0) {
         ht_driver_status_t m;
-        if (ht_driver_status_t_decode(rbuf->data, 0, (int)rbuf->data_size, &m) < 0)
+        if (ht_driver_status_t_decode(data, 0, len, &m) < 0)
             return;
         int i = 0;
         for (; i < l->n_sensors; i++)
@@ -161,13 +160,18 @@ static void track_seq(struct ht_logger *l, const char *chan, const lcm_recv_buf_
     }
 }
 
-static void on_event(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
+void ht_logger_record(struct ht_logger *l, const char *chan, const void *data, uint32_t len, int64_t recv_utime)
 {
-    struct ht_logger *l = user;
     l->st.n_received++;
-    track_seq(l, chan, rbuf);
-    if (write_raw(l, rbuf->recv_utime, chan, rbuf->data, (int)rbuf->data_size) == 0)
+    track_seq(l, chan, data, (int)len);
+    if (write_raw(l, recv_utime, chan, data, (int)len) == 0)
         l->st.n_written++;
+}
+
+void ht_logger_add_lost(struct ht_logger *l, int64_t n)
+{
+    if (n > 0)
+        l->st.n_received += n;
 }
 
 struct ht_logger *ht_logger_create(const struct ht_logger_cfg *c, lcm_t *lcm, char *msg, size_t msglen)
@@ -202,14 +206,6 @@ struct ht_logger *ht_logger_create(const struct ht_logger_cfg *c, lcm_t *lcm, ch
         free(l);
         return NULL;
     }
-    l->sub = lcm_subscribe(lcm, c->channels, on_event, l);
-    if (!l->sub) {
-        snprintf(msg, msglen, "cannot subscribe to '%s'", c->channels);
-        ht_evlog_close(l->log);
-        free(l);
-        return NULL;
-    }
-    lcm_subscription_set_queue_capacity(l->sub, 1000000);
     l->last_flush_us = l->last_status_us = ht_mono_us();
     return l;
 }
@@ -264,7 +260,6 @@ void ht_logger_destroy(struct ht_logger *l)
 {
     if (!l)
         return;
-    lcm_unsubscribe(l->lcm, l->sub);
     publish_status(l);
     if (ht_evlog_close(l->log) != 0)
         HT_ERROR("%s: closing the log failed: %s", l->file, strerror(errno));

@@ -17,7 +17,7 @@ typedef enum ht_logger_err { HT_LOGGER_OK = 0, HT_LOGGER_ERR_ARG = 1, HT_LOGGER_
 struct ht_logger_cfg {
     const char *dir;          /* default "." */
     const char *session_id;   /* default <UTC time>-<pid> */
-    const char *channels;     /* GLib regex, default ".*" */
+    const char *channels;     /* the channel pattern, default ".*" (used by the caller's subscription) */
     const char *config_text;  /* stored in HT_SESSION */
     double rotate_mb;         /* 0 = never; default 0 */
     double rotate_s;          /* 0 = never; default 0 */
@@ -31,7 +31,14 @@ struct ht_logger_stats {
 
 struct ht_logger;
 void ht_logger_cfg_default(struct ht_logger_cfg *c);
+/* Opens the first file. lcm: where LOGGER_STATUS is published. The caller
+ * feeds the messages (liblcm's subscription or rx_queue). */
 struct ht_logger *ht_logger_create(const struct ht_logger_cfg *c, lcm_t *lcm, char *msg, size_t msglen);
+/* One received message, written with its receive time (us since the epoch). */
+void ht_logger_record(struct ht_logger *l, const char *channel, const void *data, uint32_t len, int64_t recv_utime);
+/* Messages that reached the logger but were dropped before the writer (a
+ * full socket buffer or queue): counted as received, never written. */
+void ht_logger_add_lost(struct ht_logger *l, int64_t n);
 /* Call often (after lcm_handle_timeout): flushes, rotates, publishes status. */
 ht_logger_err ht_logger_tick(struct ht_logger *l, int64_t now_mono_us);
 void ht_logger_get_stats(const struct ht_logger *l, struct ht_logger_stats *s);

@@ -11,6 +11,7 @@
 #include "ht_proc.h"
 #include "ht_time.h"
 #include "logger.h"
+#include "rx_queue.h"
 
 
 static void usage(FILE *f)
@@ -25,7 +26,45 @@ static void usage(FILE *f)
                "      --rotate-s S       start a new file after S seconds (default never)\n"
                "      --flush-ms MS      flush period; a SIGKILL loses at most this much (default 100)\n"
                "      --lcm-url URL\n"
+               "      --io MODE          batched: a receive thread reads the udpm group every --batch-us\n"
+               "                         (recvmmsg, kernel time stamps) into a queue, so the senders are not\n"
+               "                         woken per message and disk stalls do not stop the reading;\n"
+               "                         REGEX is a POSIX extended one (default for udpm:// URLs);\n"
+               "                         lcm: liblcm's subscription (GLib regex; any LCM provider)\n"
+               "      --batch-us US      read period of --io batched, microseconds (default 1000)\n"
+               "      --queue-mb N       queue of --io batched between reading and writing, MiB (default 64)\n"
                "  -v, -q, -h\n");
+}
+
+static void on_lcm(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
+{
+    ht_logger_record(user, chan, rbuf->data, rbuf->data_size, rbuf->recv_utime);
+}
+
+static void on_queued(const char *chan, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
+{
+    ht_logger_record(user, chan, data, len, recv_utime);
+}
+
+/* Loss before the writer (socket buffer, queue) into the logger's counters, with a warning. */
+static void account_losses(struct ht_logger *l, struct ht_rxq *q, int64_t *seen, struct ht_ratelimit *rl, int final)
+{
+    struct ht_rxq_stats s;
+    ht_rxq_stats(q, &s);
+    int64_t lost = s.queue_dropped + s.kernel_dropped;
+    if (lost > *seen) {
+        ht_logger_add_lost(l, lost - *seen);
+        *seen = lost;
+        if (final || ht_ratelimit_ok(rl, ht_mono_us(), 1000000))
+            HT_WARN("lost before writing: %lld messages (queue full: %lld, socket buffer full: %lld; "
+                    "raise --queue-mb or recv_buf_size in the URL)",
+                    (long long)lost, (long long)s.queue_dropped, (long long)s.kernel_dropped);
+    }
+    if (final && (s.rx.bad || s.rx.truncated || s.rx.reasm.rejected || s.rx.reasm.abandoned))
+        HT_WARN("datagrams not logged: %lld not LCM, %lld truncated, %lld fragments rejected, "
+                "%lld fragmented messages incomplete",
+                (long long)s.rx.bad, (long long)s.rx.truncated, (long long)s.rx.reasm.rejected,
+                (long long)s.rx.reasm.abandoned);
 }
 
 static char *slurp(const char *path)
@@ -45,13 +84,16 @@ int main(int argc, char **argv)
     ht_log_init(argv[0]);
     struct ht_logger_cfg cfg;
     ht_logger_cfg_default(&cfg);
-    const char *url = NULL;
+    const char *url = NULL, *io = NULL;
     char *config = NULL;
+    double batch_us = 1000.0, queue_mb = 64.0;
     static const struct option opts[] = {{"dir", required_argument, 0, 'd'},      {"session-id", required_argument, 0, 'S'},
                                          {"channels", required_argument, 0, 'c'}, {"config", required_argument, 0, 'C'},
                                          {"rotate-mb", required_argument, 0, 'R'}, {"rotate-s", required_argument, 0, 'T'},
                                          {"flush-ms", required_argument, 0, 'F'}, {"lcm-url", required_argument, 0, 'U'},
-                                         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
+                                         {"io", required_argument, 0, 'I'},       {"batch-us", required_argument, 0, 'b'},
+                                         {"queue-mb", required_argument, 0, 'Q'}, {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
     int c;
     double v;
     while ((c = getopt_long(argc, argv, "d:c:vqh", opts, NULL)) != -1) {
@@ -86,6 +128,25 @@ int main(int argc, char **argv)
             cfg.flush_ms = (int)v;
             break;
         case 'U': url = optarg; break;
+        case 'I':
+            if (strcmp(optarg, "batched") != 0 && strcmp(optarg, "lcm") != 0) {
+                HT_ERROR("--io: '%s' is not batched or lcm", optarg);
+                return 2;
+            }
+            io = optarg;
+            break;
+        case 'b':
+            if (ht_parse_double(optarg, 1.0, 100000.0, &batch_us)) {
+                HT_ERROR("--batch-us: '%s' is not a period in 1..100000 us", optarg);
+                return 2;
+            }
+            break;
+        case 'Q':
+            if (ht_parse_double(optarg, 1.0, 65536.0, &queue_mb)) {
+                HT_ERROR("--queue-mb: '%s' is not a size in 1..65536 MiB", optarg);
+                return 2;
+            }
+            break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -94,7 +155,15 @@ int main(int argc, char **argv)
     }
     if (ht_no_extra_args(argc, argv, optind))
         return 2;
-    lcm_t *lcm = ht_lcm_create(url);
+    const char *u = ht_lcm_url(url);
+    const int udpm = strncmp(u, "udpm://", 7) == 0;
+    const int batched = io ? strcmp(io, "batched") == 0 : udpm;
+    if (batched && !udpm) {
+        HT_ERROR("--io batched needs a udpm:// URL (have %s); use --io lcm", u);
+        free(config);
+        return 2;
+    }
+    lcm_t *lcm = ht_lcm_create(url); /* LOGGER_STATUS; with --io lcm also the subscription */
     if (!lcm)
         return 1;
     char msg[800];
@@ -104,11 +173,42 @@ int main(int argc, char **argv)
         lcm_destroy(lcm);
         return 1;
     }
+    struct ht_rxq *q = NULL;
+    if (batched) {
+        const struct ht_rxq_cfg qc = {.url = u, .channels = cfg.channels,
+                                      .queue_bytes = (size_t)(queue_mb * 1048576.0), .batch_us = (long)batch_us};
+        ht_udpm_err e = ht_rxq_start(&q, &qc, msg, sizeof msg);
+        if (e != HT_UDPM_OK) {
+            HT_ERROR("%s: %s", ht_udpm_strerror(e), msg);
+            ht_logger_destroy(l);
+            lcm_destroy(lcm);
+            return e == HT_UDPM_ERR_ARG ? 2 : 1;
+        }
+    } else {
+        lcm_subscription_t *sub = lcm_subscribe(lcm, cfg.channels, on_lcm, l);
+        if (!sub) {
+            HT_ERROR("cannot subscribe to '%s'", cfg.channels);
+            ht_logger_destroy(l);
+            lcm_destroy(lcm);
+            return 2;
+        }
+        lcm_subscription_set_queue_capacity(sub, 1000000);
+    }
+    HT_DEBUG("reading %s with %s", u, batched ? "batched reads" : "liblcm");
     ht_install_stop_handler();
     int rc = 0;
     int wait_ms = cfg.flush_ms < 50 ? cfg.flush_ms : 50;
+    int64_t lost_seen = 0;
+    struct ht_ratelimit rl = {0};
     while (!ht_stop_requested) {
-        if (lcm_handle_timeout(lcm, wait_ms) < 0 && !ht_stop_requested && errno != EINTR) {
+        if (q) {
+            ht_rxq_pop(q, on_queued, l, wait_ms);
+            account_losses(l, q, &lost_seen, &rl, 0);
+            if (ht_rxq_failed(q)) {
+                rc = 1;
+                break;
+            }
+        } else if (lcm_handle_timeout(lcm, wait_ms) < 0 && !ht_stop_requested && errno != EINTR) {
             HT_ERROR("LCM receive failed");
             rc = 1;
             break;
@@ -118,15 +218,24 @@ int main(int argc, char **argv)
             break;
         }
     }
-    /* drain what is already queued before closing: nothing received is lost */
-    while (lcm_handle_timeout(lcm, 0) > 0)
-        ;
+    /* write what is already received before closing: nothing received is lost */
+    if (q) {
+        ht_rxq_stop(q); /* it reads what the socket holds, then ends */
+        while (!ht_rxq_finished(q))
+            ht_rxq_pop(q, on_queued, l, 50);
+        ht_rxq_pop(q, on_queued, l, 0);
+        account_losses(l, q, &lost_seen, &rl, 1);
+    } else {
+        while (lcm_handle_timeout(lcm, 0) > 0)
+            ;
+    }
     struct ht_logger_stats s;
     ht_logger_get_stats(l, &s);
     HT_INFO("stopped: %lld events received, %lld written, %lld write errors, %lld seq gaps, %d file(s), last %s",
             (long long)s.n_received, (long long)s.n_written, (long long)s.n_write_errors, (long long)s.n_seq_gaps,
             s.file_index + 1, ht_logger_current_file(l));
     ht_logger_destroy(l);
+    ht_rxq_free(q);
     lcm_destroy(lcm);
     free(config);
     return rc;

@@ -25,9 +25,10 @@ struct got {
     char last_channel[64];
 };
 
-static void on_dgram(const char *channel, const uint8_t *data, uint32_t len, void *user)
+static void on_dgram(const char *channel, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
 {
     struct got *g = user;
+    (void)recv_utime;
     ht_imu_t m;
     assert_true(ht_imu_t_decode(data, 0, (int)len, &m) >= 0);
     g->n++;
