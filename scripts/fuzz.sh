@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ./ht fuzz [SECONDS] [TARGET...]: libFuzzer (clang from Debian), SECONDS per target.
 # Targets: yost (the Yost framer/decoders and the emulator parser), udpm (the LCM
-# datagram and URL parsers of the filter's batched receiver); default both.
+# datagram, fragment and URL parsers and the reassembler of the batched receiver); default both.
 # Prints executions and coverage at the end of each.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"

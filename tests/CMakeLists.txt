@@ -18,6 +18,8 @@ ht_cmocka_test(test_udpm SOURCES test_udpm.c LIBS ht_common LABELS unit)
 ht_cmocka_test(test_launch_config SOURCES test_launch_config.c LIBS ht_launch_config LABELS unit)
 ht_cmocka_test(test_udpm_interop SOURCES test_udpm_interop.c LIBS ht_common ht_lcmtypes LABELS lcm)
 set_property(TEST test_udpm_interop APPEND PROPERTY ENVIRONMENT "HT_UDPM_TEST_PORT=7841")
+ht_cmocka_test(test_rx_queue SOURCES test_rx_queue.c LIBS ht_rx_queue LABELS lcm)
+set_property(TEST test_rx_queue APPEND PROPERTY ENVIRONMENT "HT_RXQ_TEST_PORT=7842")
 
 add_executable(lcm_pubsub lcm_pubsub.c)
 target_link_libraries(lcm_pubsub PRIVATE ht_lcmtypes ht_common ht_warnings)

@@ -29,6 +29,7 @@ static void test_full_config(void **st)
                                "viewer_port = 0\n"
                                "filter_io = lcm\n"
                                "filter_batch_us = 2000\n"
+                               "logger_io = lcm\n"
                                "\n"
                                "[sensor hand]\n"
                                "port = auto\n"
@@ -50,6 +51,7 @@ static void test_full_config(void **st)
     assert_int_equal(c->viewer_port, 0);
     assert_string_equal(c->filter_io, "lcm");
     assert_int_equal((int)c->filter_batch_us, 2000);
+    assert_string_equal(c->logger_io, "lcm");
     assert_int_equal(c->n_sensors, 2);
     assert_string_equal(c->sensors[0].name, "HAND"); /* channel-safe upper case */
     assert_string_equal(c->sensors[0].port, "auto");
@@ -68,6 +70,7 @@ static void test_defaults(void **st)
     assert_int_equal(ht_session_cfg_parse(c, "a.conf", "[sensor A]\nport = emulator\n", msg, sizeof msg), 0);
     assert_string_equal(c->filter_io, "auto");
     assert_int_equal((int)c->filter_batch_us, 1000);
+    assert_string_equal(c->logger_io, "auto");
     assert_int_equal(c->diag_every, 10);
     free(c);
 }
@@ -82,6 +85,8 @@ static void test_errors_name_file_line_and_key(void **st)
         {"[session]\nmodes = robust,fast\n[sensor A]\nport = emulator\n", "x.conf:2: modes: unknown filter mode 'fast'"},
         {"[session]\nfilter_io = threads\n[sensor A]\nport = emulator\n",
          "x.conf:2: [session] filter_io: invalid value 'threads'"},
+        {"[session]\nlogger_io = kafka\n[sensor A]\nport = emulator\n",
+         "x.conf:2: [session] logger_io: invalid value 'kafka'"},
         {"[session]\nfilter_batch_us = 0\n[sensor A]\nport = emulator\n",
          "x.conf:2: [session] filter_batch_us: invalid value '0'"},
         {"[sensor A]\nport = emulator\nrate_hz = fast\n", "x.conf:3: [sensor A] rate_hz: invalid value 'fast'"},

@@ -1,8 +1,10 @@
-/* ht_udpm, pure part: URLs, LC02 datagrams, the BPF channel filter (run by
- * the kernel's classic BPF semantics, emulated here instruction by instruction). */
+/* ht_udpm, pure part: URLs, LC02 datagrams, LC03 fragments and their
+ * reassembly, the BPF channel filter (run by the kernel's classic BPF
+ * semantics, emulated here instruction by instruction). */
 #include "cmocka_wrap.h"
 
 #include <linux/filter.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ht_udpm.h"
@@ -192,6 +194,162 @@ static void test_bpf_prefix_filter(void **st)
     assert_int_equal(ht_udpm_prefix_filter("IMU_", NULL, 100), -1);
 }
 
+/* An LC03 datagram as liblcm builds it: fragment no of count, carrying
+ * payload[offset, offset + n) of a message of size bytes. */
+static size_t make_frag(uint8_t *out, uint32_t seqno, uint32_t size, uint32_t offset, uint16_t no, uint16_t count,
+                        const char *channel, const uint8_t *payload, size_t n)
+{
+    const uint32_t w[4] = {HT_UDPM_MAGIC_LONG, seqno, size, offset};
+    for (int i = 0; i < 4; i++)
+        for (int b = 0; b < 4; b++)
+            out[4 * i + b] = (uint8_t)(w[i] >> (24 - 8 * b));
+    out[16] = (uint8_t)(no >> 8), out[17] = (uint8_t)no, out[18] = (uint8_t)(count >> 8), out[19] = (uint8_t)count;
+    size_t at = 20;
+    if (no == 0) {
+        memcpy(out + at, channel, strlen(channel) + 1);
+        at += strlen(channel) + 1;
+    }
+    memcpy(out + at, payload + offset, n);
+    return at + n;
+}
+
+static void test_fragment_parse(void **st)
+{
+    (void)st;
+    uint8_t payload[100], d[256];
+    for (int i = 0; i < 100; i++)
+        payload[i] = (uint8_t)i;
+    struct ht_udpm_frag f;
+    size_t n = make_frag(d, 7, 100, 0, 0, 3, "BIG", payload, 40);
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_FRAGMENT);
+    assert_int_equal(f.seqno, 7);
+    assert_int_equal(f.msg_size, 100);
+    assert_int_equal(f.count, 3);
+    assert_string_equal(f.channel, "BIG");
+    assert_int_equal(f.data_len, 40);
+    assert_memory_equal(f.data, payload, 40);
+    n = make_frag(d, 7, 100, 40, 1, 3, NULL, payload, 40);
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_FRAGMENT);
+    assert_null(f.channel);
+    assert_int_equal(f.offset, 40);
+    /* what a sender cannot mean */
+    n = make_frag(d, 7, 100, 80, 2, 3, NULL, payload, 20);
+    d[19] = 2; /* fragment 2 of 2 */
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_BAD);
+    d[19] = 0; /* of 0 */
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_BAD);
+    n = make_frag(d, 7, 90, 80, 2, 3, NULL, payload, 20); /* past the end of the message */
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_BAD);
+    n = make_frag(d, 7, 100, 0, 0, 3, "", payload, 10); /* empty channel */
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_BAD);
+    n = make_frag(d, 7, 100, 0, 0, 3, "BIG", payload, 10);
+    d[12 + 3] = 1; /* fragment 0 not at offset 0 */
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_BAD);
+    n = make_frag(d, 7, HT_UDPM_MAX_MESSAGE + 1, 40, 1, 3, NULL, payload, 10); /* too large to take */
+    assert_int_equal(ht_udpm_parse_fragment(d, n, &f), HT_UDPM_DGRAM_BAD);
+    uint8_t unterminated[20 + 70];
+    make_frag(unterminated, 1, 100, 0, 0, 2, "", payload, 0);
+    memset(unterminated + 20, 'A', 70);
+    assert_int_equal(ht_udpm_parse_fragment(unterminated, sizeof unterminated, &f), HT_UDPM_DGRAM_BAD);
+    assert_int_equal(ht_udpm_parse_fragment(d, 19, &f), HT_UDPM_DGRAM_BAD);
+    assert_int_equal(ht_udpm_parse_dgram(d, 19, &(struct ht_udpm_msg){0}), HT_UDPM_DGRAM_BAD);
+}
+
+/* Feeds fragment numbers in the order given; returns the result of the last add. */
+static int feed(struct ht_udpm_reasm *r, uint64_t sender, uint32_t seqno, const uint8_t *payload, uint32_t size,
+                uint16_t count, const int *order, int n, struct ht_udpm_msg *out)
+{
+    const uint32_t part = (size + count - 1) / count;
+    int rc = -2;
+    for (int i = 0; i < n; i++) {
+        uint16_t no = (uint16_t)order[i];
+        uint32_t off = no * part, len = off + part > size ? size - off : part;
+        uint8_t d[4096];
+        size_t dl = make_frag(d, seqno, size, off, no, count, "BIG_MSG", payload, len);
+        struct ht_udpm_frag f;
+        assert_int_equal(ht_udpm_parse_fragment(d, dl, &f), HT_UDPM_DGRAM_FRAGMENT);
+        rc = ht_udpm_reasm_add(r, sender, &f, out);
+        if (rc == 1 && i != n - 1)
+            fail_msg("message complete after %d of %d fragments", i + 1, n);
+    }
+    return rc;
+}
+
+static void test_reassembly(void **st)
+{
+    (void)st;
+    static uint8_t payload[10000];
+    for (size_t i = 0; i < sizeof payload; i++)
+        payload[i] = (uint8_t)(i * 7 + 3);
+    struct ht_udpm_reasm *r = ht_udpm_reasm_new(1 << 20);
+    assert_non_null(r);
+    struct ht_udpm_msg m;
+    struct ht_udpm_reasm_stats s;
+    /* in order; in reverse; shuffled with a duplicate */
+    static const int fwd[] = {0, 1, 2, 3, 4}, rev[] = {4, 3, 2, 1, 0}, dup[] = {2, 0, 2, 4, 1, 3};
+    assert_int_equal(feed(r, 1, 10, payload, 10000, 5, fwd, 5, &m), 1);
+    assert_string_equal(m.channel, "BIG_MSG");
+    assert_int_equal(m.payload_len, 10000);
+    assert_memory_equal(m.payload, payload, 10000);
+    assert_int_equal(feed(r, 1, 11, payload, 10000, 5, rev, 5, &m), 1);
+    assert_memory_equal(m.payload, payload, 10000);
+    assert_int_equal(feed(r, 1, 12, payload, 9999, 5, dup, 6, &m), 1);
+    assert_int_equal(m.payload_len, 9999);
+    assert_memory_equal(m.payload, payload, 9999);
+    ht_udpm_reasm_stats(r, &s);
+    assert_int_equal(s.completed, 3);
+    assert_int_equal(s.duplicates, 1);
+    /* two senders interleaved, each completes */
+    static const int first3[] = {0, 1, 2}, last2[] = {3, 4};
+    assert_int_equal(feed(r, 1, 20, payload, 10000, 5, first3, 3, &m), 0);
+    assert_int_equal(feed(r, 2, 20, payload, 8000, 5, first3, 3, &m), 0);
+    assert_int_equal(feed(r, 1, 20, payload, 10000, 5, last2, 2, &m), 1);
+    assert_int_equal(m.payload_len, 10000);
+    assert_int_equal(feed(r, 2, 20, payload, 8000, 5, last2, 2, &m), 1);
+    assert_int_equal(m.payload_len, 8000);
+    assert_memory_equal(m.payload, payload, 8000);
+    /* a sender that moves on to its next message abandons the unfinished one */
+    assert_int_equal(feed(r, 3, 30, payload, 10000, 5, first3, 3, &m), 0);
+    assert_int_equal(feed(r, 3, 31, payload, 10000, 5, fwd, 5, &m), 1);
+    ht_udpm_reasm_stats(r, &s);
+    assert_int_equal(s.abandoned, 1);
+    assert_int_equal(feed(r, 3, 30, payload, 10000, 5, last2, 2, &m), 0); /* a late tail: never completes */
+    assert_int_equal(feed(r, 3, 32, payload, 10000, 5, fwd, 5, &m), 1);
+    ht_udpm_reasm_stats(r, &s);
+    assert_int_equal(s.abandoned, 2);
+    /* the same seqno with another size: a corrupt fragment, rejected; the message still completes */
+    assert_int_equal(feed(r, 4, 40, payload, 10000, 5, first3, 3, &m), 0);
+    assert_int_equal(feed(r, 4, 40, payload, 9000, 5, last2, 1, &m), -1);
+    assert_int_equal(feed(r, 4, 40, payload, 10000, 5, last2, 2, &m), 1);
+    assert_memory_equal(m.payload, payload, 10000);
+    ht_udpm_reasm_free(r);
+}
+
+static void test_reassembly_memory_bound(void **st)
+{
+    (void)st;
+    static uint8_t payload[10000];
+    struct ht_udpm_reasm *r = ht_udpm_reasm_new(25000); /* two unfinished 10 kB messages, not three */
+    struct ht_udpm_msg m;
+    struct ht_udpm_reasm_stats s;
+    static const int first[] = {0}, rest[] = {1, 2, 3, 4}, all[] = {0, 1, 2, 3, 4};
+    assert_int_equal(feed(r, 1, 1, payload, 10000, 5, first, 1, &m), 0);
+    assert_int_equal(feed(r, 2, 1, payload, 10000, 5, first, 1, &m), 0);
+    assert_int_equal(feed(r, 3, 1, payload, 10000, 5, first, 1, &m), 0); /* sender 1's goes (least recent) */
+    ht_udpm_reasm_stats(r, &s);
+    assert_int_equal(s.abandoned, 1);
+    assert_int_equal(feed(r, 2, 1, payload, 10000, 5, rest, 4, &m), 1);
+    assert_int_equal(feed(r, 3, 1, payload, 10000, 5, rest, 4, &m), 1);
+    assert_int_equal(feed(r, 1, 1, payload, 10000, 5, rest, 4, &m), 0); /* started over, without fragment 0 */
+    ht_udpm_reasm_free(r);
+    /* a message larger than the bound is rejected at once */
+    r = ht_udpm_reasm_new(5000);
+    assert_int_equal(feed(r, 1, 1, payload, 10000, 5, all, 1, &m), -1);
+    ht_udpm_reasm_stats(r, &s);
+    assert_int_equal(s.rejected, 1);
+    ht_udpm_reasm_free(r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -201,6 +359,9 @@ int main(void)
         cmocka_unit_test(test_encode_limits),
         cmocka_unit_test(test_parse_rejects_malformed),
         cmocka_unit_test(test_bpf_prefix_filter),
+        cmocka_unit_test(test_fragment_parse),
+        cmocka_unit_test(test_reassembly),
+        cmocka_unit_test(test_reassembly_memory_bound),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -136,9 +136,78 @@ static void test_regex_subscription(void **st)
     lcm_destroy(lcm);
 }
 
+/* With the logger's options: liblcm's large messages (one 60 kB LC02 datagram, a
+ * 300 kB LC03 message) arrive whole, with the kernel's receive time. */
+struct big_got {
+    int n;
+    uint32_t len[4];
+    int intact[4];
+    int64_t utime[4];
+};
+
+static void on_big(const char *channel, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
+{
+    struct big_got *g = user;
+    (void)channel;
+    if (g->n >= 4)
+        return;
+    int ok = 1;
+    for (uint32_t i = 0; i < len && ok; i++)
+        ok = data[i] == (uint8_t)(i * 13 + len);
+    g->len[g->n] = len;
+    g->intact[g->n] = ok;
+    g->utime[g->n++] = recv_utime;
+}
+
+static void test_large_messages_with_logger_options(void **st)
+{
+    (void)st;
+    /* a socket buffer that holds a 300 kB message (liblcm sends its fragments back to back) */
+    char url[160];
+    snprintf(url, sizeof url, "%s&recv_buf_size=2097152", g_url);
+    const struct ht_udpm_rx_opts o = {.max_datagram = 65536, .reassemble = 1, .timestamps = 1};
+    struct ht_udpm_rx *rx;
+    struct big_got g = {0};
+    char msg[256];
+    assert_int_equal(ht_udpm_rx_open_opts(&rx, url, "BIG_.*", &o, on_big, &g, msg, sizeof msg), HT_UDPM_OK);
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    static const uint32_t sizes[] = {60000, 300000, 10};
+    static uint8_t buf[300000];
+    for (int k = 0; k < 3; k++) {
+        for (uint32_t i = 0; i < sizes[k]; i++)
+            buf[i] = (uint8_t)(i * 13 + sizes[k]);
+        assert_int_equal(lcm_publish(lcm, "BIG_X", buf, sizes[k]), 0);
+        int64_t t0 = ht_mono_us();
+        while (g.n < k + 1 && ht_mono_us() - t0 < 2000000) {
+            struct pollfd p = {.fd = ht_udpm_rx_fd(rx), .events = POLLIN};
+            if (poll(&p, 1, 50) > 0)
+                assert_true(ht_udpm_rx_drain(rx) >= 0);
+        }
+        assert_int_equal(g.n, k + 1);
+        assert_int_equal(g.len[k], sizes[k]);
+        assert_true(g.intact[k]);
+        int64_t now = ht_now_us();
+        if (g.utime[k] > now || g.utime[k] < now - 2000000)
+            fail_msg("receive time %lld, now %lld", (long long)g.utime[k], (long long)now);
+    }
+    struct ht_udpm_rx_stats s;
+    ht_udpm_rx_stats(rx, &s);
+    assert_int_equal(s.truncated, 0);
+    assert_int_equal(s.bad, 0);
+    assert_int_equal(s.kernel_dropped, 0);
+    assert_int_equal(s.reasm.completed, 1);
+    assert_true(s.fragments > 4);
+    assert_int_equal(s.kernel_filter, 0); /* with the drop count on, the kernel keeps every channel */
+    ht_udpm_rx_close(rx);
+    lcm_destroy(lcm);
+}
+
 struct lcm_got {
     int n;
     int64_t seq_sum;
+    int64_t last_seq[3];
+    int out_of_order;
 };
 
 static void on_lcm_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t *m, void *user)
@@ -192,6 +261,64 @@ static void test_tx_to_liblcm(void **st)
 
 /* Datagrams from anyone on the group that are not LCM: counted as bad, nothing delivered, the
  * next real message still arrives. */
+/* Datagrams of three sizes queued interleaved: sent as segmented writes where the
+ * kernel takes them, received by liblcm one by one, each channel in order. */
+static void on_lcm_mixed(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t *m, void *user)
+{
+    (void)rbuf;
+    struct lcm_got *g = user;
+    int k = (int)strlen(chan) - (int)strlen("IMU_A");
+    assert_true(k >= 0 && k < 3);
+    assert_int_equal(strlen(m->sensor), (size_t)k + 1);
+    g->out_of_order += m->seq != g->last_seq[k] + 1;
+    g->last_seq[k] = m->seq;
+    g->n++;
+}
+
+static void test_tx_mixed_sizes_to_liblcm(void **st)
+{
+    (void)st;
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    struct lcm_got g = {.last_seq = {-1, -1, -1}};
+    ht_imu_t_subscription_t *sub = ht_imu_t_subscribe(lcm, "IMU_A+", on_lcm_mixed, &g);
+    ht_imu_t_subscription_set_queue_capacity(sub, 1000);
+    struct ht_udpm_tx *tx;
+    char msg[256];
+    assert_int_equal(ht_udpm_tx_open(&tx, g_url, msg, sizeof msg), HT_UDPM_OK);
+    static const char *chans[] = {"IMU_A", "IMU_AA", "IMU_AAA"}, *names[] = {"A", "AA", "AAA"};
+    const int per = 70; /* 210 datagrams: several batches, groups longer than one batch's share */
+    for (int i = 0; i < per; i++) {
+        for (int k = 0; k < 3; k++) {
+            ht_imu_t m = {0};
+            m.sensor = (char *)names[k];
+            m.seq = i;
+            uint8_t buf[512];
+            int len = ht_imu_t_encode(buf, 0, (int)sizeof buf, &m);
+            assert_int_equal(ht_udpm_tx_queue(tx, chans[k], buf, (size_t)len), HT_UDPM_OK);
+        }
+        if (i % 20 == 19)
+            assert_int_equal(ht_udpm_tx_flush(tx), HT_UDPM_OK);
+    }
+    assert_int_equal(ht_udpm_tx_flush(tx), HT_UDPM_OK);
+    int64_t t0 = ht_mono_us();
+    while (g.n < 3 * per && ht_mono_us() - t0 < 2000000)
+        lcm_handle_timeout(lcm, 50);
+    assert_int_equal(g.n, 3 * per);
+    assert_int_equal(g.out_of_order, 0);
+    struct ht_udpm_tx_stats s;
+    ht_udpm_tx_stats(tx, &s);
+    assert_int_equal(s.sent, 3 * per);
+    assert_int_equal(s.failed, 0);
+    if (!s.gso_refused)
+        assert_true(s.gso_writes > 0 && s.writes < 10);
+    else
+        print_message("the kernel refused UDP_SEGMENT: sent one datagram per message\n");
+    ht_udpm_tx_close(tx);
+    ht_imu_t_unsubscribe(lcm, sub);
+    lcm_destroy(lcm);
+}
+
 static void test_junk_counted(void **st)
 {
     (void)st;
@@ -247,6 +374,8 @@ int main(void)
         cmocka_unit_test(test_liblcm_to_rx),
         cmocka_unit_test(test_regex_subscription),
         cmocka_unit_test(test_tx_to_liblcm),
+        cmocka_unit_test(test_tx_mixed_sizes_to_liblcm),
+        cmocka_unit_test(test_large_messages_with_logger_options),
         cmocka_unit_test(test_junk_counted),
         cmocka_unit_test(test_open_errors),
     };

@@ -19,6 +19,7 @@ void ht_session_cfg_default(struct ht_session_cfg *c)
     c->viewer_port = 8642;
     snprintf(c->filter_io, sizeof c->filter_io, "auto");
     c->filter_batch_us = 1000;
+    snprintf(c->logger_io, sizeof c->logger_io, "auto");
 }
 
 static char *trim(char *s)
@@ -80,6 +81,8 @@ static int check_modes(const char *v, char *bad, size_t n)
 }
 
 /* Is key one of the space-separated words of known? (a whole word: "mode" is not "modes") */
+static int io_mode(const char *v) { return strcmp(v, "auto") == 0 || strcmp(v, "batched") == 0 || strcmp(v, "lcm") == 0; }
+
 static int known_key(const char *known, const char *key)
 {
     size_t n = strlen(key);
@@ -202,15 +205,16 @@ int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char 
                 c->diag_every = (int)d;
             else if (strcmp(key, "viewer_port") == 0 && !num(val, 0, 65535, &d) && d == (int)d)
                 c->viewer_port = (int)d;
-            else if (strcmp(key, "filter_io") == 0 &&
-                     (strcmp(val, "auto") == 0 || strcmp(val, "batched") == 0 || strcmp(val, "lcm") == 0))
+            else if (strcmp(key, "filter_io") == 0 && io_mode(val))
                 snprintf(c->filter_io, sizeof c->filter_io, "%s", val);
+            else if (strcmp(key, "logger_io") == 0 && io_mode(val))
+                snprintf(c->logger_io, sizeof c->logger_io, "%s", val);
             else if (strcmp(key, "filter_batch_us") == 0 && !num(val, 1, 100000, &d))
                 c->filter_batch_us = d;
             else {
                 rc = -1;
                 const char *known = "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port "
-                                    "filter_io filter_batch_us";
+                                    "filter_io filter_batch_us logger_io";
                 if (known_key(known, key))
                     snprintf(msg, msglen, "%s:%d: [session] %s: invalid value '%s'", path, line, key, val);
                 else

@@ -13,6 +13,7 @@
  *   viewer_port = 8642          # the live 3D view (http://127.0.0.1:PORT/); 0 = off
  *   filter_io = auto            # ht-filter --io: auto (batched on udpm://), batched or lcm
  *   filter_batch_us = 1000      # ht-filter --batch-us: read period above 4 kHz of input
+ *   logger_io = auto            # ht-logger --io: auto (batched on udpm://), batched or lcm
  *
  *   [sensor HAND]
  *   port = /dev/ttyACM0         # a path, "auto" (USB vendor 0x2476) or "emulator"
@@ -51,6 +52,7 @@ struct ht_session_cfg {
     int viewer_port; /* 0 = no 3D view */
     char filter_io[16]; /* "auto", "batched" or "lcm" */
     double filter_batch_us;
+    char logger_io[16]; /* "auto", "batched" or "lcm" */
     struct ht_sensor_cfg sensors[HT_CFG_MAX_SENSORS];
     int n_sensors;
     char text[16384]; /* the file as read, for the session metadata */

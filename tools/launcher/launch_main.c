@@ -165,6 +165,8 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
     struct child *lg = add_child("logger", ROLE_LOGGER, "ht-logger");
     arg(lg, "--dir"), arg(lg, session_dir), arg(lg, "--session-id"), arg(lg, session_id);
     arg(lg, "--flush-ms"), argf(lg, "%.0f", cfg->flush_ms);
+    if (strcmp(cfg->logger_io, "auto") != 0)
+        arg(lg, "--io"), arg(lg, cfg->logger_io);
     if (cfg_path)
         arg(lg, "--config"), arg(lg, cfg_path);
     if (cfg->rotate_mb > 0)
