@@ -13,8 +13,9 @@ tmp=$(mktemp -d)
 pids=()
 cleanup() { [ ${#pids[@]} -gt 0 ] && kill "${pids[@]}" 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"; return 0; }
 trap cleanup EXIT
-"$bin/ht-logger" --dir "$tmp" --session-id bench -c 'IMU_.*|ORIENT_.*' -q & lg=$!
-# shellcheck disable=SC2086 # HT_BENCH_FILTER_ARGS: extra ht-filter options for A/B runs (e.g. --io lcm)
+# shellcheck disable=SC2086 # HT_BENCH_LOGGER_ARGS / HT_BENCH_FILTER_ARGS: extra options for A/B runs (e.g. --io lcm)
+"$bin/ht-logger" --dir "$tmp" --session-id bench -c 'IMU_.*|ORIENT_.*' -q ${HT_BENCH_LOGGER_ARGS:-} & lg=$!
+# shellcheck disable=SC2086
 "$bin/ht-filter" --modes robust --diag-every 0 -q ${HT_BENCH_FILTER_ARGS:-} & fl=$!
 for i in $(seq 0 $((n - 1))); do
   "$bin/ht-yost-emulator" --link "$tmp/tty$i" --sensor S$i --clock mono --no-truth --seed $((i + 1)) \
@@ -26,20 +27,21 @@ for i in $(seq 0 $((n - 1))); do
   "$bin/ht-yost-driver" --port "$tmp/tty$i" --sensor S$i --rate "$rate" -q & drivers+=($!)
 done
 sleep 2
-# latency first (10 s of S0), then the filter's CPU without the probe's receive thread in the
-# picture: every subscriber on the port is woken at the sender's expense
-"$bin/latency_probe" ORIENT_S0 orient $((rate * 10)) > "$tmp/lat.json" || true
+"$bin/latency_probe" ORIENT_S0 orient $((rate * 10)) > "$tmp/lat.json" & probe=$!
+cpu_share $lg "$secs" > "$tmp/logger_cpu" & lgcpu=$!
 cpu=$(cpu_share $fl "$secs")
+wait $lgcpu
+wait $probe || true
 kill "${drivers[@]}"; wait "${drivers[@]}" 2>/dev/null || true
 kill "${pids[@]}"; wait "${pids[@]}" 2>/dev/null || true
 pids=()
 sleep 0.5
 kill $fl; wait $fl || true
 kill $lg; wait $lg || true
-python3 - "$tmp" "$n" "$cpu" <<'PY'
+python3 - "$tmp" "$n" "$cpu" "$(cat "$tmp/logger_cpu")" <<'PY'
 import json, struct, sys
 tmp, n = sys.argv[1], int(sys.argv[2])
-cpu = float(sys.argv[3])
+cpu, logger_cpu = float(sys.argv[3]), float(sys.argv[4])
 sent = sum(json.load(open(f'{tmp}/emu{i}.json'))['packets_sent'] for i in range(n))
 data = open(f'{tmp}/bench.lcm', 'rb').read()
 off, imu, orient = 0, 0, 0
@@ -52,6 +54,7 @@ while off + 28 <= len(data):
 lat = json.load(open(f'{tmp}/lat.json'))
 print(json.dumps({'sensors': n, 'samples_sent': sent, 'imu_logged': imu, 'orient_logged': orient,
                   'dropped': sent - orient, 'filter_cpu_core_fraction': round(cpu, 4),
+                  'logger_cpu_core_fraction': round(logger_cpu, 4),
                   'frame_to_orient_p50_us': lat['p50_us'], 'frame_to_orient_p99_us': lat['p99_us'],
                   'frame_to_orient_max_us': lat['max_us']}))
 PY

@@ -474,10 +474,13 @@ ht_udpm_err ht_udpm_tx_queue(struct ht_udpm_tx *tx, const char *channel, const v
     if (total < 0)
         return HT_UDPM_ERR_SIZE;
     tx->seqno++;
+    tx->iov[tx->n].iov_base = tx->buf[tx->n]; /* again: a refused segmented send leaves them in group order */
     tx->iov[tx->n].iov_len = (size_t)total;
     tx->n++;
     return e;
 }
+
+int ht_udpm_tx_fd(const struct ht_udpm_tx *tx) { return tx ? tx->fd : -1; }
 
 void ht_udpm_tx_stats(const struct ht_udpm_tx *tx, struct ht_udpm_tx_stats *out)
 {

@@ -194,6 +194,8 @@ ht_udpm_err ht_udpm_tx_queue(struct ht_udpm_tx *tx, const char *channel, const v
  * datagrams of one size as one segmented send (UDP_SEGMENT) where it can. */
 ht_udpm_err ht_udpm_tx_flush(struct ht_udpm_tx *tx);
 void ht_udpm_tx_stats(const struct ht_udpm_tx *tx, struct ht_udpm_tx_stats *out);
+/* The socket, for options of the caller's (the tests make the kernel refuse UDP_SEGMENT with SO_NO_CHECK). */
+int ht_udpm_tx_fd(const struct ht_udpm_tx *tx);
 void ht_udpm_tx_close(struct ht_udpm_tx *tx); /* flushes first */
 
 #ifdef __cplusplus

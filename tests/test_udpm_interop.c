@@ -275,9 +275,10 @@ static void on_lcm_mixed(const lcm_recv_buf_t *rbuf, const char *chan, const ht_
     g->n++;
 }
 
-static void test_tx_mixed_sizes_to_liblcm(void **st)
+/* refuse_gso: the kernel refuses UDP_SEGMENT on a socket without UDP checksums (EINVAL), as
+ * it does on a device without checksum offload (EIO): everything must still arrive, in order. */
+static void tx_mixed_sizes(int refuse_gso)
 {
-    (void)st;
     lcm_t *lcm = lcm_create(g_url);
     assert_non_null(lcm);
     struct lcm_got g = {.last_seq = {-1, -1, -1}};
@@ -286,6 +287,9 @@ static void test_tx_mixed_sizes_to_liblcm(void **st)
     struct ht_udpm_tx *tx;
     char msg[256];
     assert_int_equal(ht_udpm_tx_open(&tx, g_url, msg, sizeof msg), HT_UDPM_OK);
+    int one = 1;
+    if (refuse_gso)
+        assert_int_equal(setsockopt(ht_udpm_tx_fd(tx), SOL_SOCKET, SO_NO_CHECK, &one, sizeof one), 0);
     static const char *chans[] = {"IMU_A", "IMU_AA", "IMU_AAA"}, *names[] = {"A", "AA", "AAA"};
     const int per = 70; /* 210 datagrams: several batches, groups longer than one batch's share */
     for (int i = 0; i < per; i++) {
@@ -304,19 +308,38 @@ static void test_tx_mixed_sizes_to_liblcm(void **st)
     int64_t t0 = ht_mono_us();
     while (g.n < 3 * per && ht_mono_us() - t0 < 2000000)
         lcm_handle_timeout(lcm, 50);
-    assert_int_equal(g.n, 3 * per);
-    assert_int_equal(g.out_of_order, 0);
     struct ht_udpm_tx_stats s;
     ht_udpm_tx_stats(tx, &s);
+    if (g.n != 3 * per)
+        fail_msg("liblcm received %d of %d; sent %lld, refused %lld, %lld writes (%lld segmented)%s", g.n, 3 * per,
+                 (long long)s.sent, (long long)s.failed, (long long)s.writes, (long long)s.gso_writes,
+                 s.gso_refused ? ", segmentation refused" : "");
+    assert_int_equal(g.out_of_order, 0);
     assert_int_equal(s.sent, 3 * per);
     assert_int_equal(s.failed, 0);
-    if (!s.gso_refused)
+    if (refuse_gso) {
+        assert_int_equal(s.gso_refused, 1);
+        assert_int_equal(s.gso_writes, 0);
+    } else if (!s.gso_refused) {
         assert_true(s.gso_writes > 0 && s.writes < 10);
-    else
+    } else {
         print_message("the kernel refused UDP_SEGMENT: sent one datagram per message\n");
+    }
     ht_udpm_tx_close(tx);
     ht_imu_t_unsubscribe(lcm, sub);
     lcm_destroy(lcm);
+}
+
+static void test_tx_mixed_sizes_to_liblcm(void **st)
+{
+    (void)st;
+    tx_mixed_sizes(0);
+}
+
+static void test_tx_segmentation_refused(void **st)
+{
+    (void)st;
+    tx_mixed_sizes(1);
 }
 
 static void test_junk_counted(void **st)
@@ -375,6 +398,7 @@ int main(void)
         cmocka_unit_test(test_regex_subscription),
         cmocka_unit_test(test_tx_to_liblcm),
         cmocka_unit_test(test_tx_mixed_sizes_to_liblcm),
+        cmocka_unit_test(test_tx_segmentation_refused),
         cmocka_unit_test(test_large_messages_with_logger_options),
         cmocka_unit_test(test_junk_counted),
         cmocka_unit_test(test_open_errors),
