@@ -6,7 +6,7 @@ bin=${HT_BUILD_DIR:?}/bin
 n=${1:-10000}
 port=${HT_BENCH_PORT:-7951}
 export LCM_DEFAULT_URL="udpm://239.255.76.67:$port?ttl=0"
-tmp=$(mktemp -d); trap 'kill $drv 2>/dev/null; wait $drv 2>/dev/null; kill $emu 2>/dev/null; rm -rf "$tmp"' EXIT
+tmp=$(mktemp -d); trap 'kill $drv 2>/dev/null || true; wait $drv 2>/dev/null || true; kill $emu 2>/dev/null || true; rm -rf "$tmp"' EXIT
 "$bin/ht-yost-emulator" --link "$tmp/tty" --clock mono --no-truth -q & emu=$!
 for i in $(seq 50); do [ -e "$tmp/tty" ] && break; sleep 0.05; done
 "$bin/latency_probe" IMU_BENCH imu "$n" > "$tmp/out.json" & probe=$!

@@ -7,7 +7,7 @@ rate=${1:-50000}; secs=${2:-60}
 port=${HT_BENCH_PORT:-7952}
 # a 4 MiB socket buffer absorbs scheduling hiccups (LCM asks for it via the URL)
 url="udpm://239.255.76.67:$port?ttl=0&recv_buf_size=4194304"
-tmp=$(mktemp -d); trap 'kill $lg 2>/dev/null; rm -rf "$tmp"' EXIT
+tmp=$(mktemp -d); trap 'kill $lg 2>/dev/null || true; rm -rf "$tmp"' EXIT
 "$bin/ht-logger" --lcm-url "$url" --dir "$tmp" --session-id bench -q & lg=$!
 sleep 0.5
 "$bin/lcm_blast" "$rate" "$secs" 8 "$url" > "$tmp/blast.json"
