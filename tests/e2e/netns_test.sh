@@ -31,6 +31,8 @@ ip -n $A route add 224.0.0.0/4 dev ht-va-$$; ip -n $B route add 224.0.0.0/4 dev 
 url="udpm://239.255.76.67:$port?ttl=1"
 echo "host A 10.213.77.1 (sensors), host B 10.213.77.2 (filter, logger); LCM $url"
 ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-logger" --dir "$tmp/log" --session-id netns -q & lg=$!
+# and a second logger through liblcm's subscription: both receive paths must log the same events
+ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-logger" --io lcm --dir "$tmp/log-lcm" --session-id netns -q & lg2=$!
 ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-filter" --modes robust -q & fl=$!
 sleep 0.5
 emus=""
@@ -47,7 +49,7 @@ kill $d1 $d2; wait $d1 $d2
 kill $emus; wait $emus   # final counters
 sleep 0.5
 kill $fl; wait $fl
-kill $lg; wait $lg
+kill $lg $lg2; wait $lg $lg2
 "$pybin" - "$tmp" <<'PY' || exit 1
 import json, sys, lcm
 from ht import imu_t, orient_t
@@ -66,6 +68,15 @@ for s in ('HAND', 'INDEX'):
     print(f"{'ok' if good else 'FAIL'}: {s}: host B logged {got} IMU samples of {sent} sent on host A, "
           f"{orient.get(s, 0)} estimates made on host B")
     ok &= good
+# the batched logger and the liblcm one saw the same samples and estimates, byte for byte
+def events(path):
+    return sorted((ev.channel, ev.data) for ev in lcm.EventLog(path, 'r')
+                  if ev.channel.startswith(('IMU_', 'ORIENT_')))
+a, b = events(f'{tmp}/log/netns.lcm'), events(f'{tmp}/log-lcm/netns.lcm')
+same = a == b and len(a) > 600
+print(f"{'ok' if same else 'FAIL'}: the batched logger and the liblcm logger logged the same "
+      f"{len(a)} and {len(b)} IMU/ORIENT events")
+ok &= same
 sys.exit(0 if ok else 1)
 PY
 echo "netns: passed"
