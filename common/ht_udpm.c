@@ -150,6 +150,9 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
         rx_free(rx);
         return e;
     }
+    socklen_t sl = sizeof rx->st.recv_buf_bytes;
+    if (getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rx->st.recv_buf_bytes, &sl) != 0)
+        rx->st.recv_buf_bytes = -1;
     rx->fd = fd;
     rx->handler = handler;
     rx->user = user;

@@ -67,6 +67,10 @@ struct ht_udpm_url {
  * msg for anything else (other providers, bad numbers, unknown options). */
 ht_udpm_err ht_udpm_parse_url(const char *url, struct ht_udpm_url *out, char *msg, size_t msglen);
 
+/* 1 (and why, in msg) if url asks for a larger receive buffer than the kernel
+ * granted (ht_udpm_rx_stats.recv_buf_bytes), else 0. */
+int ht_udpm_buf_short(const char *url, int granted_bytes, char *msg, size_t msglen);
+
 /* ---- pure: datagrams ---- */
 typedef enum {
     HT_UDPM_DGRAM_SHORT = 0, /* a complete message: channel and payload set */
@@ -155,6 +159,8 @@ struct ht_udpm_rx_stats {
     int64_t kernel_dropped; /* datagrams the kernel dropped for a full socket buffer (opts.timestamps) */
     struct ht_udpm_reasm_stats reasm; /* opts.reassemble */
     int kernel_filter;    /* 1: the kernel drops the other channels (SO_ATTACH_FILTER took) */
+    int recv_buf_bytes;   /* the socket buffer the kernel granted (SO_RCVBUF, read back; it caps a
+                           * request at net.core.rmem_max and counts bookkeeping in it) */
 };
 
 /* Joins the URL's group and port. channel_regex is matched against the whole

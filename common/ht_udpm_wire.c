@@ -108,6 +108,20 @@ ht_udpm_err ht_udpm_parse_url(const char *url, struct ht_udpm_url *out, char *ms
 #undef FAIL
 }
 
+int ht_udpm_buf_short(const char *url, int granted_bytes, char *msg, size_t msglen)
+{
+    struct ht_udpm_url u;
+    if (!url || ht_udpm_parse_url(url, &u, NULL, 0) != HT_UDPM_OK || u.recv_buf_size <= 0 ||
+        granted_bytes >= u.recv_buf_size)
+        return 0;
+    if (msg && msglen)
+        snprintf(msg, msglen,
+                 "the socket receive buffer is %d bytes, the URL asks for %d: the kernel caps it at "
+                 "net.core.rmem_max (sysctl -w net.core.rmem_max=%d)",
+                 granted_bytes, u.recv_buf_size, u.recv_buf_size);
+    return 1;
+}
+
 /* ---------------------------------------------------------------- datagrams */
 
 static uint32_t get_be32(const uint8_t *p)

@@ -233,6 +233,10 @@ int main(int argc, char **argv)
             HT_ERROR("samples from %s: %s", in_u, msg);
             goto out;
         }
+        struct ht_udpm_rx_stats rs;
+        ht_udpm_rx_stats(rx, &rs);
+        if (ht_udpm_buf_short(in_u, rs.recv_buf_bytes, msg, sizeof msg))
+            HT_WARN("%s", msg);
     } else {
         if (!(lcm_in = out_url ? ht_lcm_create(in_u) : lcm_out))
             goto out;

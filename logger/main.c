@@ -184,6 +184,10 @@ int main(int argc, char **argv)
             lcm_destroy(lcm);
             return e == HT_UDPM_ERR_ARG ? 2 : 1;
         }
+        struct ht_rxq_stats rs;
+        ht_rxq_stats(q, &rs);
+        if (ht_udpm_buf_short(u, rs.rx.recv_buf_bytes, msg, sizeof msg))
+            HT_WARN("%s", msg);
     } else {
         lcm_subscription_t *sub = lcm_subscribe(lcm, cfg.channels, on_lcm, l);
         if (!sub) {

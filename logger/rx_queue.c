@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <poll.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -152,9 +153,16 @@ ht_udpm_err ht_rxq_start(struct ht_rxq **out, const struct ht_rxq_cfg *cfg, char
         free(q);
         return e;
     }
+    ht_udpm_rx_stats(q->rx, &q->snap.rx); /* the socket's set-up, before anything is read */
     pthread_mutex_init(&q->mu, NULL);
     pthread_cond_init(&q->cv, NULL);
-    if (pthread_create(&q->thread, NULL, run, q) != 0) {
+    /* the thread blocks every signal: SIGINT/SIGTERM reach the writer, whose waits they cut short */
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_SETMASK, &all, &old);
+    int rc = pthread_create(&q->thread, NULL, run, q);
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    if (rc != 0) {
         if (msg && msglen)
             snprintf(msg, msglen, "cannot start the receive thread");
         ht_rxq_free(q);

@@ -350,6 +350,17 @@ static void test_reassembly_memory_bound(void **st)
     ht_udpm_reasm_free(r);
 }
 
+static void test_buf_short(void **st)
+{
+    (void)st;
+    char msg[256] = "";
+    assert_int_equal(ht_udpm_buf_short("udpm://239.255.76.67:7667?recv_buf_size=4194304", 425984, msg, sizeof msg), 1);
+    assert_non_null(strstr(msg, "425984 bytes, the URL asks for 4194304"));
+    assert_int_equal(ht_udpm_buf_short("udpm://239.255.76.67:7667?recv_buf_size=4194304", 8388608, msg, sizeof msg), 0);
+    assert_int_equal(ht_udpm_buf_short("udpm://239.255.76.67:7667", 212992, msg, sizeof msg), 0); /* no request */
+    assert_int_equal(ht_udpm_buf_short("tcpq://x", 0, msg, sizeof msg), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -362,6 +373,7 @@ int main(void)
         cmocka_unit_test(test_fragment_parse),
         cmocka_unit_test(test_reassembly),
         cmocka_unit_test(test_reassembly_memory_bound),
+        cmocka_unit_test(test_buf_short),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
