@@ -37,6 +37,9 @@ string(REPLACE ";" " " _types "${HT_LCMTYPES_LIST}")
 add_test(NAME bindings_java_python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_bindings.sh ${_jar} ${HT_PYTHONPATH}
          "${_types}" ${PROJECT_SOURCE_DIR}/.venv/bin/python $<TARGET_FILE:encode_imu>)
 set_tests_properties(bindings_java_python PROPERTIES LABELS unit TIMEOUT 60)
+add_test(NAME java_receives_segmented COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/java_receive_test.sh
+         ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${_jar} 7843)
+set_tests_properties(java_receives_segmented PROPERTIES LABELS lcm TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP:")
 ht_cmocka_test(test_yost_proto SOURCES test_yost_proto.c LIBS ht_yost_proto LABELS unit)
 
 # The serial layer on real ptys, libserialport linked statically with the ioctl shim.
