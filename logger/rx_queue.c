@@ -25,9 +25,6 @@ struct rec {
     int64_t utime;
 };
 #define ALIGN8(n) (((n) + 7u) & ~(size_t)7u)
-/* An empty queue starts over at 0 once past this: in steady state the writer keeps up and only
- * the start of the ring is ever touched (resident); the rest is used when a backlog builds. */
-#define HOT_BYTES ((size_t)1 << 20)
 
 struct ht_rxq {
     struct ht_udpm_rx *rx;
@@ -43,7 +40,7 @@ struct ht_rxq {
     struct ht_rxq_stats snap; /* published after each read */
     /* the receive thread's own */
     int64_t received, queue_dropped;
-    size_t peak, span;
+    size_t peak;
 };
 
 static size_t rec_size(uint32_t chan_len, uint32_t len) { return ALIGN8(sizeof(struct rec) + chan_len + 1 + len); }
@@ -58,7 +55,7 @@ static void push(const char *channel, const uint8_t *data, uint32_t len, int64_t
     size_t head = atomic_load_explicit(&q->head, memory_order_relaxed);
     size_t tail = atomic_load_explicit(&q->tail, memory_order_acquire);
     size_t at = head % q->cap, to_end = q->cap - at;
-    size_t skip = to_end < need || (head == tail && at >= HOT_BYTES) ? to_end : 0; /* start over at 0 */
+    size_t skip = to_end < need ? to_end : 0; /* start over at 0 */
     if (need > q->cap / 2 || (head - tail) + skip + need > q->cap) {
         q->queue_dropped++;
         return;
@@ -79,8 +76,6 @@ static void push(const char *channel, const uint8_t *data, uint32_t len, int64_t
     head += skip + need;
     if (head - tail > q->peak)
         q->peak = head - tail;
-    if (at + need > q->span)
-        q->span = at + need;
     atomic_store_explicit(&q->head, head, memory_order_release);
 }
 
@@ -92,7 +87,6 @@ static void publish_stats(struct ht_rxq *q)
     q->snap.queue_dropped = q->queue_dropped;
     q->snap.kernel_dropped = q->snap.rx.kernel_dropped;
     q->snap.queue_peak_bytes = q->peak;
-    q->snap.queue_span_bytes = q->span;
     pthread_cond_signal(&q->cv);
     pthread_mutex_unlock(&q->mu);
 }

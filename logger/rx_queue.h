@@ -36,8 +36,7 @@ struct ht_rxq_stats {
     int64_t received;      /* messages read from the socket (queued + queue_dropped) */
     int64_t queue_dropped; /* messages dropped because the queue was full */
     int64_t kernel_dropped; /* datagrams the kernel dropped because the socket buffer was full */
-    size_t queue_peak_bytes; /* the most ever queued */
-    size_t queue_span_bytes; /* how far into the ring it ever wrote (what became resident) */
+    size_t queue_peak_bytes;
     struct ht_udpm_rx_stats rx;
 };
 

@@ -90,10 +90,6 @@ static void test_order_contents_sizes(void **st)
     assert_int_equal(rs.kernel_dropped, 0);
     assert_true(rs.rx.other >= N - 100); /* OTHER, counted and not queued */
     assert_int_equal(rs.rx.reasm.completed, 1);
-    /* ~4.7 MB went through an 8 MiB queue that was emptied often: only its first MiB (and the
-     * largest message) was used */
-    if (rs.queue_span_bytes > (1u << 20) + 200100)
-        fail_msg("the queue used %zu bytes of its ring (peak %zu queued)", rs.queue_span_bytes, rs.queue_peak_bytes);
     assert_false(ht_rxq_failed(q));
     ht_rxq_free(q);
     lcm_destroy(lcm);
