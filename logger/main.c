@@ -32,7 +32,8 @@ static void usage(FILE *f)
                "                         REGEX is a POSIX extended one (default for udpm:// URLs);\n"
                "                         lcm: liblcm's subscription (GLib regex; any LCM provider)\n"
                "      --batch-us US      read period of --io batched, microseconds (default 1000)\n"
-               "      --queue-mb N       queue of --io batched between reading and writing, MiB (default 64)\n"
+               "      --queue-mb N       queue of --io batched between reading and writing, MiB (default 64;\n"
+               "                         resident once used): how long a disk stall may last\n"
                "  -v, -q, -h\n");
 }
 
