@@ -387,10 +387,11 @@ static int send_all(struct ht_udpm_tx *tx, struct mmsghdr *hdrs, const int *segs
             *e = HT_UDPM_ERR_IO;
             continue;
         }
-        for (int i = 0; i < k; i++)
-            tx->st.sent += segs ? segs[done + i] : 1;
-        if (segs)
-            tx->st.gso_writes += k;
+        for (int i = 0; i < k; i++) {
+            const int seg = segs ? segs[done + i] : 1;
+            tx->st.sent += seg;
+            tx->st.gso_writes += seg > 1; /* a group of one is an ordinary send */
+        }
         done += k;
     }
     return done;
@@ -451,12 +452,15 @@ ht_udpm_err ht_udpm_tx_flush(struct ht_udpm_tx *tx)
         int first = 0;
         for (int g = 0; g < done; g++)
             first += tx->gsegs[g];
-        /* the unsent datagrams, in group order, as single messages */
+        /* the unsent datagrams, in group order, as single messages (the queue's own mm/iov stay as
+         * they are: the next batch is queued into them) */
         for (int i = first; i < tx->n; i++) {
-            tx->iov[i] = tx->giov[i];
-            tx->mm[i].msg_hdr.msg_iov = &tx->iov[i];
+            struct msghdr *h = &tx->gm[i - first].msg_hdr;
+            memset(h, 0, sizeof *h);
+            h->msg_iov = &tx->giov[i];
+            h->msg_iovlen = 1;
         }
-        send_all(tx, tx->mm + first, NULL, tx->n - first, &e, &refused);
+        send_all(tx, tx->gm, NULL, tx->n - first, &e, &refused);
         tx->n = 0;
         return e;
     }
@@ -477,7 +481,6 @@ ht_udpm_err ht_udpm_tx_queue(struct ht_udpm_tx *tx, const char *channel, const v
     if (total < 0)
         return HT_UDPM_ERR_SIZE;
     tx->seqno++;
-    tx->iov[tx->n].iov_base = tx->buf[tx->n]; /* again: a refused segmented send leaves them in group order */
     tx->iov[tx->n].iov_len = (size_t)total;
     tx->n++;
     return e;
