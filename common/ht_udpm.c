@@ -161,10 +161,10 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
         rx->iov[i].iov_len = o.max_datagram;
         rx->mm[i].msg_hdr.msg_iov = &rx->iov[i];
         rx->mm[i].msg_hdr.msg_iovlen = 1;
-        if (o.reassemble) { /* fragments are put together per sender */
+        if (o.reassemble) /* fragments are put together per sender */
             rx->mm[i].msg_hdr.msg_name = &rx->from[i];
-            rx->mm[i].msg_hdr.msg_namelen = sizeof rx->from[i];
-        }
+        if (rx->ctrl)
+            rx->mm[i].msg_hdr.msg_control = rx->ctrl + (size_t)i * RX_CTRL;
     }
     *out = rx;
     return HT_UDPM_OK;
@@ -227,12 +227,10 @@ int ht_udpm_rx_drain(struct ht_udpm_rx *rx)
         return -1;
     int delivered = 0;
     for (int round = 0; round < MAX_ROUNDS; round++) {
-        for (int i = 0; rx->ctrl && i < BATCH; i++) { /* the kernel shortens them to what it wrote */
-            rx->mm[i].msg_hdr.msg_control = rx->ctrl + (size_t)i * RX_CTRL;
-            rx->mm[i].msg_hdr.msg_controllen = RX_CTRL;
+        for (int i = 0; (rx->ctrl || rx->reasm) && i < BATCH; i++) { /* the kernel shortens them to what it wrote */
+            rx->mm[i].msg_hdr.msg_controllen = rx->ctrl ? RX_CTRL : 0;
+            rx->mm[i].msg_hdr.msg_namelen = rx->reasm ? sizeof rx->from[i] : 0;
         }
-        for (int i = 0; rx->reasm && i < BATCH; i++)
-            rx->mm[i].msg_hdr.msg_namelen = sizeof rx->from[i];
         int k = recvmmsg(rx->fd, rx->mm, BATCH, MSG_DONTWAIT, NULL);
         if (k < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK)

@@ -85,7 +85,6 @@ static void publish_stats(struct ht_rxq *q)
     ht_udpm_rx_stats(q->rx, &q->snap.rx);
     q->snap.received = q->received;
     q->snap.queue_dropped = q->queue_dropped;
-    q->snap.kernel_dropped = q->snap.rx.kernel_dropped;
     q->snap.queue_peak_bytes = q->peak;
     pthread_cond_signal(&q->cv);
     pthread_mutex_unlock(&q->mu);

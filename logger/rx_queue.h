@@ -12,7 +12,7 @@
  *
  * Loss is counted, never silent: a full queue drops the new message
  * (queue_dropped), a full socket buffer is reported by the kernel
- * (kernel_dropped). */
+ * (rx.kernel_dropped). */
 #ifndef HT_RX_QUEUE_H
 #define HT_RX_QUEUE_H
 
@@ -35,9 +35,8 @@ struct ht_rxq_cfg {
 struct ht_rxq_stats {
     int64_t received;      /* messages read from the socket (queued + queue_dropped) */
     int64_t queue_dropped; /* messages dropped because the queue was full */
-    int64_t kernel_dropped; /* datagrams the kernel dropped because the socket buffer was full */
     size_t queue_peak_bytes;
-    struct ht_udpm_rx_stats rx;
+    struct ht_udpm_rx_stats rx; /* rx.kernel_dropped: datagrams the kernel dropped for a full socket buffer */
 };
 
 struct ht_rxq;

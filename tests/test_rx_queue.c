@@ -87,7 +87,7 @@ static void test_order_contents_sizes(void **st)
     ht_rxq_stats(q, &rs);
     assert_int_equal(rs.received, N);
     assert_int_equal(rs.queue_dropped, 0);
-    assert_int_equal(rs.kernel_dropped, 0);
+    assert_int_equal(rs.rx.kernel_dropped, 0);
     assert_true(rs.rx.other >= N - 100); /* OTHER, counted and not queued */
     assert_int_equal(rs.rx.reasm.completed, 1);
     assert_false(ht_rxq_failed(q));
