@@ -52,14 +52,14 @@ static void account_losses(struct ht_logger *l, struct ht_rxq *q, int64_t *seen,
 {
     struct ht_rxq_stats s;
     ht_rxq_stats(q, &s);
-    int64_t lost = s.queue_dropped + s.kernel_dropped;
+    int64_t lost = s.queue_dropped + s.rx.kernel_dropped;
     if (lost > *seen) {
         ht_logger_add_lost(l, lost - *seen);
         *seen = lost;
         if (final || ht_ratelimit_ok(rl, ht_mono_us(), 1000000))
             HT_WARN("lost before writing: %lld messages (queue full: %lld, socket buffer full: %lld; "
                     "raise --queue-mb or recv_buf_size in the URL)",
-                    (long long)lost, (long long)s.queue_dropped, (long long)s.kernel_dropped);
+                    (long long)lost, (long long)s.queue_dropped, (long long)s.rx.kernel_dropped);
     }
     if (final && (s.rx.bad || s.rx.truncated || s.rx.reasm.rejected || s.rx.reasm.abandoned))
         HT_WARN("datagrams not logged: %lld not LCM, %lld truncated, %lld fragments rejected, "
@@ -164,26 +164,25 @@ int main(int argc, char **argv)
         free(config);
         return 2;
     }
+    int rc = 1;
+    struct ht_logger *l = NULL;
+    struct ht_rxq *q = NULL;
+    char msg[800];
     lcm_t *lcm = ht_lcm_create(url); /* LOGGER_STATUS; with --io lcm also the subscription */
     if (!lcm)
-        return 1;
-    char msg[800];
-    struct ht_logger *l = ht_logger_create(&cfg, lcm, msg, sizeof msg);
-    if (!l) {
+        goto out;
+    if (!(l = ht_logger_create(&cfg, lcm, msg, sizeof msg))) {
         HT_ERROR("%s", msg);
-        lcm_destroy(lcm);
-        return 1;
+        goto out;
     }
-    struct ht_rxq *q = NULL;
     if (batched) {
         const struct ht_rxq_cfg qc = {.url = u, .channels = cfg.channels,
                                       .queue_bytes = (size_t)(queue_mb * 1048576.0), .batch_us = (long)batch_us};
         ht_udpm_err e = ht_rxq_start(&q, &qc, msg, sizeof msg);
         if (e != HT_UDPM_OK) {
             HT_ERROR("%s: %s", ht_udpm_strerror(e), msg);
-            ht_logger_destroy(l);
-            lcm_destroy(lcm);
-            return e == HT_UDPM_ERR_ARG ? 2 : 1;
+            rc = e == HT_UDPM_ERR_ARG ? 2 : 1;
+            goto out;
         }
         struct ht_rxq_stats rs;
         ht_rxq_stats(q, &rs);
@@ -193,15 +192,14 @@ int main(int argc, char **argv)
         lcm_subscription_t *sub = lcm_subscribe(lcm, cfg.channels, on_lcm, l);
         if (!sub) {
             HT_ERROR("cannot subscribe to '%s'", cfg.channels);
-            ht_logger_destroy(l);
-            lcm_destroy(lcm);
-            return 2;
+            rc = 2;
+            goto out;
         }
         lcm_subscription_set_queue_capacity(sub, 1000000);
     }
     HT_DEBUG("reading %s with %s", u, batched ? "batched reads" : "liblcm");
     ht_install_stop_handler();
-    int rc = 0;
+    rc = 0;
     int wait_ms = cfg.flush_ms < 50 ? cfg.flush_ms : 50;
     int64_t lost_seen = 0;
     struct ht_ratelimit rl = {0};
@@ -239,9 +237,11 @@ int main(int argc, char **argv)
     HT_INFO("stopped: %lld events received, %lld written, %lld write errors, %lld seq gaps, %d file(s), last %s",
             (long long)s.n_received, (long long)s.n_written, (long long)s.n_write_errors, (long long)s.n_seq_gaps,
             s.file_index + 1, ht_logger_current_file(l));
+out:
     ht_logger_destroy(l);
     ht_rxq_free(q);
-    lcm_destroy(lcm);
+    if (lcm)
+        lcm_destroy(lcm);
     free(config);
     return rc;
 }
