@@ -109,6 +109,13 @@ set_tests_properties(accuracy_robust_real_data PROPERTIES LABELS "data" TIMEOUT 
                      ENVIRONMENT "HT_BUILD_DIR=${CMAKE_BINARY_DIR}" SKIP_REGULAR_EXPRESSION "SKIP BROAD")
 ht_cmocka_test(test_evlog SOURCES test_evlog.c LIBS ht_common PkgConfig::LCM LABELS unit)
 
+# Each area's further tests live in tests/cmake/<area>.cmake (one file per area, so that work on
+# different areas does not edit the same lines).
+file(GLOB _ht_test_areas CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake)
+foreach(_area IN LISTS _ht_test_areas)
+  include(${_area})
+endforeach()
+
 # Sanitizer builds: the same options for a bare `ctest` as scripts/test-inner.sh passes
 # (lcm-gen's decoders leak on a failed decode: tests/lsan.supp).
 if(HT_SANITIZE)
