@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ./ht run CONFIG: a session on the real glove (see README "Configuration").
+# ./ht run CONFIG: a session on the real glove (see README.md "Configuration").
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
 [ $# -ge 1 ] || { echo "usage: ./ht run CONFIG" >&2; exit 2; }

@@ -101,7 +101,7 @@ set_tests_properties(browser_viewer PROPERTIES LABELS "e2e;browser" TIMEOUT 180 
 ht_cmocka_test(test_fiumargdb_convention SOURCES test_fiumargdb_convention.c LIBS ht_dataset LABELS data)
 
 # Accuracy regression guard on the real datasets (skips without them): the robust mode must stay
-# within a margin of its published figures (README "Accuracy on real data").
+# within a margin of its published figures (docs/accuracy.md).
 add_test(NAME accuracy_robust_real_data COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python ${PROJECT_SOURCE_DIR}/bench/accuracy.py
          --data ${HT_SHARED_DATA_DIR} --out ${CMAKE_BINARY_DIR}/accuracy-test --modes robust --no-peers
          --check broad:robust:2.3 --check fiumargdb:robust:8.0)

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""The message catalogue of README.md, generated from lcmtypes/*.lcm.
+"""The message catalogue of docs/messages.md, generated from lcmtypes/*.lcm.
 
 usage: msg_catalogue.py            print the catalogue (Markdown)
-       msg_catalogue.py --check    exit 1 if README.md's catalogue differs (a ctest)
-       msg_catalogue.py --write    rewrite the catalogue in README.md
+       msg_catalogue.py --check    exit 1 if docs/messages.md's catalogue differs (a ctest)
+       msg_catalogue.py --write    rewrite the catalogue in docs/messages.md
 """
 import os, re, sys
 
@@ -38,7 +38,7 @@ def catalogue():
         if not f.endswith('.lcm'):
             continue
         name, doc, fields = parse(os.path.join(root, 'lcmtypes', f))
-        out.append(f'#### `ht.{name}` on `{CHANNELS.get(name, "?")}`\n\n{doc}\n')
+        out.append(f'## `ht.{name}` on `{CHANNELS.get(name, "?")}`\n\n{doc}\n')
         out.append('| field | type | meaning |\n|---|---|---|')
         for kind, n, v, c in fields:
             if kind == 'const':
@@ -51,13 +51,13 @@ def catalogue():
 
 def main():
     cat = catalogue()
-    readme = os.path.join(root, 'README.md')
+    readme = os.path.join(root, 'docs', 'messages.md')
     if len(sys.argv) == 1:
         print(cat)
         return
     text = open(readme).read()
     if BEGIN not in text or END not in text:
-        sys.exit('msg_catalogue: README.md has no catalogue markers')
+        sys.exit('msg_catalogue: docs/messages.md has no catalogue markers')
     pre, rest = text.split(BEGIN, 1)
     _, post = rest.split(END, 1)
     new = pre + BEGIN + '\n' + cat + END + post
@@ -65,9 +65,9 @@ def main():
         open(readme, 'w').write(new)
     elif sys.argv[1] == '--check':
         if new != text:
-            sys.exit('msg_catalogue: README.md message catalogue is out of date with lcmtypes/: '
+            sys.exit('msg_catalogue: docs/messages.md catalogue is out of date with lcmtypes/: '
                      'run python3 tools/msg_catalogue.py --write')
-        print('README message catalogue matches lcmtypes/')
+        print('docs/messages.md catalogue matches lcmtypes/')
 
 
 if __name__ == '__main__':
