@@ -3,6 +3,7 @@
 #define HT_LCM_H
 
 #include <lcm/lcm.h>
+#include <stddef.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -14,6 +15,20 @@ extern "C" {
 
 /* The URL to use: url if non-NULL and non-empty, else $LCM_DEFAULT_URL, else HT_LCM_DEFAULT_URL. */
 const char *ht_lcm_url(const char *url);
+
+/* Can liblcm ever open url? Pure (no I/O, no sockets). A URL is PROVIDER://NETWORK[?K=V&...] with
+ * one of liblcm's providers: udpm (checked in full by ht_udpm_parse_url: an IPv4 multicast group,
+ * port 1..65535, ttl 0..255, only ttl and recv_buf_size), mpudpm (group, port and ttl the same way),
+ * tcpq (port 1..65535), file (a file name; mode r, w or a; speed and start_timestamp numbers) and
+ * memq. liblcm itself takes port 99999 as 34463 and ttl=300 as its default, and refuses an unknown
+ * provider only at lcm_create: here each is an error. NULL or "" is the default URL: 0.
+ * Returns 0, or -1 with why in msg ("unknown LCM provider 'bogus' in 'bogus://x' (udpm, ...)"). */
+int ht_lcm_url_check(const char *url, char *msg, size_t msglen);
+
+/* For main() right after option parsing: checks ht_lcm_url(url) (the option, else $LCM_DEFAULT_URL,
+ * else the default). A URL that can never work is a usage error: logs "OPTION: why" (or
+ * "$LCM_DEFAULT_URL: why") and returns 2, the exit status for a bad option; 0 if fine. */
+int ht_lcm_url_usage(const char *url, const char *option);
 
 /* lcm_create() with a clear diagnosis on failure: for udpm URLs it checks
  * for a multicast route and prints the exact fix. Returns NULL on failure

@@ -202,7 +202,8 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
-    if (ht_no_extra_args(argc, argv, optind))
+    if (ht_no_extra_args(argc, argv, optind) || ht_lcm_url_usage(url, "--lcm-url") ||
+        (out_url && ht_lcm_url_usage(out_url, "--out-url")))
         return 2;
     const char *in_u = ht_lcm_url(url), *out_u = out_url ? out_url : in_u;
     const int in_udpm = strncmp(in_u, "udpm://", 7) == 0, out_udpm = strncmp(out_u, "udpm://", 7) == 0;

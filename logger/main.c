@@ -154,8 +154,10 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
-    if (ht_no_extra_args(argc, argv, optind))
+    if (ht_no_extra_args(argc, argv, optind) || ht_lcm_url_usage(url, "--lcm-url")) {
+        free(config);
         return 2;
+    }
     const char *u = ht_lcm_url(url);
     const int udpm = strncmp(u, "udpm://", 7) == 0;
     const int batched = io ? strcmp(io, "batched") == 0 : udpm;

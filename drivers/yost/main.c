@@ -8,6 +8,7 @@
 #include "ht_lcm.h"
 #include "ht_log.h"
 #include "ht_proc.h"
+#include "yost_baud.h"
 #include "yost_driver.h"
 
 
@@ -57,8 +58,8 @@ int main(int argc, char **argv)
             }
             break;
         case 'b':
-            if (ht_parse_double(optarg, 1200, 921600, &v)) {
-                HT_ERROR("--baud: '%s' is not a baud rate", optarg);
+            if (ht_parse_double(optarg, 1200, 921600, &v) || ht_yost_baud_index((int)v) < 0 || v != (int)v) {
+                HT_ERROR("--baud: '%s' is not a baud rate the driver can set (" HT_YOST_BAUD_TEXT ")", optarg);
                 return 2;
             }
             cfg.baud = (int)v;
@@ -78,7 +79,7 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
-    if (ht_no_extra_args(argc, argv, optind))
+    if (ht_no_extra_args(argc, argv, optind) || ht_lcm_url_usage(url, "--lcm-url"))
         return 2;
     lcm_t *lcm = ht_lcm_create(url);
     if (!lcm)

@@ -1,4 +1,5 @@
 #include "yost_serial.h"
+#include "yost_baud.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -11,17 +12,10 @@
 
 static speed_t baud_const(int baud)
 {
-    switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 921600: return B921600;
-    default: return 0;
-    }
+    static const speed_t speeds[] = {B9600, B19200, B38400, B57600, B115200, B230400, B460800, B921600};
+    _Static_assert(sizeof speeds / sizeof speeds[0] == HT_YOST_N_BAUD_RATES, "one speed per HT_YOST_BAUD_RATES");
+    int i = ht_yost_baud_index(baud);
+    return i < 0 ? 0 : speeds[i];
 }
 
 static ht_yost_err open_termios(struct ht_serial *s, const char *path, int baud, char *msg, size_t msglen)

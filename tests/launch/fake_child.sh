@@ -1,0 +1,36 @@
+#!/bin/sh
+# A stand-in for one of ht-launch's children (copied under the name of each: ht-logger, ht-filter,
+# ht-yost-driver, ht-yost-emulator, ht-viewer) for tests/launch/launch_test.py. It appends
+# "<time> start|stop <name> <pid>" to $HT_FAKE_LOG (name: the program, "-SENSOR" with --sensor),
+# creates the --link path as the emulator does, and then does what $HT_FAKE_RULES says for it
+# (space-separated NAME=ACTION): exit:N  exit N at every start; once:N  exit N at the first start
+# only; nothing: run until SIGTERM/SIGINT and log the stop.
+me=$(basename "$0")
+name=$me
+prev=
+for a in "$@"; do
+    [ "$prev" = "--sensor" ] && name="$me-$a"
+    [ "$prev" = "--link" ] && : > "$a"
+    prev=$a
+done
+now() { date +%s.%N; }
+echo "$(now) start $name $$" >> "$HT_FAKE_LOG"
+rule=
+for r in $HT_FAKE_RULES; do
+    case "$r" in "$name="*) rule=${r#*=} ;; esac
+done
+case "$rule" in
+exit:*)
+    echo "$me: error: a fake failure (exit ${rule#exit:})" >&2
+    exit "${rule#exit:}" ;;
+once:*)
+    if [ ! -e "$HT_FAKE_LOG.$name.once" ]; then
+        : > "$HT_FAKE_LOG.$name.once"
+        echo "$me: error: a fake failure at the first start (exit ${rule#once:})" >&2
+        exit "${rule#once:}"
+    fi ;;
+esac
+trap 'kill $sp 2>/dev/null; echo "$(now) stop $name $$" >> "$HT_FAKE_LOG"; exit 0' TERM INT
+sleep 600 &
+sp=$!
+wait $sp
