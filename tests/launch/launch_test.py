@@ -6,7 +6,8 @@ usage: launch_test.py CASE BIN_DIR
   options     ht-launch's exit codes for bad options
   lcm_url     every program that takes --lcm-url: a URL that can never work is exit 2 with a message
   backoff     a child that keeps dying: restart times 0.25 s doubling to 10 s, then given up (exit 1)
-  usage_exit  a child that exits 2 at its first start: not restarted, the session stops, exit 1
+  usage_exit  a child that exits 2 at its first start: not restarted, the session stops, exit 1;
+              a child's program missing: check exits 1 and names it
   logger      the logger dies once: restarted, "the session log continues in a new file", exit 0
   stop_order  Ctrl-C: drivers first, then emulators, viewer, filter, the logger last; exit 0
 
@@ -264,6 +265,11 @@ else:
         check(re.search(r'filter \(pid \d+\) exit status 2 after [\d.]+ s \(a bad option or configuration.*not restarting',
                         err) is not None, 'the launcher says why it does not restart it')
         check('the session stopped because a child could not run' in err, 'and that the session stopped for it')
+        # a child's program missing altogether: check and run say so before anything starts
+        os.remove(os.path.join(bindir, 'ht-viewer'))
+        rc, out, err = run([os.path.join(bindir, 'ht-launch'), 'check', write('v.conf', two)], timeout=20)
+        check(rc == 1 and re.search(r'viewer: cannot run \S+/ht-viewer: No such file or directory', err) is not None,
+              f'a missing program: check exits 1 and names it (got {rc}: {err.strip()[-200:]})')
     elif case == 'logger':
         p = start('ht-logger=once:1', '[session]\nviewer_port = 0\n' + GOOD_SENSOR)
         ok = wait_until(lambda: sum(1 for e in events() if e[1] == 'start' and e[2] == 'ht-logger') == 2, 30)

@@ -3,11 +3,16 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "ht_filter.h"
+#include "ht_lcm.h"
+#include "yost_baud.h"
 
 void ht_session_cfg_default(struct ht_session_cfg *c)
 {
@@ -21,6 +26,50 @@ void ht_session_cfg_default(struct ht_session_cfg *c)
     c->filter_batch_us = 1000;
     snprintf(c->logger_io, sizeof c->logger_io, "auto");
 }
+
+/* ---------------------------------------------------------------- errors */
+
+/* Every error goes on its own line of msg; the last 96 bytes are kept for the line that says how
+ * many did not fit. */
+struct errs {
+    char *msg;
+    size_t cap, used;
+    const char *path;
+    int n, dropped;
+};
+
+static void err(struct errs *e, int line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void err(struct errs *e, int line, const char *fmt, ...)
+{
+    e->n++;
+    char buf[1024];
+    int k = line > 0 ? snprintf(buf, sizeof buf, "%s:%d: ", e->path, line) : snprintf(buf, sizeof buf, "%s: ", e->path);
+    if (k < 0 || (size_t)k >= sizeof buf)
+        k = 0;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf + k, sizeof buf - (size_t)k, fmt, ap);
+    va_end(ap);
+    size_t len = strlen(buf), reserve = 96;
+    if (!e->msg || e->cap <= reserve || e->used + len + 2 > e->cap - reserve) {
+        e->dropped++;
+        return;
+    }
+    if (e->used)
+        e->msg[e->used++] = '\n';
+    memcpy(e->msg + e->used, buf, len + 1);
+    e->used += len;
+}
+
+static int finish(struct errs *e)
+{
+    if (e->dropped && e->msg && e->cap > e->used + 2)
+        snprintf(e->msg + e->used, e->cap - e->used, "%s%s: %d more error%s not shown", e->used ? "\n" : "", e->path,
+                 e->dropped, e->dropped == 1 ? "" : "s");
+    return e->n;
+}
+
+/* ---------------------------------------------------------------- values */
 
 static char *trim(char *s)
 {
@@ -37,19 +86,16 @@ static int num(const char *v, double lo, double hi, double *out)
     char *end;
     errno = 0;
     double d = strtod(v, &end);
-    if (end == v || *trim(end) || errno || !(d >= lo && d <= hi))
+    if (end == v || *end || errno || !(d >= lo && d <= hi))
         return -1;
     *out = d;
     return 0;
 }
 
-#define ERR(...)                                                                                               \
-    do {                                                                                                       \
-        int k_ = snprintf(msg, msglen, "%s:%d: ", path, line);                                                 \
-        snprintf(msg + (k_ > 0 && (size_t)k_ < msglen ? k_ : 0), msglen - (k_ > 0 && (size_t)k_ < msglen ? (size_t)k_ : 0), \
-                 __VA_ARGS__);                                                                                 \
-        return -1;                                                                                             \
-    } while (0)
+static int whole(const char *v, double lo, double hi, double *out)
+{
+    return num(v, lo, hi, out) == 0 && *out == floor(*out) ? 0 : -1;
+}
 
 static int valid_name(const char *s)
 {
@@ -61,53 +107,279 @@ static int valid_name(const char *s)
     return 1;
 }
 
-static int check_modes(const char *v, char *bad, size_t n)
-{
-    char buf[128];
-    snprintf(buf, sizeof buf, "%s", v);
-    int count = 0;
-    for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-        ht_filter_mode m;
-        t = trim(t);
-        if (strcmp(t, "all") != 0 && ht_filter_mode_parse(t, &m) != 0) {
-            snprintf(bad, n, "%s", t);
-            return -1;
-        }
-        count++;
-    }
-    if (!count)
-        snprintf(bad, n, "(empty)");
-    return count ? 0 : -1;
-}
-
-/* Is key one of the space-separated words of known? (a whole word: "mode" is not "modes") */
 static int io_mode(const char *v) { return strcmp(v, "auto") == 0 || strcmp(v, "batched") == 0 || strcmp(v, "lcm") == 0; }
 
-static int known_key(const char *known, const char *key)
+/* The list as ht-filter --modes takes it (no spaces, each mode once, "all" alone), into out;
+ * -1 with the reason in why. */
+static int parse_modes(const char *v, char *out, size_t outlen, char *why, size_t whylen)
 {
-    size_t n = strlen(key);
-    for (const char *p = known; n && (p = strstr(p, key)); p += n)
-        if ((p == known || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0'))
-            return 1;
+    char buf[256];
+    if (strlen(v) >= sizeof buf) {
+        snprintf(why, whylen, "list too long");
+        return -1;
+    }
+    memcpy(buf, v, strlen(v) + 1);
+    int seen[HT_MODE_COUNT_] = {0}, count = 0, all = 0;
+    size_t used = 0;
+    out[0] = 0;
+    char *p = buf;
+    for (;;) {
+        char *comma = strchr(p, ',');
+        if (comma)
+            *comma = 0;
+        char *t = trim(p);
+        ht_filter_mode m;
+        if (!*t) {
+            snprintf(why, whylen, "empty mode in the list '%s' (a comma too many?)", v);
+            return -1;
+        }
+        if (strcmp(t, "all") == 0) {
+            all = 1;
+        } else if (ht_filter_mode_parse(t, &m) != 0) {
+            snprintf(why, whylen, "unknown filter mode '%s' (gmv, gmv-d, gmvdmk, gyro, robust, all)", t);
+            return -1;
+        } else if (seen[m]) {
+            snprintf(why, whylen, "filter mode '%s' listed twice", t);
+            return -1;
+        } else {
+            seen[m] = 1;
+        }
+        count++;
+        if (all && count > 1) {
+            snprintf(why, whylen, "'all' already lists every mode: give it alone or list the modes");
+            return -1;
+        }
+        int k = snprintf(out + used, outlen - used, "%s%s", used ? "," : "", t);
+        if (k < 0 || (size_t)k >= outlen - used) {
+            snprintf(why, whylen, "list too long (at most %zu characters)", outlen - 1);
+            return -1;
+        }
+        used += (size_t)k;
+        if (!comma)
+            break;
+        p = comma + 1;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------- keys */
+
+enum { S_LOG_DIR, S_MODES, S_LCM_URL, S_ROTATE_MB, S_ROTATE_S, S_DURATION_S, S_FLUSH_MS, S_DIAG_EVERY, S_VIEWER_PORT,
+       S_FILTER_IO, S_FILTER_BATCH_US, S_LOGGER_IO, S_N };
+static const char *const session_keys[S_N] = {"log_dir",    "modes",       "lcm_url",   "rotate_mb",
+                                              "rotate_s",   "duration_s",  "flush_ms",  "diag_every",
+                                              "viewer_port", "filter_io", "filter_batch_us", "logger_io"};
+#define SESSION_KNOWN                                                                                                   \
+    "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port filter_io filter_batch_us "     \
+    "logger_io"
+enum { K_PORT, K_SERIAL, K_RATE_HZ, K_BAUD, K_EMU_SOURCE, K_EMU_SEED, K_EMU_PHASE, K_N };
+static const char *const sensor_keys[K_N] = {"port", "serial", "rate_hz", "baud", "emulator_source", "emulator_seed",
+                                             "emulator_phase_s"};
+#define SENSOR_KNOWN "port serial rate_hz baud emulator_source emulator_seed emulator_phase_s"
+
+static int key_index(const char *const *keys, int n, const char *key)
+{
+    for (int i = 0; i < n; i++)
+        if (strcmp(keys[i], key) == 0)
+            return i;
+    return -1;
+}
+
+/* Copies a string value; an error (not a silent truncation) if it does not fit. */
+static int str_value(struct errs *e, int line, const char *sec, const char *key, const char *val, char *dst, size_t n)
+{
+    size_t len = strlen(val);
+    if (len >= n) {
+        err(e, line, "%s %s: too long (%zu characters, at most %zu)", sec, key, len, n - 1);
+        return -1;
+    }
+    memcpy(dst, val, len + 1);
+    return 0;
+}
+
+static void session_key(struct ht_session_cfg *c, struct errs *e, int line, int k, const char *val)
+{
+    const char *sec = "[session]";
+    double d;
+    char why[256];
+    switch (k) {
+    case S_LOG_DIR: str_value(e, line, sec, "log_dir", val, c->log_dir, sizeof c->log_dir); return;
+    case S_MODES: {
+        char out[sizeof c->modes];
+        if (parse_modes(val, out, sizeof out, why, sizeof why) != 0)
+            err(e, line, "[session] modes: %s", why);
+        else
+            memcpy(c->modes, out, sizeof out);
+        return;
+    }
+    case S_LCM_URL:
+        if (str_value(e, line, sec, "lcm_url", val, c->lcm_url, sizeof c->lcm_url) != 0)
+            return;
+        if (ht_lcm_url_check(val, why, sizeof why) != 0) {
+            err(e, line, "[session] lcm_url: %s", why);
+            c->lcm_url[0] = 0;
+        }
+        return;
+    case S_ROTATE_MB:
+        if (num(val, 0, 1e6, &d) || (d > 0 && d < 0.001))
+            break;
+        c->rotate_mb = d;
+        return;
+    case S_ROTATE_S:
+        if (num(val, 0, 1e7, &d) || (d > 0 && d < 0.1))
+            break;
+        c->rotate_s = d;
+        return;
+    case S_DURATION_S:
+        if (num(val, 0, 1e7, &d))
+            break;
+        c->duration_s = d;
+        return;
+    case S_FLUSH_MS:
+        if (whole(val, 1, 60000, &d))
+            break;
+        c->flush_ms = (int)d;
+        return;
+    case S_DIAG_EVERY:
+        if (whole(val, 0, 1e6, &d))
+            break;
+        c->diag_every = (int)d;
+        return;
+    case S_VIEWER_PORT:
+        if (whole(val, 0, 65535, &d))
+            break;
+        c->viewer_port = (int)d;
+        return;
+    case S_FILTER_IO:
+    case S_LOGGER_IO:
+        if (!io_mode(val))
+            break;
+        snprintf(k == S_FILTER_IO ? c->filter_io : c->logger_io, sizeof c->filter_io, "%s", val);
+        return;
+    case S_FILTER_BATCH_US:
+        if (num(val, 1, 100000, &d))
+            break;
+        c->filter_batch_us = d;
+        return;
+    }
+    static const char *const allowed[S_N] = {
+        [S_ROTATE_MB] = "0 = never, else 0.001..1000000 MiB", [S_ROTATE_S] = "0 = never, else 0.1..10000000 s",
+        [S_DURATION_S] = "0..10000000 s, 0 = until Ctrl-C",    [S_FLUSH_MS] = "a whole number in 1..60000",
+        [S_DIAG_EVERY] = "a whole number in 0..1000000",       [S_VIEWER_PORT] = "0 = off, else 1..65535",
+        [S_FILTER_IO] = "auto, batched or lcm",               [S_LOGGER_IO] = "auto, batched or lcm",
+        [S_FILTER_BATCH_US] = "1..100000 us"};
+    err(e, line, "[session] %s: invalid value '%s' (%s)", session_keys[k], val, allowed[k] ? allowed[k] : "?");
+}
+
+static void sensor_key(struct ht_sensor_cfg *s, struct errs *e, int line, int k, const char *val)
+{
+    char sec[80];
+    snprintf(sec, sizeof sec, "[sensor %s]", s->name);
+    double d;
+    switch (k) {
+    case K_PORT: str_value(e, line, sec, "port", val, s->port, sizeof s->port); return;
+    case K_SERIAL: str_value(e, line, sec, "serial", val, s->serial, sizeof s->serial); return;
+    case K_RATE_HZ:
+        if (num(val, 1, 1000, &d))
+            break;
+        s->rate_hz = d;
+        return;
+    case K_BAUD:
+        if (whole(val, 1, 1e7, &d) || ht_yost_baud_index((int)d) < 0)
+            break;
+        s->baud = (int)d;
+        return;
+    case K_EMU_SOURCE:
+        if (strcmp(val, "sim") != 0 && !(strncmp(val, "fiumargdb:", 10) == 0 && val[10]))
+            break;
+        if (str_value(e, line, sec, "emulator_source", val, s->emu_source, sizeof s->emu_source) == 0)
+            s->emu_source_line = line;
+        return;
+    case K_EMU_SEED:
+        if (whole(val, 0, 1e9, &d))
+            break;
+        s->emu_seed = (int)d;
+        return;
+    case K_EMU_PHASE:
+        if (num(val, 0, 1e6, &d))
+            break;
+        s->emu_phase_s = d;
+        return;
+    }
+    static const char *const allowed[K_N] = {
+        [K_RATE_HZ] = "1..1000 Hz", [K_BAUD] = HT_YOST_BAUD_TEXT, [K_EMU_SOURCE] = "sim or fiumargdb:FILE.csv",
+        [K_EMU_SEED] = "a whole number in 0..1000000000", [K_EMU_PHASE] = "0..1000000 s"};
+    err(e, line, "%s %s: invalid value '%s' (%s)", sec, sensor_keys[k], val, allowed[k] ? allowed[k] : "?");
+}
+
+/* ---------------------------------------------------------------- the file */
+
+int ht_session_cfg_check_bus(const struct ht_session_cfg *c, const char *url, char *msg, size_t msglen)
+{
+    if (ht_lcm_url_check(url, msg, msglen) != 0)
+        return -1;
+    const char *u = url && *url ? url : HT_LCM_DEFAULT_URL;
+    if (strncmp(u, "memq://", 7) == 0 || strncmp(u, "file://", 7) == 0) {
+        snprintf(msg, msglen, "'%s' reaches one process only: the session's processes need udpm://, mpudpm:// or tcpq://",
+                 u);
+        return -1;
+    }
+    const char *which = strcmp(c->filter_io, "batched") == 0   ? "filter_io"
+                        : strcmp(c->logger_io, "batched") == 0 ? "logger_io"
+                                                               : NULL;
+    if (which && strncmp(u, "udpm://", 7) != 0) {
+        snprintf(msg, msglen, "%s = batched needs a udpm:// URL (have '%s'): use auto or lcm", which, u);
+        return -1;
+    }
     return 0;
 }
 
 int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char *text, char *msg, size_t msglen)
 {
-    snprintf(c->text, sizeof c->text, "%s", text);
-    char *copy = strdup(text);
-    if (!copy) {
-        snprintf(msg, msglen, "out of memory");
-        return -1;
+    return ht_session_cfg_parse_n(c, path, text, strlen(text), msg, msglen);
+}
+
+int ht_session_cfg_parse_n(struct ht_session_cfg *c, const char *path, const char *text, size_t len, char *msg,
+                           size_t msglen)
+{
+    struct errs e = {.msg = msg, .cap = msglen, .path = path};
+    if (msg && msglen)
+        msg[0] = 0;
+    if (len >= sizeof c->text) {
+        err(&e, 0, "larger than %zu bytes (a session config is a few lines: is this the right file?)", sizeof c->text - 1);
+        return finish(&e);
     }
-    int line = 0, rc = 0;
+    memcpy(c->text, text, len);
+    c->text[len] = 0;
+    char *copy = malloc(len + 1);
+    if (!copy) {
+        err(&e, 0, "out of memory");
+        return finish(&e);
+    }
+    memcpy(copy, text, len);
+    copy[len] = 0;
+
+    /* where each key was first set, per section; a key set twice is an error */
+    int session_line = 0, session_key_line[S_N] = {0}, sensor_key_line[HT_CFG_MAX_SENSORS][K_N];
+    memset(sensor_key_line, 0, sizeof sensor_key_line);
+    struct ht_sensor_cfg scratch; /* a sensor section that is itself an error: its keys are still checked */
+    int scratch_key_line[K_N];
+    int lcm_url_line = 0;
+    enum { NONE, SESSION, SENSOR, SKIP } in = NONE;
     struct ht_sensor_cfg *sec = NULL;
-    int in_session = 0;
-    for (char *ln = copy, *next; ln && *ln; ln = next) {
-        next = strchr(ln, '\n');
-        if (next)
-            *next++ = 0;
+    int *sec_key_line = NULL;
+    int line = 0;
+    for (size_t pos = 0; pos < len;) {
+        char *ln = copy + pos;
+        char *nl = memchr(ln, '\n', len - pos);
+        size_t n = nl ? (size_t)(nl - ln) : len - pos;
+        pos += n + 1;
         line++;
+        ln[n] = 0;
+        if (strlen(ln) != n) {
+            err(&e, line, "NUL byte at column %zu (not a text file?)", strlen(ln) + 1);
+            continue;
+        }
         char *hash = strchr(ln, '#');
         if (hash)
             *hash = 0;
@@ -115,171 +387,157 @@ int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char 
         if (!*s)
             continue;
         if (*s == '[') {
-            char *e = strchr(s, ']');
-            if (!e || *trim(e + 1)) {
-                rc = -1;
-                snprintf(msg, msglen, "%s:%d: malformed section header '%s'", path, line, s);
-                break;
+            char *end = strchr(s, ']');
+            if (!end || *trim(end + 1)) {
+                err(&e, line, "malformed section header '%s' (expected [session] or [sensor NAME])", s);
+                in = SKIP;
+                continue;
             }
-            *e = 0;
+            *end = 0;
             char *name = trim(s + 1);
-            in_session = 0;
-            sec = NULL;
             if (strcmp(name, "session") == 0) {
-                in_session = 1;
-            } else if (strncmp(name, "sensor", 6) == 0 && isspace((unsigned char)name[6])) {
-                char *sn = trim(name + 6);
-                if (!valid_name(sn)) {
-                    rc = -1;
-                    snprintf(msg, msglen, "%s:%d: sensor name '%s': use letters, digits and _ (max 40)", path, line, sn);
-                    break;
-                }
-                for (int i = 0; i < c->n_sensors; i++)
-                    if (strcasecmp(c->sensors[i].name, sn) == 0) {
-                        rc = -1;
-                        snprintf(msg, msglen, "%s:%d: sensor '%s' defined twice (first on line %d)", path, line, sn,
-                                 c->sensors[i].line);
-                        break;
-                    }
-                if (rc)
-                    break;
-                if (c->n_sensors == HT_CFG_MAX_SENSORS) {
-                    rc = -1;
-                    snprintf(msg, msglen, "%s:%d: more than %d sensors", path, line, HT_CFG_MAX_SENSORS);
-                    break;
-                }
-                sec = &c->sensors[c->n_sensors++];
-                memset(sec, 0, sizeof *sec);
-                for (size_t i = 0; sn[i] && i < sizeof sec->name - 1; i++)
-                    sec->name[i] = (char)toupper((unsigned char)sn[i]);
-                sec->rate_hz = 100;
-                sec->baud = 115200;
-                snprintf(sec->emu_source, sizeof sec->emu_source, "sim");
-                sec->emu_seed = c->n_sensors;
-                sec->line = line;
-            } else {
-                rc = -1;
-                snprintf(msg, msglen, "%s:%d: unknown section [%s] (expected [session] or [sensor NAME])", path, line,
-                         name);
-                break;
+                if (session_line)
+                    err(&e, line, "section [session] given twice (first on line %d)", session_line);
+                else
+                    session_line = line;
+                in = SESSION;
+                continue;
             }
+            if (!(strncmp(name, "sensor", 6) == 0 && isspace((unsigned char)name[6]))) {
+                err(&e, line, "unknown section [%s] (expected [session] or [sensor NAME])", name);
+                in = SKIP;
+                continue;
+            }
+            char *sn = trim(name + 6);
+            in = SENSOR;
+            sec = &scratch;
+            sec_key_line = scratch_key_line;
+            memset(&scratch, 0, sizeof scratch);
+            memset(scratch_key_line, 0, sizeof scratch_key_line);
+            int dup = 0;
+            for (int i = 0; i < c->n_sensors && !dup; i++)
+                if (strcasecmp(c->sensors[i].name, sn) == 0) {
+                    err(&e, line, "sensor '%s' defined twice (first on line %d)", sn, c->sensors[i].line);
+                    dup = 1;
+                }
+            if (!valid_name(sn))
+                err(&e, line, "sensor name '%s': use letters, digits and _ (max 40)", sn);
+            else if (!dup && c->n_sensors == HT_CFG_MAX_SENSORS)
+                err(&e, line, "more than %d sensors", HT_CFG_MAX_SENSORS);
+            else if (!dup) {
+                sec_key_line = sensor_key_line[c->n_sensors];
+                sec = &c->sensors[c->n_sensors++];
+            }
+            memset(sec, 0, sizeof *sec);
+            for (size_t i = 0; sn[i] && i < sizeof sec->name - 1; i++)
+                sec->name[i] = (char)toupper((unsigned char)sn[i]);
+            sec->rate_hz = 100;
+            sec->baud = 115200;
+            snprintf(sec->emu_source, sizeof sec->emu_source, "sim");
+            sec->emu_seed = c->n_sensors;
+            sec->line = line;
             continue;
         }
+        if (in == SKIP)
+            continue; /* the keys of a section that is already an error */
         char *eq = strchr(s, '=');
         if (!eq) {
-            rc = -1;
-            snprintf(msg, msglen, "%s:%d: expected 'key = value', got '%s'", path, line, s);
-            break;
+            err(&e, line, "expected 'key = value', got '%s'", s);
+            continue;
         }
         *eq = 0;
         char *key = trim(s), *val = trim(eq + 1);
-        double d;
-        char bad[64];
-        if (!in_session && !sec) {
-            rc = -1;
-            snprintf(msg, msglen, "%s:%d: key '%s' outside a section", path, line, key);
-            break;
+        if (in == NONE) {
+            err(&e, line, "key '%s' outside a section (put it under [session] or [sensor NAME])", key);
+            continue;
         }
-        if (in_session) {
-            if (strcmp(key, "log_dir") == 0)
-                snprintf(c->log_dir, sizeof c->log_dir, "%s", val);
-            else if (strcmp(key, "modes") == 0) {
-                if (check_modes(val, bad, sizeof bad)) {
-                    rc = -1;
-                    snprintf(msg, msglen, "%s:%d: modes: unknown filter mode '%s' (gmv, gmv-d, gmvdmk, gyro, robust, all)",
-                             path, line, bad);
-                    break;
-                }
-                snprintf(c->modes, sizeof c->modes, "%s", val);
-            } else if (strcmp(key, "lcm_url") == 0)
-                snprintf(c->lcm_url, sizeof c->lcm_url, "%s", val);
-            else if (strcmp(key, "rotate_mb") == 0 && !num(val, 0, 1e6, &d))
-                c->rotate_mb = d;
-            else if (strcmp(key, "rotate_s") == 0 && !num(val, 0, 1e7, &d))
-                c->rotate_s = d;
-            else if (strcmp(key, "duration_s") == 0 && !num(val, 0, 1e7, &d))
-                c->duration_s = d;
-            else if (strcmp(key, "flush_ms") == 0 && !num(val, 1, 60000, &d))
-                c->flush_ms = (int)d;
-            else if (strcmp(key, "diag_every") == 0 && !num(val, 0, 1e6, &d))
-                c->diag_every = (int)d;
-            else if (strcmp(key, "viewer_port") == 0 && !num(val, 0, 65535, &d) && d == (int)d)
-                c->viewer_port = (int)d;
-            else if (strcmp(key, "filter_io") == 0 && io_mode(val))
-                snprintf(c->filter_io, sizeof c->filter_io, "%s", val);
-            else if (strcmp(key, "logger_io") == 0 && io_mode(val))
-                snprintf(c->logger_io, sizeof c->logger_io, "%s", val);
-            else if (strcmp(key, "filter_batch_us") == 0 && !num(val, 1, 100000, &d))
-                c->filter_batch_us = d;
-            else {
-                rc = -1;
-                const char *known = "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port "
-                                    "filter_io filter_batch_us logger_io";
-                if (known_key(known, key))
-                    snprintf(msg, msglen, "%s:%d: [session] %s: invalid value '%s'", path, line, key, val);
-                else
-                    snprintf(msg, msglen, "%s:%d: [session]: unknown key '%s' (known: %s)", path, line, key, known);
-                break;
-            }
+        char secname[80] = "[session]";
+        if (in == SENSOR)
+            snprintf(secname, sizeof secname, "[sensor %s]", sec->name);
+        int k = in == SESSION ? key_index(session_keys, S_N, key) : key_index(sensor_keys, K_N, key);
+        if (k < 0) {
+            err(&e, line, "%s: unknown key '%s' (known: %s)", secname, key, in == SESSION ? SESSION_KNOWN : SENSOR_KNOWN);
+            continue;
+        }
+        int *first = in == SESSION ? &session_key_line[k] : &sec_key_line[k];
+        if (*first) {
+            err(&e, line, "%s %s: given twice (first on line %d)", secname, key, *first);
+            continue;
+        }
+        *first = line;
+        if (!*val) {
+            err(&e, line, "%s %s: no value", secname, key);
+            continue;
+        }
+        if (in == SESSION) {
+            if (k == S_LCM_URL)
+                lcm_url_line = line;
+            session_key(c, &e, line, k, val);
         } else {
-            if (strcmp(key, "port") == 0)
-                snprintf(sec->port, sizeof sec->port, "%s", val);
-            else if (strcmp(key, "serial") == 0)
-                snprintf(sec->serial, sizeof sec->serial, "%s", val);
-            else if (strcmp(key, "rate_hz") == 0 && !num(val, 1, 1000, &d))
-                sec->rate_hz = d;
-            else if (strcmp(key, "baud") == 0 && !num(val, 1200, 921600, &d))
-                sec->baud = (int)d;
-            else if (strcmp(key, "emulator_source") == 0 &&
-                     (strcmp(val, "sim") == 0 || strncmp(val, "fiumargdb:", 10) == 0))
-                snprintf(sec->emu_source, sizeof sec->emu_source, "%s", val);
-            else if (strcmp(key, "emulator_seed") == 0 && !num(val, 0, 1e9, &d))
-                sec->emu_seed = (int)d;
-            else if (strcmp(key, "emulator_phase_s") == 0 && !num(val, 0, 1e6, &d))
-                sec->emu_phase_s = d;
-            else {
-                rc = -1;
-                const char *known = "port serial rate_hz baud emulator_source emulator_seed emulator_phase_s";
-                if (known_key(known, key))
-                    snprintf(msg, msglen, "%s:%d: [sensor %s] %s: invalid value '%s'", path, line, sec->name, key, val);
-                else
-                    snprintf(msg, msglen, "%s:%d: [sensor %s]: unknown key '%s' (known: %s)", path, line, sec->name,
-                             key, known);
-                break;
-            }
+            sensor_key(sec, &e, line, k, val);
         }
     }
     free(copy);
-    if (rc)
-        return rc;
-    line = 0;
-    if (c->n_sensors == 0)
-        ERR("no [sensor NAME] section: nothing to run");
+
+    if (c->n_sensors == 0 && e.n == 0)
+        err(&e, 0, "no [sensor NAME] section: nothing to run");
+    char why[512];
+    if (c->lcm_url[0] && ht_session_cfg_check_bus(c, c->lcm_url, why, sizeof why) != 0)
+        err(&e, lcm_url_line, "[session] lcm_url: %s", why);
     for (int i = 0; i < c->n_sensors; i++) {
-        line = c->sensors[i].line;
-        if (!c->sensors[i].port[0])
-            ERR("[sensor %s]: key 'port' is required (a path, auto or emulator)", c->sensors[i].name);
-        if (c->sensors[i].serial[0] && strcmp(c->sensors[i].port, "auto") != 0)
-            ERR("[sensor %s]: 'serial' only applies with port = auto", c->sensors[i].name);
+        const struct ht_sensor_cfg *s = &c->sensors[i];
+        const int *kl = sensor_key_line[i];
+        int emu = strcmp(s->port, "emulator") == 0;
+        if (!kl[K_PORT])
+            err(&e, s->line, "[sensor %s] port: required (a path, auto or emulator)", s->name);
+        if (kl[K_SERIAL] && s->port[0] && strcmp(s->port, "auto") != 0)
+            err(&e, kl[K_SERIAL], "[sensor %s] serial: only applies with port = auto", s->name);
+        for (int k = K_EMU_SOURCE; k <= K_EMU_PHASE; k++)
+            if (kl[k] && s->port[0] && !emu)
+                err(&e, kl[k], "[sensor %s] %s: only applies with port = emulator", s->name, sensor_keys[k]);
     }
-    return 0;
+    return finish(&e);
 }
 
 int ht_session_cfg_load(struct ht_session_cfg *c, const char *path, char *msg, size_t msglen)
 {
+    struct errs e = {.msg = msg, .cap = msglen, .path = path};
+    if (msg && msglen)
+        msg[0] = 0;
     FILE *f = fopen(path, "r");
     if (!f) {
-        snprintf(msg, msglen, "%s: %s", path, strerror(errno));
-        return -1;
+        err(&e, 0, "%s", strerror(errno));
+        return finish(&e);
     }
-    static char buf[16384];
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    buf[n] = 0;
-    int big = !feof(f);
+    struct stat st;
+    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        fclose(f);
+        err(&e, 0, "is a directory, not a config file");
+        return finish(&e);
+    }
+    static char buf[sizeof c->text + 1];
+    size_t n = fread(buf, 1, sizeof buf, f);
+    int rerr = ferror(f) ? errno : 0;
     fclose(f);
-    if (big) {
-        snprintf(msg, msglen, "%s: larger than %zu bytes", path, sizeof buf - 1);
-        return -1;
+    if (rerr) {
+        err(&e, 0, "%s", strerror(rerr));
+        return finish(&e);
     }
-    return ht_session_cfg_parse(c, path, buf, msg, msglen);
+    /* the file's own errors, then what it names (the emulator's recordings): all of them */
+    e.n = ht_session_cfg_parse_n(c, path, buf, n, msg, msglen);
+    e.used = msg && msglen ? strlen(msg) : 0;
+    if (e.used && strstr(msg, " more error") && strstr(msg, " not shown"))
+        return e.n; /* msg is already full */
+    for (int i = 0; i < c->n_sensors; i++) {
+        const struct ht_sensor_cfg *s = &c->sensors[i];
+        if (strcmp(s->port, "emulator") != 0 || strncmp(s->emu_source, "fiumargdb:", 10) != 0)
+            continue;
+        const char *file = s->emu_source + 10;
+        struct stat fs;
+        if (stat(file, &fs) != 0 || access(file, R_OK) != 0)
+            err(&e, s->emu_source_line, "[sensor %s] emulator_source: cannot read '%s': %s", s->name, file, strerror(errno));
+        else if (!S_ISREG(fs.st_mode))
+            err(&e, s->emu_source_line, "[sensor %s] emulator_source: '%s' is not a file", s->name, file);
+    }
+    return finish(&e);
 }

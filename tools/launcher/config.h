@@ -19,7 +19,7 @@
  *   port = /dev/ttyACM0         # a path, "auto" (USB vendor 0x2476) or "emulator"
  *   serial = 0012AB34           # with port = auto: pick by USB serial
  *   rate_hz = 100
- *   baud = 115200
+ *   baud = 115200               # 9600, 19200, 38400, 57600, 115200, 230400, 460800 or 921600
  *   emulator_source = sim       # with port = emulator: sim or fiumargdb:FILE.csv
  *   emulator_seed = 1
  *   emulator_phase_s = 0
@@ -40,7 +40,8 @@ struct ht_sensor_cfg {
     char emu_source[512];
     int emu_seed;
     double emu_phase_s;
-    int line;
+    int line;             /* of the [sensor NAME] header */
+    int emu_source_line;  /* of emulator_source, 0 if not given */
 };
 
 struct ht_session_cfg {
@@ -59,8 +60,21 @@ struct ht_session_cfg {
 };
 
 void ht_session_cfg_default(struct ht_session_cfg *c);
-/* 0 ok; -1 with "FILE:LINE: message" in msg. */
+
+/* Parses text[0..len) (a NUL byte in it is an error, not the end). Every error is reported, one per
+ * line of msg ("FILE:LINE: [section] key: message"; when msg is full, a last line says how many more
+ * there were). Returns the number of errors: 0 = valid. Pure: no I/O. */
+int ht_session_cfg_parse_n(struct ht_session_cfg *c, const char *path, const char *text, size_t len, char *msg,
+                           size_t msglen);
+/* The same on a C string. */
 int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char *text, char *msg, size_t msglen);
+/* Can the session's processes talk over url (what lcm_url or $LCM_DEFAULT_URL gives them)? Checks it
+ * (ht_lcm_url_check), refuses memq:// and file:// (one process only) and filter_io/logger_io =
+ * batched on anything but udpm://. 0, or -1 with the reason in msg. Pure. */
+int ht_session_cfg_check_bus(const struct ht_session_cfg *c, const char *url, char *msg, size_t msglen);
+/* Reads the file (a regular file, at most sizeof c->text - 1 bytes), parses it, then checks what
+ * the file names: every emulator_source = fiumargdb:FILE must be a readable file. Returns the
+ * number of errors as ht_session_cfg_parse_n (a file that cannot be read: 1). */
 int ht_session_cfg_load(struct ht_session_cfg *c, const char *path, char *msg, size_t msglen);
 
 #endif

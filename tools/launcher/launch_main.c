@@ -3,7 +3,16 @@
  *   ht-launch demo [options]   the same with two emulated sensors, HAND and INDEX
  *   ht-launch check CONFIG     validate a config and print the plan
  * A child that dies is restarted with backoff; Ctrl-C (SIGINT/SIGTERM) stops
- * all cleanly: drivers first, the logger last, so the log keeps everything. */
+ * all cleanly: drivers first, the logger last, so the log keeps everything.
+ *
+ * Supervision policy (every decision is a line on stderr, a summary at the end):
+ *  - a child that exits or is killed is restarted after a backoff: 0.25 s, doubling at each
+ *    restart up to 10 s; a child that had run 30 s or more starts over at 0.25 s;
+ *  - it is not restarted, and the session stops (exit 1), when it exits with status 2 (bad
+ *    usage or configuration; the driver: not a Yost sensor) or 127 (cannot be executed),
+ *    or when it died within 30 s of its start GIVE_UP_AFTER times in a row (a crash loop);
+ *  - exit status: 0 after Ctrl-C / SIGTERM / duration_s, restarts or not; 1 when the session
+ *    stopped because a child could not run; 2 for a bad option or configuration. */
 #include <errno.h>
 #include <getopt.h>
 #include <limits.h>
@@ -24,6 +33,10 @@
 
 #define MAX_CHILDREN (2 * HT_CFG_MAX_SENSORS + 4)
 #define MAX_ARGS 40
+#define BACKOFF_FIRST_MS 250
+#define BACKOFF_MAX_MS 10000
+#define HEALTHY_US 30000000 /* a child that ran this long starts its backoff over */
+#define GIVE_UP_AFTER 8     /* deaths in a row, each within HEALTHY_US of the start */
 
 enum role { ROLE_EMULATOR = 0, ROLE_LOGGER = 1, ROLE_FILTER = 2, ROLE_DRIVER = 3, ROLE_VIEWER = 4 };
 
@@ -35,8 +48,10 @@ struct child {
     char store[MAX_ARGS][600];
     pid_t pid;
     int restarts;
+    int quick_deaths; /* in a row, each within HEALTHY_US of its start */
     int64_t started_us, restart_at_us;
     int backoff_ms;
+    char last_exit[64]; /* "exit status 1", "signal 9 (Killed)"; "" if it never died */
     char wait_path[600]; /* start only once this exists (emulator pty link) */
 };
 
@@ -52,7 +67,7 @@ static struct child *add_child(const char *name, enum role role, const char *exe
     memset(c, 0, sizeof *c);
     snprintf(c->name, sizeof c->name, "%s", name);
     c->role = role;
-    c->backoff_ms = 250;
+    c->backoff_ms = BACKOFF_FIRST_MS;
     snprintf(c->store[0], sizeof c->store[0], "%s/%s", g_bindir, exe);
     c->argv[c->argc] = c->store[c->argc];
     c->argc++;
@@ -91,8 +106,8 @@ static void write_state(void)
         return;
     fprintf(f, "{\"launcher_pid\": %d, \"children\": [", (int)getpid());
     for (int i = 0; i < g_n; i++)
-        fprintf(f, "%s{\"name\": \"%s\", \"pid\": %d, \"restarts\": %d}", i ? ", " : "", g_ch[i].name,
-                (int)g_ch[i].pid, g_ch[i].restarts);
+        fprintf(f, "%s{\"name\": \"%s\", \"pid\": %d, \"restarts\": %d, \"last_exit\": \"%s\"}", i ? ", " : "",
+                g_ch[i].name, (int)g_ch[i].pid, g_ch[i].restarts, g_ch[i].last_exit);
     fprintf(f, "]}\n");
     fclose(f);
     rename(tmp, g_state_file);
@@ -117,9 +132,20 @@ static int start_child(struct child *c)
     }
     c->pid = pid;
     c->started_us = ht_mono_us();
-    HT_INFO("started %s (pid %d)", c->name, (int)pid);
+    if (c->restarts)
+        HT_INFO("started %s (pid %d), restart %d", c->name, (int)pid, c->restarts);
+    else
+        HT_INFO("started %s (pid %d)", c->name, (int)pid);
     write_state();
     return 0;
+}
+
+static void describe_status(int st, char *out, size_t n)
+{
+    if (WIFSIGNALED(st))
+        snprintf(out, n, "signal %d (%s)", WTERMSIG(st), strsignal(WTERMSIG(st)));
+    else
+        snprintf(out, n, "exit status %d", WIFEXITED(st) ? WEXITSTATUS(st) : -1);
 }
 
 static void stop_child(struct child *c)
@@ -129,9 +155,19 @@ static void stop_child(struct child *c)
     kill(c->pid, SIGTERM);
     int64_t end = ht_mono_us() + 5000000;
     int st;
+    char how[64];
     while (ht_mono_us() < end) {
         pid_t r = waitpid(c->pid, &st, WNOHANG);
-        if (r == c->pid || (r < 0 && errno == ECHILD)) {
+        if (r == c->pid) {
+            describe_status(st, how, sizeof how);
+            if (WIFEXITED(st) && WEXITSTATUS(st) == 0)
+                HT_INFO("stopped %s (pid %d): %s", c->name, (int)c->pid, how);
+            else
+                HT_WARN("stopped %s (pid %d): %s", c->name, (int)c->pid, how);
+            c->pid = 0;
+            return;
+        }
+        if (r < 0 && errno == ECHILD) {
             c->pid = 0;
             return;
         }
@@ -140,6 +176,7 @@ static void stop_child(struct child *c)
     HT_WARN("%s did not stop within 5 s: SIGKILL", c->name);
     kill(c->pid, SIGKILL);
     waitpid(c->pid, &st, 0);
+    HT_WARN("stopped %s (pid %d) with SIGKILL", c->name, (int)c->pid);
     c->pid = 0;
 }
 
@@ -211,57 +248,107 @@ static void print_plan(void)
     }
 }
 
-static int supervise(double duration_s)
+/* A child died with status st: restart it later (0), or stop the session (1). */
+static int child_died(struct child *c, int st, const char *session_dir)
 {
+    pid_t pid = c->pid;
+    c->pid = 0;
+    int64_t ran = ht_mono_us() - c->started_us;
+    describe_status(st, c->last_exit, sizeof c->last_exit);
+    if (ran >= HEALTHY_US) { /* it had been healthy: start the backoff over */
+        c->backoff_ms = BACKOFF_FIRST_MS;
+        c->quick_deaths = 0;
+    } else {
+        c->quick_deaths++;
+    }
+    int code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    if (code == 2 || code == 127) {
+        HT_ERROR("%s (pid %d) %s after %.2f s (%s; its messages are above): not restarting it; stopping the session",
+                 c->name, (int)pid, c->last_exit, (double)ran * 1e-6,
+                 code == 2 ? "a bad option or configuration, or a device it cannot use" : "it cannot be executed");
+        return 1;
+    }
+    if (c->quick_deaths >= GIVE_UP_AFTER) {
+        HT_ERROR("%s (pid %d) %s after %.2f s: it died %d times in a row within %d s of its start; giving up on it and "
+                 "stopping the session",
+                 c->name, (int)pid, c->last_exit, (double)ran * 1e-6, c->quick_deaths, HEALTHY_US / 1000000);
+        return 1;
+    }
+    HT_WARN("%s (pid %d) %s after %.2f s; restarting in %d ms (restart %d; the backoff doubles up to %d s)", c->name,
+            (int)pid, c->last_exit, (double)ran * 1e-6, c->backoff_ms, c->restarts + 1, BACKOFF_MAX_MS / 1000);
+    if (c->role == ROLE_LOGGER)
+        HT_WARN("the logger restarts: the session log continues in a new file in %s (the next rotation index)",
+                session_dir);
+    c->restart_at_us = ht_mono_us() + (int64_t)c->backoff_ms * 1000;
+    c->backoff_ms = c->backoff_ms * 2 > BACKOFF_MAX_MS ? BACKOFF_MAX_MS : c->backoff_ms * 2;
+    return 0;
+}
+
+static void summary(const char *session_dir)
+{
+    int total = 0;
     for (int i = 0; i < g_n; i++)
+        total += g_ch[i].restarts;
+    if (!total) {
+        HT_INFO("summary: no child was restarted");
+        return;
+    }
+    HT_WARN("summary: %d restart%s", total, total == 1 ? "" : "s");
+    for (int i = 0; i < g_n; i++) {
+        const struct child *c = &g_ch[i];
+        if (!c->restarts)
+            continue;
+        if (c->role == ROLE_LOGGER)
+            HT_WARN("summary: %s restarted %d time%s (last death: %s); the session log continues in a new file "
+                    "after each restart, in %s",
+                    c->name, c->restarts, c->restarts == 1 ? "" : "s", c->last_exit, session_dir);
+        else
+            HT_WARN("summary: %s restarted %d time%s (last death: %s)", c->name, c->restarts,
+                    c->restarts == 1 ? "" : "s", c->last_exit);
+    }
+}
+
+static int supervise(double duration_s, const char *session_dir)
+{
+    int failed = 0;
+    for (int i = 0; i < g_n && !failed; i++)
         if (start_child(&g_ch[i]) != 0)
-            return 1;
+            failed = 1;
     int64_t t0 = ht_mono_us();
-    while (!ht_stop_requested) {
+    while (!ht_stop_requested && !failed) {
         if (duration_s > 0 && ht_mono_us() - t0 > (int64_t)(duration_s * 1e6))
             break;
         int st;
         pid_t pid;
-        while ((pid = waitpid(-1, &st, WNOHANG)) > 0) {
-            for (int i = 0; i < g_n; i++) {
-                struct child *c = &g_ch[i];
-                if (c->pid != pid)
-                    continue;
-                c->pid = 0;
-                int64_t ran = ht_mono_us() - c->started_us;
-                if (ran > 30000000)
-                    c->backoff_ms = 250; /* it had been healthy: start the backoff over */
-                if (WIFEXITED(st) && WEXITSTATUS(st) == 2) {
-                    HT_ERROR("%s exited 2 (bad option or configuration): not restarting; stopping the session",
-                             c->name);
-                    ht_stop_requested = 1;
+        while (!failed && (pid = waitpid(-1, &st, WNOHANG)) > 0)
+            for (int i = 0; i < g_n; i++)
+                if (g_ch[i].pid == pid) {
+                    failed = child_died(&g_ch[i], st, session_dir);
+                    write_state();
                     break;
                 }
-                HT_WARN("%s (pid %d) %s %d; restarting in %d ms", c->name, (int)pid,
-                        WIFSIGNALED(st) ? "killed by signal" : "exited with status",
-                        WIFSIGNALED(st) ? WTERMSIG(st) : WEXITSTATUS(st), c->backoff_ms);
-                c->restart_at_us = ht_mono_us() + (int64_t)c->backoff_ms * 1000;
-                c->backoff_ms = c->backoff_ms * 2 > 10000 ? 10000 : c->backoff_ms * 2;
-            }
-        }
-        for (int i = 0; i < g_n && !ht_stop_requested; i++) {
+        for (int i = 0; i < g_n && !ht_stop_requested && !failed; i++) {
             struct child *c = &g_ch[i];
             if (c->pid == 0 && c->restart_at_us && ht_mono_us() >= c->restart_at_us) {
                 c->restart_at_us = 0;
                 c->restarts++;
-                start_child(c);
+                if (start_child(c) != 0)
+                    failed = 1;
             }
         }
         usleep(20000);
     }
-    HT_INFO("stopping the session");
+    HT_INFO("stopping the session%s", failed ? " (a child could not run)" : "");
     const enum role order[] = {ROLE_DRIVER, ROLE_EMULATOR, ROLE_VIEWER, ROLE_FILTER, ROLE_LOGGER};
     for (int r = 0; r < 5; r++)
         for (int i = 0; i < g_n; i++)
             if (g_ch[i].role == order[r])
                 stop_child(&g_ch[i]);
     write_state();
-    return 0;
+    summary(session_dir);
+    if (failed)
+        HT_ERROR("the session stopped because a child could not run (see above)");
+    return failed;
 }
 
 static void usage(FILE *f)
@@ -270,8 +357,12 @@ static void usage(FILE *f)
                "       ht-launch check CONFIG\n"
                "       ht-launch demo [--seconds S] [--session-dir DIR] [--modes LIST] [--rate HZ] [--viewer-port N]\n"
                "Starts drivers (or emulators), the filter and the logger as separate processes,\n"
-               "restarts a child that dies (with backoff) and stops all cleanly on Ctrl-C.\n"
-               "The session directory gets the log (<id>.lcm), launcher.json and the effective config.\n");
+               "restarts a child that dies (backoff 0.25 s doubling to 10 s) and stops all cleanly on\n"
+               "Ctrl-C (drivers first, the logger last). A child that exits 2 (bad usage) or 127 (cannot\n"
+               "run), or dies within 30 s of its start 8 times in a row, is not restarted: the session stops.\n"
+               "The session directory gets the log (<id>.lcm), launcher.json and the effective config.\n"
+               "Exit: 0 after Ctrl-C/SIGTERM or the duration (restarts or not), 1 the session stopped because\n"
+               "a child could not run, 2 bad option or configuration (every error is listed).\n");
 }
 
 int main(int argc, char **argv)
@@ -303,9 +394,12 @@ int main(int argc, char **argv)
                                          {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
     optind = 2;
     double viewer_port = 8642;
+    const char *demo_only = NULL; /* a demo option given to run or check */
     int c;
     while ((c = getopt_long(argc, argv, "d:t:m:r:vqh", opts, NULL)) != -1) {
         char *end = NULL;
+        if (strchr("tmrV", c))
+            demo_only = c == 't' ? "--seconds" : c == 'm' ? "--modes" : c == 'r' ? "--rate" : "--viewer-port";
         switch (c) {
         case 'd': session_dir = optarg; break;
         case 't': seconds = strtod(optarg, &end); break;
@@ -322,19 +416,29 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    char msg[1024];
+    static char msg[16384];
     static char demo_cfg[4096];
+    int nerr = 0;
     if (strcmp(cmd, "run") == 0 || strcmp(cmd, "check") == 0) {
         if (optind >= argc) {
             HT_ERROR("%s: CONFIG file expected", cmd);
             return 2;
         }
-        cfg_path = argv[optind];
-        if (ht_session_cfg_load(&cfg, cfg_path, msg, sizeof msg) != 0) {
-            HT_ERROR("%s", msg);
+        if (optind + 1 < argc) {
+            HT_ERROR("%s: one CONFIG file only (unexpected '%s')", cmd, argv[optind + 1]);
             return 2;
         }
+        if (demo_only) {
+            HT_ERROR("%s applies to demo only (run and check take it from the config)", demo_only);
+            return 2;
+        }
+        cfg_path = argv[optind];
+        nerr = ht_session_cfg_load(&cfg, cfg_path, msg, sizeof msg);
     } else if (strcmp(cmd, "demo") == 0) {
+        if (optind < argc) {
+            HT_ERROR("demo: unexpected argument '%s' (try --help)", argv[optind]);
+            return 2;
+        }
         if (!(seconds > 0) || !(rate >= 1 && rate <= 1000)) {
             HT_ERROR("demo: --seconds must be > 0 and --rate in 1..1000");
             return 2;
@@ -344,16 +448,27 @@ int main(int argc, char **argv)
                  "[sensor HAND]\nport = emulator\nrate_hz = %g\nemulator_seed = 1\n"
                  "[sensor INDEX]\nport = emulator\nrate_hz = %g\nemulator_seed = 2\nemulator_phase_s = 0.37\n",
                  modes ? modes : "robust,gmv,gmv-d,gmvdmk", seconds, viewer_port, rate, rate);
-        if (ht_session_cfg_parse(&cfg, "(demo)", demo_cfg, msg, sizeof msg) != 0) {
-            HT_ERROR("%s", msg);
-            return 2;
-        }
+        nerr = ht_session_cfg_parse(&cfg, "(demo)", demo_cfg, msg, sizeof msg);
     } else {
         HT_ERROR("unknown command '%s' (run, check, demo)", cmd);
         return 2;
     }
-    if (cfg.lcm_url[0])
+    if (nerr) {
+        for (char *line = msg, *nl; line && *line; line = nl) {
+            if ((nl = strchr(line, '\n')))
+                *nl++ = 0;
+            HT_ERROR("%s", line);
+        }
+        HT_ERROR("%s: %d error%s: nothing started", cfg_path ? cfg_path : "(demo)", nerr, nerr == 1 ? "" : "s");
+        return 2;
+    }
+    if (cfg.lcm_url[0]) {
         setenv("LCM_DEFAULT_URL", cfg.lcm_url, 1);
+    } else if (ht_session_cfg_check_bus(&cfg, ht_lcm_url(NULL), msg, sizeof msg) != 0) {
+        HT_ERROR("%s (no lcm_url in the config): %s", getenv("LCM_DEFAULT_URL") ? "$LCM_DEFAULT_URL" : "the default URL",
+                 msg);
+        return 2;
+    }
     char sid[64], dir[PATH_MAX];
     time_t now = time(NULL);
     struct tm tm;
@@ -365,6 +480,14 @@ int main(int argc, char **argv)
     else
         snprintf(dir, sizeof dir, "%s/%s", cfg.log_dir, sid);
     build_plan(&cfg, dir, sid, NULL);
+    int missing = 0;
+    for (int i = 0; i < g_n; i++)
+        if (access(g_ch[i].argv[0], X_OK) != 0) {
+            HT_ERROR("%s: cannot run %s: %s (not built? ./ht build)", g_ch[i].name, g_ch[i].argv[0], strerror(errno));
+            missing = 1;
+        }
+    if (missing)
+        return 1;
     if (strcmp(cmd, "check") == 0) {
         fprintf(stderr, "%s: valid; %d sensor(s); would run:\n", cfg_path, cfg.n_sensors);
         print_plan();
@@ -396,7 +519,7 @@ int main(int argc, char **argv)
         HT_INFO("live 3D view: http://127.0.0.1:%d/", cfg.viewer_port);
     print_plan();
     ht_install_stop_handler();
-    int rc = supervise(cfg.duration_s);
+    int rc = supervise(cfg.duration_s, dir);
     printf("%s\n", dir); /* for scripts: where the session went */
     return rc;
 }
