@@ -370,8 +370,10 @@ int main(int argc, char **argv)
         HT_ERROR("need --link PATH; probabilities in [0,1] (try --help)");
         return 2;
     }
-    if (ht_lcm_url_usage(r->o.lcm_url, "--lcm-url"))
+    if (ht_lcm_url_usage(r->o.lcm_url, "--lcm-url")) {
+        free(r);
         return 2;
+    }
     if (strncmp(r->o.source, "fiumargdb:", 10) == 0) {
         char msg[512];
         if (ht_dataset_load(r->o.source + 10, HT_DATASET_FIUMARGDB, &r->rows, &r->n_rows, msg, sizeof msg) !=
