@@ -20,8 +20,9 @@ const char *ht_lcm_url(const char *url);
  * one of liblcm's providers: udpm (checked in full by ht_udpm_parse_url: an IPv4 multicast group,
  * port 1..65535, ttl 0..255, only ttl and recv_buf_size), mpudpm (group, port and ttl the same way),
  * tcpq (port 1..65535), file (a file name; mode r, w or a; speed and start_timestamp numbers) and
- * memq. liblcm itself takes port 99999 as 34463 and ttl=300 as its default, and refuses an unknown
- * provider only at lcm_create: here each is an error. NULL or "" is the default URL: 0.
+ * memq. liblcm 1.3 refuses an unknown provider or port 99999 only at lcm_create (with no reason the
+ * user can act on) and opens ttl=300 without a word: here each is an error. NULL or "" is the
+ * default URL: 0.
  * Returns 0, or -1 with why in msg ("unknown LCM provider 'bogus' in 'bogus://x' (udpm, ...)"). */
 int ht_lcm_url_check(const char *url, char *msg, size_t msglen);
 

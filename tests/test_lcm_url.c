@@ -1,6 +1,6 @@
 /* ht_lcm_url_check: the one place that says whether an LCM URL can ever work (every program's
- * --lcm-url and ht-launch's lcm_url). What liblcm opens is accepted; what it refuses, or opens as
- * something else (port 99999 as 34463, ttl=300 as its default), is refused with the reason. */
+ * --lcm-url and ht-launch's lcm_url). What liblcm opens is accepted; what it refuses at lcm_create
+ * (an unknown provider, port 99999) or opens without a word (ttl=300) is refused with the reason. */
 #include "cmocka_wrap.h"
 
 #include <stdlib.h>
