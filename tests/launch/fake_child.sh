@@ -4,7 +4,8 @@
 # "<time> start|stop <name> <pid>" to $HT_FAKE_LOG (name: the program, "-SENSOR" with --sensor),
 # creates the --link path as the emulator does, and then does what $HT_FAKE_RULES says for it
 # (space-separated NAME=ACTION): exit:N  exit N at every start; once:N  exit N at the first start
-# only; nothing: run until SIGTERM/SIGINT and log the stop.
+# only; runs:S1,S2,..:N  at the k-th start run Sk seconds, then exit N (after the list: as nothing);
+# nothing: run until SIGTERM/SIGINT and log the stop.
 me=$(basename "$0")
 name=$me
 prev=
@@ -28,6 +29,18 @@ once:*)
         : > "$HT_FAKE_LOG.$name.once"
         echo "$me: error: a fake failure at the first start (exit ${rule#once:})" >&2
         exit "${rule#once:}"
+    fi ;;
+runs:*)
+    k=$(cat "$HT_FAKE_LOG.$name.n" 2>/dev/null || echo 0)
+    k=$((k + 1))
+    echo "$k" > "$HT_FAKE_LOG.$name.n"
+    list=${rule#runs:}
+    code=${list##*:}
+    s=$(echo "${list%:*}" | cut -d, -f"$k")
+    if [ -n "$s" ]; then
+        sleep "$s"
+        echo "$me: error: a fake failure after $s s (exit $code)" >&2
+        exit "$code"
     fi ;;
 esac
 trap 'kill $sp 2>/dev/null; echo "$(now) stop $name $$" >> "$HT_FAKE_LOG"; exit 0' TERM INT

@@ -8,6 +8,7 @@ usage: launch_test.py CASE BIN_DIR
   backoff     a child that keeps dying: restart times 0.25 s doubling to 10 s, then given up (exit 1)
   usage_exit  a child that exits 2 at its first start: not restarted, the session stops, exit 1;
               a child's program missing: check exits 1 and names it
+  healthy     a child that ran 30 s before it died starts its backoff over at 0.25 s
   logger      the logger dies once: restarted, "the session log continues in a new file", exit 0
   stop_order  Ctrl-C: drivers first, then emulators, viewer, filter, the logger last; exit 0
 
@@ -254,6 +255,18 @@ else:
         stops = [name for _, what, name, _ in events() if what == 'stop']
         check(stops == ['ht-yost-driver-HAND', 'ht-yost-emulator-HAND', 'ht-logger'],
               f'the others were stopped in order: {stops}')
+    elif case == 'healthy':
+        # dies at once twice (backoff 0.25 then 0.5 s), then runs 31 s and dies: healthy, so 0.25 s again
+        p = start('ht-filter=runs:0,0,31,0:1', '[session]\nviewer_port = 0\n' + GOOD_SENSOR)
+        ok = wait_until(lambda: sum(1 for e in events() if e[1] == 'start' and e[2] == 'ht-filter') == 5, 90)
+        check(ok, 'the filter was started 5 times')
+        time.sleep(0.3)
+        p.send_signal(signal.SIGINT)
+        rc, out, err = finish(p, 60)
+        print(err)
+        delays = [int(x) for x in re.findall(r'filter \(pid \d+\) exit status 1 after [\d.]+ s; restarting in (\d+) ms', err)]
+        check(delays == [250, 500, 250, 500], f'backoff 250, 500, then 250 after 31 s of running, then 500: {delays}')
+        check(rc == 0, f'ht-launch exits 0 after Ctrl-C (got {rc})')
     elif case == 'usage_exit':
         p = start('ht-filter=exit:2', '[session]\nviewer_port = 0\n' + GOOD_SENSOR)
         rc, out, err = finish(p, 60)
