@@ -36,7 +36,7 @@ runs:*)
     echo "$k" > "$HT_FAKE_LOG.$name.n"
     list=${rule#runs:}
     code=${list##*:}
-    s=$(echo "${list%:*}" | cut -d, -f"$k")
+    s=$(echo "${list%:*}" | awk -F, -v k="$k" '{ print $k }')
     if [ -n "$s" ]; then
         sleep "$s"
         echo "$me: error: a fake failure after $s s (exit $code)" >&2
