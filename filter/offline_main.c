@@ -22,15 +22,26 @@
 #include "ht_quat.h"
 
 #define MAX_SENSORS 64
-#define RING 8192 /* new estimates kept per sensor and mode for --compare */
 
-struct ring_entry {
+/* --compare: an estimate waiting for its counterpart, the recorded one (from the input log) or the
+ * one this build made, matched by (sensor, mode, seq) over the whole log. A log of a multicast bus
+ * is not causally ordered (a recorded estimate can come before the sample it answers), so nothing
+ * here depends on the order of the events: only the entries not yet matched are kept (48 bytes
+ * each), and what is left at the end has no counterpart in the log. */
+struct pend {
     int64_t seq;
+    int32_t key; /* sensor * HT_MODE_COUNT_ + mode index + 1; 0 = empty slot */
+    int32_t recorded; /* 1: from the log, waiting for its input; 0: made here, waiting for a recorded one */
     double q[4];
 };
 
+struct pend_table {
+    struct pend *e;
+    size_t cap, n; /* cap a power of two, n <= cap / 2 */
+};
+
 struct cmp_stats {
-    int64_t n, identical;
+    int64_t n, identical, recorded_no_input, input_no_recorded;
     double max_deg, sum_deg;
 };
 
@@ -43,7 +54,9 @@ struct run {
     int n_modes;
     char sensors[MAX_SENSORS][64];
     ht_filter *filters[MAX_SENSORS][HT_MODE_COUNT_];
-    int n_sensors;
+    int n_sensors;  /* names seen (samples or recorded estimates) */
+    int n_filtered; /* sensors with samples, filtered */
+    int64_t n_no_filter; /* samples of sensors beyond MAX_SENSORS (or out of memory), skipped */
     FILE *csv;
     struct ht_evlog *out;
     char orient_chan[MAX_SENSORS][HT_MODE_COUNT_][96], diag_chan[MAX_SENSORS][HT_MODE_COUNT_][96];
@@ -52,9 +65,12 @@ struct run {
     int progress;
     int last_pct;
     int compare;
-    struct ring_entry *ring[MAX_SENSORS][HT_MODE_COUNT_];
+    struct pend_table pend;
+    int prescanned; /* recorded_pair holds the whole log's */
+    char recorded_pair[MAX_SENSORS][HT_MODE_COUNT_]; /* the log has recorded estimates of this sensor and mode */
     struct cmp_stats cmp[MAX_SENSORS][HT_MODE_COUNT_];
-    int64_t cmp_unmatched, cmp_other_mode;
+    int64_t n_recorded, cmp_other_mode, cmp_too_many_sensors, n_bad_orient;
+    int oom;
 };
 
 static void usage(FILE *f)
@@ -99,6 +115,7 @@ static int parse_modes(const char *s, struct run *r)
     return r->n_modes ? 0 : -1;
 }
 
+/* The sensor's index (names interned in order of appearance), or -1 past MAX_SENSORS. */
 static int sensor_index(struct run *r, const char *name)
 {
     for (int i = 0; i < r->n_sensors; i++)
@@ -108,6 +125,15 @@ static int sensor_index(struct run *r, const char *name)
         return -1;
     int i = r->n_sensors++;
     snprintf(r->sensors[i], sizeof r->sensors[i], "%s", name);
+    return i;
+}
+
+/* The filters of sensor i, made at its first sample. 0 or -1. */
+static int sensor_filters(struct run *r, int i)
+{
+    if (r->filters[i][0])
+        return 0;
+    const char *name = r->sensors[i];
     for (int k = 0; k < r->n_modes; k++) {
         ht_filter_params p;
         ht_filter_params_default(&p, r->modes[k]);
@@ -119,15 +145,154 @@ static int sensor_index(struct run *r, const char *name)
             ht_mode_channel(r->orient_chan[i][k], sizeof r->orient_chan[i][k], "ORIENT_", name, suffix) != 0 ||
             ht_mode_channel(r->diag_chan[i][k], sizeof r->diag_chan[i][k], "FILTER_DIAG_", name, suffix) != 0)
             return -1;
-        if (r->compare) {
-            r->ring[i][k] = calloc(RING, sizeof(struct ring_entry));
-            if (!r->ring[i][k])
-                return -1;
-            for (int j = 0; j < RING; j++)
-                r->ring[i][k][j].seq = -1;
+    }
+    r->n_filtered++;
+    return 0;
+}
+
+/* The index in r->modes of a mode name, or -1 (unknown or not replayed). */
+static int mode_index(const struct run *r, const char *name)
+{
+    ht_filter_mode m;
+    if (ht_filter_mode_parse(name, &m) == 0)
+        for (int j = 0; j < r->n_modes; j++)
+            if (r->modes[j] == m)
+                return j;
+    return -1;
+}
+
+static uint64_t pend_hash(int32_t key, int64_t seq)
+{
+    uint64_t h = (uint64_t)seq * 0x9E3779B97F4A7C15ull ^ (uint64_t)key * 0xC2B2AE3D27D4EB4Full;
+    h ^= h >> 31;
+    h *= 0xBF58476D1CE4E5B9ull;
+    return h ^ (h >> 29);
+}
+
+static int pend_grow(struct pend_table *t)
+{
+    size_t cap = t->cap ? t->cap * 2 : 1024;
+    struct pend *e = calloc(cap, sizeof *e);
+    if (!e)
+        return -1;
+    for (size_t i = 0; i < t->cap; i++)
+        if (t->e[i].key) {
+            size_t j = pend_hash(t->e[i].key, t->e[i].seq) & (cap - 1);
+            while (e[j].key)
+                j = (j + 1) & (cap - 1);
+            e[j] = t->e[i];
+        }
+    free(t->e);
+    t->e = e;
+    t->cap = cap;
+    return 0;
+}
+
+/* Linear probing, deletion by backward shift (no tombstones). */
+static void pend_delete(struct pend_table *t, size_t i)
+{
+    size_t m = t->cap - 1, j = i;
+    for (;;) {
+        j = (j + 1) & m;
+        if (!t->e[j].key)
+            break;
+        size_t h = pend_hash(t->e[j].key, t->e[j].seq) & m;
+        if (i <= j ? (h <= i || h > j) : (h <= i && h > j)) { /* its home is not in (i, j]: move it back */
+            t->e[i] = t->e[j];
+            i = j;
         }
     }
-    return i;
+    t->e[i].key = 0;
+    t->n--;
+}
+
+static void cmp_pair(struct cmp_stats *c, const double mine[4], const double rec[4])
+{
+    int same = memcmp(mine, rec, 4 * sizeof(double)) == 0;
+    double deg = same ? 0.0 : ht_qangle(mine, rec) * 57.29577951308232;
+    c->n++;
+    c->identical += same;
+    c->sum_deg += deg;
+    if (deg > c->max_deg)
+        c->max_deg = deg;
+}
+
+/* One estimate of sensor si, mode k, sample seq: recorded (from the log) or made here. Compared
+ * with its counterpart if that was seen already, else kept until it comes. */
+static void cmp_offer(struct run *r, int si, int k, int64_t seq, const double q[4], int recorded)
+{
+    struct pend_table *t = &r->pend;
+    int32_t key = si * HT_MODE_COUNT_ + k + 1;
+    if (t->cap) {
+        size_t m = t->cap - 1;
+        for (size_t i = pend_hash(key, seq) & m; t->e[i].key; i = (i + 1) & m) {
+            struct pend *e = &t->e[i];
+            if (e->key == key && e->seq == seq && e->recorded != recorded) {
+                cmp_pair(&r->cmp[si][k], recorded ? e->q : q, recorded ? q : e->q);
+                pend_delete(t, i);
+                return;
+            }
+        }
+    }
+    if (!recorded && r->prescanned && !r->recorded_pair[si][k]) { /* none in the whole log: count, keep nothing */
+        r->cmp[si][k].input_no_recorded++;
+        return;
+    }
+    if ((t->n + 1) * 2 > t->cap && pend_grow(t) != 0) {
+        r->oom = 1;
+        return;
+    }
+    size_t m = t->cap - 1, i = pend_hash(key, seq) & m;
+    while (t->e[i].key)
+        i = (i + 1) & m;
+    t->e[i].key = key;
+    t->e[i].seq = seq;
+    t->e[i].recorded = recorded;
+    memcpy(t->e[i].q, q, sizeof t->e[i].q);
+    t->n++;
+}
+
+/* What is left has no counterpart anywhere in the log. */
+static void cmp_finish(struct run *r)
+{
+    for (size_t i = 0; i < r->pend.cap; i++) {
+        const struct pend *e = &r->pend.e[i];
+        if (!e->key)
+            continue;
+        struct cmp_stats *c = &r->cmp[(e->key - 1) / HT_MODE_COUNT_][(e->key - 1) % HT_MODE_COUNT_];
+        if (e->recorded)
+            c->recorded_no_input++;
+        else
+            c->input_no_recorded++;
+    }
+    free(r->pend.e);
+    memset(&r->pend, 0, sizeof r->pend);
+}
+
+/* --compare on a regular file: which (sensor, mode) pairs have recorded estimates anywhere in the
+ * log (a first pass that decodes only ORIENT_*), so that the new estimates of the other pairs are
+ * counted rather than kept to the end. */
+static void cmp_prescan(struct run *r, const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return;
+    struct ht_evlog *log = ht_evlog_open(path, "r");
+    if (!log)
+        return;
+    struct ht_evlog_event ev;
+    int rc;
+    while ((rc = ht_evlog_read(log, &ev)) == 1) {
+        ht_orient_t o;
+        if (strncmp(ev.channel, "ORIENT_", 7) != 0 || ht_orient_t_decode(ev.data, 0, ev.datalen, &o) < 0)
+            continue;
+        int si = sensor_index(r, o.sensor), k = mode_index(r, o.mode);
+        if (si >= 0 && k >= 0)
+            r->recorded_pair[si][k] = 1;
+        ht_orient_t_decode_cleanup(&o);
+    }
+    r->prescanned = rc == 0;
+    ht_evlog_close(log);
 }
 
 static void write_event(struct run *r, int64_t ts, const char *chan, void *buf, int len)
@@ -139,8 +304,10 @@ static void write_event(struct run *r, int64_t ts, const char *chan, void *buf, 
 static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
 {
     int si = sensor_index(r, m->sensor);
-    if (si < 0) {
-        HT_ERROR("too many sensors (max %d)", MAX_SENSORS);
+    if (si < 0 || sensor_filters(r, si) != 0) {
+        if (!r->n_no_filter++)
+            HT_ERROR("sensor %s: no filter (more than %d sensors, or out of memory): its samples are skipped",
+                     m->sensor, MAX_SENSORS);
         return;
     }
     r->n_in++;
@@ -152,11 +319,8 @@ static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
         if (ht_filter_step(r->filters[si][k], &s, &o, r->diag ? &d : NULL) != HT_FILTER_OK && k == 0)
             r->n_rejected++;
         const char *mname = ht_filter_mode_name(r->modes[k]);
-        if (r->compare) {
-            struct ring_entry *e = &r->ring[si][k][(uint64_t)m->seq % RING];
-            e->seq = m->seq;
-            memcpy(e->q, o.q_wxyz, sizeof e->q);
-        }
+        if (r->compare)
+            cmp_offer(r, si, k, m->seq, o.q_wxyz, 0);
         if (r->csv)
             fprintf(r->csv, "%s,%s,%lld,%lld,%.9f,%.9f,%.9f,%.9f,%u\n", m->sensor, mname, (long long)m->seq,
                     (long long)s.t_us, o.q_wxyz[0], o.q_wxyz[1], o.q_wxyz[2], o.q_wxyz[3], o.flags);
@@ -178,56 +342,58 @@ static void process(struct run *r, const ht_imu_t *m, int64_t event_ts)
     }
 }
 
-/* A recorded estimate from the input log vs the one this build just made. */
+/* A recorded estimate from the input log. */
 static void compare_recorded(struct run *r, const ht_orient_t *o)
 {
-    ht_filter_mode m;
-    int si = -1, k = -1;
-    for (int i = 0; i < r->n_sensors; i++)
-        if (strcmp(r->sensors[i], o->sensor) == 0)
-            si = i;
-    if (ht_filter_mode_parse(o->mode, &m) == 0)
-        for (int j = 0; j < r->n_modes; j++)
-            if (r->modes[j] == m)
-                k = j;
+    r->n_recorded++;
+    int k = mode_index(r, o->mode);
     if (k < 0) {
         r->cmp_other_mode++;
         return;
     }
+    int si = sensor_index(r, o->sensor);
     if (si < 0) {
-        r->cmp_unmatched++;
+        r->cmp_too_many_sensors++;
         return;
     }
-    const struct ring_entry *e = &r->ring[si][k][(uint64_t)o->seq % RING];
-    if (e->seq != o->seq) {
-        r->cmp_unmatched++;
-        return;
-    }
-    struct cmp_stats *c = &r->cmp[si][k];
-    int same = memcmp(e->q, o->q_wxyz, sizeof e->q) == 0;
-    double deg = same ? 0.0 : ht_qangle(e->q, o->q_wxyz) * 57.29577951308232;
-    c->n++;
-    c->identical += same;
-    c->sum_deg += deg;
-    if (deg > c->max_deg)
-        c->max_deg = deg;
+    cmp_offer(r, si, k, o->seq, o->q_wxyz, 1);
 }
 
 static void print_compare(const struct run *r)
 {
-    printf("| sensor | mode | compared | bit-identical | max diff (deg) | mean diff (deg) |\n");
-    printf("|---|---|---:|---:|---:|---:|\n");
+    /* rows by sensor name: the order of the events in the log changes nothing */
+    int order[MAX_SENSORS];
     for (int i = 0; i < r->n_sensors; i++)
-        for (int k = 0; k < r->n_modes; k++) {
-            const struct cmp_stats *c = &r->cmp[i][k];
-            if (!c->n)
-                continue;
-            printf("| %s | %s | %lld | %lld | %.3g | %.3g |\n", r->sensors[i], ht_filter_mode_name(r->modes[k]),
-                   (long long)c->n, (long long)c->identical, c->max_deg, c->sum_deg / (double)c->n);
+        order[i] = i;
+    for (int i = 1; i < r->n_sensors; i++)
+        for (int j = i; j > 0 && strcmp(r->sensors[order[j - 1]], r->sensors[order[j]]) > 0; j--) {
+            int t = order[j];
+            order[j] = order[j - 1];
+            order[j - 1] = t;
         }
-    if (r->cmp_unmatched || r->cmp_other_mode)
-        printf("(%lld recorded estimates had no counterpart, %lld were of modes not replayed)\n",
-               (long long)r->cmp_unmatched, (long long)r->cmp_other_mode);
+    int64_t n = 0, same = 0, no_input = 0, no_rec = 0;
+    printf("| sensor | mode | compared | bit-identical | max diff (deg) | mean diff (deg) | recorded, no input | "
+           "input, no recorded |\n");
+    printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
+    for (int j = 0; j < r->n_sensors; j++)
+        for (int k = 0; k < r->n_modes; k++) {
+            int i = order[j];
+            const struct cmp_stats *c = &r->cmp[i][k];
+            if (!c->n && !c->recorded_no_input && !c->input_no_recorded)
+                continue;
+            printf("| %s | %s | %lld | %lld | %.3g | %.3g | %lld | %lld |\n", r->sensors[i],
+                   ht_filter_mode_name(r->modes[k]), (long long)c->n, (long long)c->identical, c->max_deg,
+                   c->n ? c->sum_deg / (double)c->n : 0.0, (long long)c->recorded_no_input,
+                   (long long)c->input_no_recorded);
+            n += c->n;
+            same += c->identical;
+            no_input += c->recorded_no_input;
+            no_rec += c->input_no_recorded;
+        }
+    printf("compare: %lld recorded estimates: %lld compared (%lld bit-identical), %lld with no input in the log, "
+           "%lld of modes not replayed, %lld of sensors beyond %d; %lld new estimates with no recorded one\n",
+           (long long)r->n_recorded, (long long)n, (long long)same, (long long)no_input, (long long)r->cmp_other_mode,
+           (long long)r->cmp_too_many_sensors, MAX_SENSORS, (long long)no_rec);
 }
 
 static void progress(struct run *r, double frac)
@@ -280,8 +446,12 @@ static int run_csv(struct run *r, const char *path, const char *sensor)
     return 0;
 }
 
+/* Exit codes (also the CSV path's): 0 done (warnings allowed), 1 an I/O error, 2 an input that is no
+ * usable log (empty, not an LCM event log, no IMU_* event). */
 static int run_log(struct run *r, const char *path)
 {
+    if (r->compare)
+        cmp_prescan(r, path);
     struct ht_evlog *log = ht_evlog_open(path, "r");
     if (!log) {
         HT_ERROR("%s: cannot open LCM log: %s", path, strerror(errno));
@@ -289,13 +459,21 @@ static int run_log(struct run *r, const char *path)
     }
     struct stat st;
     long size = stat(path, &st) == 0 ? (long)st.st_size : 0;
-    int64_t n_events = 0, n_bad = 0;
+    int64_t n_events = 0, n_imu = 0, n_bad = 0, n_back = 0, max_back = 0, prev_ts = 0;
+    long end_good = 0; /* byte offset just after the last whole event */
     struct ht_evlog_event ev;
     int rc;
     while ((rc = ht_evlog_read(log, &ev)) == 1) {
-        n_events++;
+        if (n_events++ && ev.timestamp < prev_ts) {
+            n_back++;
+            if (prev_ts - ev.timestamp > max_back)
+                max_back = prev_ts - ev.timestamp;
+        }
+        prev_ts = ev.timestamp;
+        end_good = ht_evlog_tell(log);
         if (strncmp(ev.channel, "IMU_", 4) == 0) {
             ht_imu_t m;
+            n_imu++;
             if (ht_imu_t_decode(ev.data, 0, ev.datalen, &m) >= 0) {
                 process(r, &m, ev.timestamp);
                 ht_imu_t_decode_cleanup(&m);
@@ -307,24 +485,49 @@ static int run_log(struct run *r, const char *path)
             if (ht_orient_t_decode(ev.data, 0, ev.datalen, &o) >= 0) {
                 compare_recorded(r, &o);
                 ht_orient_t_decode_cleanup(&o);
+            } else {
+                r->n_bad_orient++;
             }
         }
         if ((n_events & 4095) == 0 && size > 0)
             progress(r, (double)ht_evlog_tell(log) / (double)size);
     }
-    if (size > 0)
+    if (size > 0 && n_events)
         progress(r, 1.0);
-    if (rc < 0)
-        HT_ERROR("%s: read error: %s", path, strerror(errno));
-    if (log->truncated)
-        HT_WARN("%s: the log ends inside an event (truncated file): the partial event was skipped", path);
-    if (log->n_resyncs)
-        HT_WARN("%s: %lld corrupt stretch(es), %lld bytes skipped to the next event", path, (long long)log->n_resyncs,
-                (long long)log->bytes_skipped);
-    if (n_bad)
-        HT_WARN("%lld IMU_* events did not decode as ht.imu_t and were skipped", (long long)n_bad);
+    int ret = 0;
+    if (rc < 0) {
+        HT_ERROR("%s: read error after %lld events: %s", path, (long long)n_events, strerror(errno));
+        ret = 1;
+    } else if (n_events == 0 && size == 0 && !log->truncated) {
+        HT_ERROR("%s: empty file (0 bytes): not an LCM event log", path);
+        ret = 2;
+    } else if (n_events == 0) {
+        HT_ERROR("%s: not an LCM event log: no complete event in its %ld bytes", path, size);
+        ret = 2;
+    } else {
+        if (log->truncated)
+            HT_WARN("%s: truncated after %lld events: the %ld bytes from byte offset %ld are an incomplete event and "
+                    "were skipped; the events before them were used",
+                    path, (long long)n_events, size - end_good, end_good);
+        if (log->n_resyncs)
+            HT_WARN("%s: %lld corrupt stretch(es), %lld bytes skipped to the next event", path,
+                    (long long)log->n_resyncs, (long long)log->bytes_skipped);
+        if (n_back)
+            HT_WARN("%s: event timestamps go backwards %lld times in %lld events (at most %.6f s): a log of a multicast "
+                    "bus is not in time order; samples and estimates are matched by sensor, mode and seq",
+                    path, (long long)n_back, (long long)n_events, (double)max_back * 1e-6);
+        if (n_bad)
+            HT_WARN("%lld IMU_* events did not decode as ht.imu_t and were skipped", (long long)n_bad);
+        if (r->n_bad_orient)
+            HT_WARN("%lld ORIENT_* events did not decode as ht.orient_t and were not compared",
+                    (long long)r->n_bad_orient);
+        if (!n_imu) {
+            HT_ERROR("%s: no IMU_* event in its %lld events: nothing to filter", path, (long long)n_events);
+            ret = 2;
+        }
+    }
     ht_evlog_close(log);
-    return rc < 0 ? 1 : 0;
+    return ret;
 }
 
 int main(int argc, char **argv)
@@ -398,16 +601,27 @@ int main(int argc, char **argv)
         return 1;
     }
     size_t len = strlen(in);
-    int rc = (len > 4 && strcmp(in + len - 4, ".csv") == 0) ? run_csv(&r, in, sensor) : run_log(&r, in);
+    int is_csv = len > 4 && strcmp(in + len - 4, ".csv") == 0;
+    if (is_csv && r.compare) {
+        HT_ERROR("--compare needs an LCM log as INPUT (a CSV file has no recorded estimates)");
+        return 2;
+    }
+    int rc = is_csv ? run_csv(&r, in, sensor) : run_log(&r, in);
     HT_INFO("%lld samples in, %lld rejected, %d sensor(s) x %d mode(s), %lld events out", (long long)r.n_in,
-            (long long)r.n_rejected, r.n_sensors, r.n_modes, (long long)r.n_out);
-    if (r.compare)
-        print_compare(&r);
-    for (int i = 0; i < r.n_sensors; i++)
-        for (int k = 0; k < r.n_modes; k++) {
-            ht_filter_destroy(r.filters[i][k]);
-            free(r.ring[i][k]);
+            (long long)r.n_rejected, r.n_filtered, r.n_modes, (long long)r.n_out);
+    if (r.compare && rc == 0) {
+        cmp_finish(&r);
+        if (r.oom) {
+            HT_ERROR("--compare: out of memory for the estimates waiting for their counterpart: comparison incomplete");
+            rc = 1;
+        } else {
+            print_compare(&r);
         }
+    }
+    free(r.pend.e);
+    for (int i = 0; i < r.n_sensors; i++)
+        for (int k = 0; k < r.n_modes; k++)
+            ht_filter_destroy(r.filters[i][k]);
     if (r.csv && r.csv != stdout)
         fclose(r.csv);
     if (r.out && ht_evlog_close(r.out) != 0) {
