@@ -89,8 +89,12 @@ static void usage(FILE *f)
                "  -p, --param KEY=VAL  override a filter parameter for every mode (names: filter/include/ht_filter.h)\n"
                "      --compare        (LCM log input) compare with the ORIENT_* estimates recorded in it:\n"
                "                       max/mean angle difference per sensor and mode\n"
+               "                       (every recorded estimate is matched to the new one of the same sensor, mode\n"
+               "                       and seq anywhere in the log; both counts of the unmatched are printed)\n"
                "  -v, -q               more / less logging\n"
-               "  -h, --help\n");
+               "  -h, --help\n"
+               "Exit: 0 done (warnings, e.g. a truncated last event, allowed), 1 an I/O error, 2 a bad option or an\n"
+               "INPUT that is no usable recording (empty, not an LCM event log, no IMU_* event, bad CSV).\n");
 }
 
 static int parse_modes(const char *s, struct run *r)
@@ -628,5 +632,7 @@ int main(int argc, char **argv)
         HT_ERROR("%s: write failed: %s", log_path, strerror(errno));
         rc = 1;
     }
+    if (rc == 2 && r.out && r.n_out == 0)
+        unlink(log_path); /* the input was no usable log: leave no empty output behind */
     return rc;
 }

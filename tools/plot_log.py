@@ -8,6 +8,8 @@ Writes to DIR (default: next to the log, LOG without .lcm + '-plots'):
                             sensor streamed it, every handtrack mode, and the truth when present
   error_<SENSOR>.png        angle to the truth over time (each filter run tared once at its start)
   diagnostics_<SENSOR>.png  gyro bias estimate, alpha and mu, stillness, over time
+Every series is drawn in the order of its samples' host time, not the log's (a log of a multicast
+bus is not in time order).
 """
 import argparse, os, sys
 
@@ -39,6 +41,10 @@ def load(path):
             g = ground_truth_t.decode(ev.data)
             if g.valid:
                 truth.setdefault(g.sensor, []).append((g.utime, g.device_utime, g.q_wxyz))
+    # a log of a multicast bus is not in time order: every series by the host time of its sample
+    for d in (imu, orient, diag, truth):
+        for lst in d.values():
+            lst.sort()
     return imu, orient, diag, truth
 
 

@@ -3,7 +3,8 @@
 
 usage: session_report.py LOG [--out DIR] [--max-rmse-deg X --mode M] [--skip-s S]
 
-Matches ORIENT_* estimates to TRUTH_* by sensor and device time stamp. The
+Matches ORIENT_* estimates to TRUTH_* by sensor and device time stamp, in the
+order of the samples' host time (not the log's order, which a multicast bus does not keep). The
 filters' reference frame is the sensor frame at their start, so each filter
 run (also after a restart: INITIALIZING -> VALID) is aligned to the truth once,
 at its first valid estimate (a tare; no later fitting). Prints a Markdown
@@ -77,6 +78,9 @@ def main():
             est.setdefault((o.sensor, o.mode), []).append((o.utime, o.device_utime & 0xFFFFFFFF, tuple(o.q_wxyz), o.flags))
     if not truth:
         sys.exit(f'session_report: no TRUTH_* in {a.log} (not an emulated session?)')
+    # a log of a multicast bus is not in time order: each sensor's estimates by the time of their sample
+    for lst in est.values():
+        lst.sort()
     rows, series = [], {}
     for (sensor, mode), lst in sorted(est.items()):
         tq = {dev: q for (s, dev), q in truth.items() if s == sensor}
