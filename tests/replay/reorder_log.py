@@ -3,11 +3,12 @@
 
 usage: reorder_log.py merge A.lcm B.lcm OUT.lcm
            the events of both, by time stamp (A's first at equal stamps): a causally ordered session
-       reorder_log.py permute IN.lcm OUT.lcm [--seed N] [--window W] [--drop-last CH:N] [--drop-every CH:N]
+       reorder_log.py permute IN.lcm OUT.lcm [--seed N] [--window W] [--any-order] [--drop-last CH:N] [--drop-every CH:N]
            every ORIENT_* / FILTER_DIAG_* event moved before the IMU_* sample it answers (same sensor
            and seq), then the channels interleaved at random within windows of W events (each channel
-           keeps its own order: one sender's datagrams reach a socket in order); every event keeps its
-           time stamp, so they go backwards. --drop-last drops the last N events of channel CH,
+           keeps its own order: one sender's datagrams reach a socket in order; --any-order shuffles
+           the windows freely, as two senders on one channel or merged logs could); every event keeps
+           its time stamp, so they go backwards. --drop-last drops the last N events of channel CH,
            --drop-every every N-th one.
 """
 import argparse, random, sys
@@ -41,7 +42,7 @@ def chan_count(spec):
     return ch, int(n)
 
 
-def permute(events, rng, window, drop_last, drop_every):
+def permute(events, rng, window, any_order, drop_last, drop_every):
     answers, rest = {}, []
     for ev in events:
         if ev[1].startswith(('ORIENT_', 'FILTER_DIAG_')):
@@ -58,6 +59,10 @@ def permute(events, rng, window, drop_last, drop_every):
     out = []
     for i in range(0, len(moved), window):
         win = moved[i:i + window]
+        if any_order:
+            rng.shuffle(win)
+            out += win
+            continue
         per_chan = {}
         for ev in win:
             per_chan.setdefault(ev[1], []).append(ev)
@@ -93,6 +98,7 @@ def main():
     p.add_argument('inp'); p.add_argument('out')
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--window', type=int, default=64)
+    p.add_argument('--any-order', action='store_true')
     p.add_argument('--drop-last', action='append', default=[])
     p.add_argument('--drop-every', action='append', default=[])
     a = ap.parse_args()
@@ -103,7 +109,7 @@ def main():
     else:
         if a.window < 1:
             sys.exit('reorder_log: --window must be >= 1')
-        write(a.out, permute(read(a.inp), random.Random(a.seed), a.window, a.drop_last, a.drop_every))
+        write(a.out, permute(read(a.inp), random.Random(a.seed), a.window, a.any_order, a.drop_last, a.drop_every))
 
 
 if __name__ == '__main__':
