@@ -632,7 +632,7 @@ int main(int argc, char **argv)
         HT_ERROR("%s: write failed: %s", log_path, strerror(errno));
         rc = 1;
     }
-    if (rc == 2 && r.out && r.n_out == 0)
-        unlink(log_path); /* the input was no usable log: leave no empty output behind */
+    if (rc != 0 && r.out && r.n_out == 0)
+        unlink(log_path); /* the input could not be read or was no usable log: leave no empty output behind */
     return rc;
 }

@@ -3,3 +3,12 @@ set(_replay_env "PYTHONPATH=${HT_PYTHONPATH}")
 add_test(NAME replay_reordered_log COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
          ${PROJECT_SOURCE_DIR}/tests/replay/reorder_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
 set_tests_properties(replay_reordered_log PROPERTIES LABELS e2e TIMEOUT 300 ENVIRONMENT "${_replay_env}")
+# ./ht replay (scripts/replay.sh) builds the release tree: checked from the release build only.
+if(HT_SANITIZE)
+  set(_replay_src "")
+else()
+  set(_replay_src ${PROJECT_SOURCE_DIR})
+endif()
+add_test(NAME replay_bad_input COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/replay/bad_input_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${_replay_src})
+set_tests_properties(replay_bad_input PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "${_replay_env}")
