@@ -61,8 +61,11 @@ if case == 'demo':
         emu = read_json(os.path.join(sess, f'emulator-{s}.json'))
         n = len(imu[s])
         check(n == emu['packets_sent'], f'{s}: {n} IMU samples logged = {emu["packets_sent"]} sent by the emulator')
-        check(imu[s] == list(range(n)), f'{s}: seq 0..{n - 1} without gaps')
-        check(len(orient[(s, 'robust')]) == n and len(orient[(s, 'gmv')]) == n, f'{s}: one estimate per sample and mode')
+        # the log of a multicast bus is not in any causal order: sets of seq, not sequences
+        check(sorted(imu[s]) == list(range(n)), f'{s}: seq 0..{n - 1}, each once')
+        for mode in ('robust', 'gmv'):
+            seqs = sorted(q for _, q, _ in orient[(s, mode)])
+            check(seqs == list(range(n)), f'{s}/{mode}: one estimate per sample ({len(seqs)})')
     meta = None
     for ev in lcm.EventLog(log, 'r'):
         if ev.channel == 'HT_SESSION':
@@ -85,10 +88,16 @@ if case == 'demo':
     r = subprocess.run([os.path.join(BIN, 'ht-filter-offline'), '--compare', '--mode', 'robust,gmv', '--no-progress',
                         '-l', os.path.join(tmp, 'replay.lcm'), log], capture_output=True, text=True)
     print(r.stdout)
-    rows = re.findall(r'^\| (\w+) \| ([\w-]+) \| (\d+) \| (\d+) \|', r.stdout, re.M)
-    check(len(rows) == 4, 'replay compared 2 sensors x 2 modes')
-    for sensor, mode, n, same in rows:
-        check(int(n) == len(imu[sensor]) and n == same, f'replay {sensor}/{mode}: {same} of {n} bit-identical')
+    rows = re.findall(r'^\| (\w+) \| ([\w-]+) \| (\d+) \| (\d+) \| [^|]+ \| [^|]+ \| (\d+) \| (\d+) \|$', r.stdout, re.M)
+    check(r.returncode == 0 and len(rows) == 4, 'replay compared 2 sensors x 2 modes')
+    n_rec = sum(len(v) for v in orient.values())
+    summary = re.search(r'^compare: (\d+) recorded estimates: (\d+) compared \((\d+) bit-identical\)', r.stdout, re.M)
+    check(summary and int(summary.group(1)) == n_rec and summary.group(2) == summary.group(1) == summary.group(3),
+          f'replay: every one of the {n_rec} recorded estimates compared, all bit-identical')
+    for sensor, mode, n, same, no_input, no_rec in rows:
+        check(int(n) == len(imu[sensor]) and n == same and no_input == no_rec == '0',
+              f'replay {sensor}/{mode}: {same} of {n} bit-identical, {no_input} recorded with no input, '
+              f'{no_rec} inputs with no recorded estimate')
 elif case == 'restart':
     p = launch(12)
     st_path = os.path.join(sess, 'launcher.json')
@@ -112,30 +121,54 @@ elif case == 'restart':
     check(len(after) > 300, f'estimates flow again after the restart ({len(after)} ORIENT_HAND after kill + 1 s)')
     check('restarting' in p.output(), 'the launcher said it restarted the filter')
 elif case == 'logplayer':
-    # record a short demo, then replay its IMU channels through lcm-logplayer into a live filter
+    # record a short demo, then replay its IMU channels through lcm-logplayer into a live filter:
+    # it must answer every sample, once, exactly as this build's filter does offline on the same
+    # samples in the same order (the reference does not depend on what the recording filter saw).
     p = launch(5)
     check(p.p.wait(60) == 0, 'recorded a session')
     log = log_path()
     counts, first, imu, orient = read_log(log)
-    recorded = {(s, q): qq for (s, m), lst in orient.items() if m == 'robust' for _, q, qq in lst}
-    url2 = f'udpm://239.255.76.67:{port + 50}?ttl=0'
+    ref_log = os.path.join(tmp, 'offline.lcm')
+    r = subprocess.run([os.path.join(BIN, 'ht-filter-offline'), '--no-progress', '-q', '--no-diag', '-m', 'robust',
+                        '-l', ref_log, log], capture_output=True, text=True)
+    check(r.returncode == 0, f'ht-filter-offline made the reference estimates {r.stderr.strip()}')
+    ref = {}
+    for ev in lcm.EventLog(ref_log, 'r'):
+        o = orient_t.decode(ev.data)
+        ref[(o.sensor, o.seq)] = tuple(o.q_wxyz)
+    n_imu = sum(len(v) for v in imu.values())
+    check(len(ref) == n_imu, f'one reference estimate per logged sample ({len(ref)})')
+    # socket buffers that hold the whole replay (~1,000 samples, ~4,000 datagrams on the bus): no loss
+    # however late a receiver runs
+    url2 = f'udpm://239.255.76.67:{port + 50}?ttl=0&recv_buf_size=4194304'
     env2 = dict(os.environ, LCM_DEFAULT_URL=url2)
     bus = Bus(url2, {'ORIENT_.*': orient_t})
     filt = Proc([os.path.join(BIN, 'ht-filter'), '--modes', 'robust'], env=env2)
-    time.sleep(0.5)
+    # the first sample must find the filter listening: wait for its start-up line (after its socket joined)
+    end = time.monotonic() + 60
+    while time.monotonic() < end and 'modes robust' not in filt.output() and filt.p.poll() is None:
+        time.sleep(0.05)
+    check('modes robust' in filt.output(), 'the live filter is listening')
     play = subprocess.run(['/usr/bin/lcm-logplayer', '-s', '2', '-e', 'IMU_.*', '-l', url2, log],
-                          capture_output=True, text=True, timeout=60)
+                          capture_output=True, text=True, timeout=120)
     check(play.returncode == 0, 'lcm-logplayer replayed the log')
-    time.sleep(0.5)
+    # wait for the answers by count, not by time: until all are in, or nothing new for 10 s
+    last, t_last = -1, time.monotonic()
+    while True:
+        n = len(bus.get('ORIENT_HAND')) + len(bus.get('ORIENT_INDEX'))
+        if n >= n_imu or time.monotonic() - t_last > 10:
+            break
+        if n != last:
+            last, t_last = n, time.monotonic()
+        time.sleep(0.05)
     filt.stop()
     bus.close()
-    got = bus.get('ORIENT_HAND') + bus.get('ORIENT_INDEX')
-    n_imu = len(imu['HAND']) + len(imu['INDEX'])
-    check(len(got) >= 0.95 * n_imu, f'the live filter received the replay: {len(got)} estimates for {n_imu} samples')
-    same = sum(1 for _, o in got if recorded.get((o.sensor, o.seq)) == tuple(o.q_wxyz))
-    # bit-identical when nothing was lost on udpm; a lost sample changes the estimates after it
-    need = len(got) if len(got) == n_imu else 0.5 * len(got)
-    check(same >= need, f'{same} of {len(got)} estimates identical to the recorded ones')
+    got = [o for _, o in bus.get('ORIENT_HAND') + bus.get('ORIENT_INDEX')]
+    keys = sorted((o.sensor, o.seq) for o in got)
+    check(len(got) == n_imu, f'the live filter answered {len(got)} of the {n_imu} replayed samples')
+    check(keys == sorted(ref), 'every sample answered exactly once (sensor, seq)')
+    same = sum(1 for o in got if ref.get((o.sensor, o.seq)) == tuple(o.q_wxyz))
+    check(same == n_imu, f'{same} of {n_imu} estimates equal to this build\'s offline filter on the same samples')
 else:
     fail(f'unknown case {case}')
 print(f'{case}: passed')
