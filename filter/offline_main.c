@@ -360,6 +360,7 @@ static void compare_recorded(struct run *r, const ht_orient_t *o)
         r->cmp_too_many_sensors++;
         return;
     }
+    r->recorded_pair[si][k] = 1; /* (a log that grew after the pre-scan) */
     cmp_offer(r, si, k, o->seq, o->q_wxyz, 1);
 }
 
@@ -462,7 +463,8 @@ static int run_log(struct run *r, const char *path)
         return 1;
     }
     struct stat st;
-    long size = stat(path, &st) == 0 ? (long)st.st_size : 0;
+    int regular = stat(path, &st) == 0 && S_ISREG(st.st_mode); /* else a pipe: no size, no offsets */
+    long size = regular ? (long)st.st_size : 0;
     int64_t n_events = 0, n_imu = 0, n_bad = 0, n_back = 0, max_back = 0, prev_ts = 0;
     long end_good = 0; /* byte offset just after the last whole event */
     struct ht_evlog_event ev;
@@ -506,10 +508,16 @@ static int run_log(struct run *r, const char *path)
         HT_ERROR("%s: empty file (0 bytes): not an LCM event log", path);
         ret = 2;
     } else if (n_events == 0) {
-        HT_ERROR("%s: not an LCM event log: no complete event in its %ld bytes", path, size);
+        if (regular)
+            HT_ERROR("%s: not an LCM event log: no complete event in its %ld bytes", path, size);
+        else
+            HT_ERROR("%s: not an LCM event log: no complete event in it", path);
         ret = 2;
     } else {
-        if (log->truncated)
+        if (log->truncated && !regular)
+            HT_WARN("%s: truncated after %lld events: an incomplete event at the end was skipped; the events before "
+                    "it were used", path, (long long)n_events);
+        else if (log->truncated)
             HT_WARN("%s: truncated after %lld events: the %ld bytes from byte offset %ld are an incomplete event and "
                     "were skipped; the events before them were used",
                     path, (long long)n_events, size - end_good, end_good);
