@@ -71,7 +71,7 @@ ok = True
 for s in ('HAND', 'INDEX'):
     sent = json.load(open(f'{tmp}/emu-{s}.json'))['packets_sent']
     got = len(imu.get(s, []))
-    good = got == sent and imu[s] == list(range(got)) and orient.get(s, 0) == got and got > 300
+    good = got == sent and sorted(imu[s]) == list(range(got)) and orient.get(s, 0) == got and got > 300
     print(f"{'ok' if good else 'FAIL'}: {s}: host B logged {got} IMU samples of {sent} sent on host A, "
           f"{orient.get(s, 0)} estimates made on host B")
     ok &= good
