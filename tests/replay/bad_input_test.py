@@ -84,6 +84,16 @@ m = re.search(r'(\d+) samples in', r.stderr)
 check(m and int(m.group(1)) == n_imu_before, f'truncated log: every sample before the cut used '
       f'({m.group(1) if m else None} of {n_imu_before})')
 
+# the same through a pipe (no size, no mapping: the reader's other path)
+for name, code, msg in (('truncated.lcm', 0, f'truncated after {cut_event} events: an incomplete event at the end'),
+                        ('random.lcm', 2, 'not an LCM event log: no complete event in it'),
+                        ('empty.lcm', 2, 'empty file')):
+    r = subprocess.run(['bash', '-c', f'cat "$1" | "$2" --no-progress -m robust /dev/stdin', '-', p(name), offline],
+                       capture_output=True, text=True, timeout=120)
+    m = re.search(r'(\d+) samples in', r.stderr)
+    check(r.returncode == code and msg in r.stderr and (code or int(m.group(1)) == n_imu_before),
+          f'{name} through a pipe: exit {r.returncode}, "{msg}"')
+
 for bad in ['nan', 'inf', '1e999', '-1', '0', '', '2x', '1e-400']:
     for opt in ('--seconds', '--rate'):
         out = p('sim-bad.lcm')
