@@ -56,6 +56,7 @@ struct run {
     ht_filter *filters[MAX_SENSORS][HT_MODE_COUNT_];
     int n_sensors;  /* names seen (samples or recorded estimates) */
     int n_filtered; /* sensors with samples, filtered */
+    char ready[MAX_SENSORS]; /* every mode's filter made */
     int64_t n_no_filter; /* samples of sensors beyond MAX_SENSORS (or out of memory), skipped */
     FILE *csv;
     struct ht_evlog *out;
@@ -135,21 +136,23 @@ static int sensor_index(struct run *r, const char *name)
 /* The filters of sensor i, made at its first sample. 0 or -1. */
 static int sensor_filters(struct run *r, int i)
 {
-    if (r->filters[i][0])
+    if (r->ready[i])
         return 0;
     const char *name = r->sensors[i];
     for (int k = 0; k < r->n_modes; k++) {
+        if (r->filters[i][k]) /* made by an earlier call that failed on a later mode */
+            continue;
         ht_filter_params p;
         ht_filter_params_default(&p, r->modes[k]);
         for (int o = 0; o < r->n_ov; o++)
             ht_filter_params_set(&p, r->ov_key[o], r->ov_val[o], NULL, 0); /* checked in main */
-        r->filters[i][k] = ht_filter_create(&p, NULL, NULL, 0);
         const char *suffix = k == 0 ? NULL : ht_filter_mode_name(r->modes[k]); /* primary: ORIENT_<SENSOR> */
-        if (!r->filters[i][k] ||
-            ht_mode_channel(r->orient_chan[i][k], sizeof r->orient_chan[i][k], "ORIENT_", name, suffix) != 0 ||
-            ht_mode_channel(r->diag_chan[i][k], sizeof r->diag_chan[i][k], "FILTER_DIAG_", name, suffix) != 0)
+        if (ht_mode_channel(r->orient_chan[i][k], sizeof r->orient_chan[i][k], "ORIENT_", name, suffix) != 0 ||
+            ht_mode_channel(r->diag_chan[i][k], sizeof r->diag_chan[i][k], "FILTER_DIAG_", name, suffix) != 0 ||
+            !(r->filters[i][k] = ht_filter_create(&p, NULL, NULL, 0)))
             return -1;
     }
+    r->ready[i] = 1;
     r->n_filtered++;
     return 0;
 }
