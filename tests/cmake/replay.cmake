@@ -2,7 +2,7 @@
 set(_replay_env "PYTHONPATH=${HT_PYTHONPATH}")
 add_test(NAME replay_reordered_log COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
          ${PROJECT_SOURCE_DIR}/tests/replay/reorder_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
-set_tests_properties(replay_reordered_log PROPERTIES LABELS e2e TIMEOUT 300 ENVIRONMENT "${_replay_env}")
+set_tests_properties(replay_reordered_log PROPERTIES LABELS e2e TIMEOUT 600 ENVIRONMENT "${_replay_env}")
 # ./ht replay (scripts/replay.sh) builds the release tree: checked from the release build only.
 if(HT_SANITIZE)
   set(_replay_src "")

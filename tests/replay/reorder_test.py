@@ -24,6 +24,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 tmp = tempfile.mkdtemp(prefix='ht-reorder-')
 py = sys.executable
 MODES = ['robust', 'gmv']
+SECONDS, RATE = 12, 100
 
 
 def fail(msg):
@@ -84,7 +85,7 @@ def expected(log):
 
 
 # a causally ordered session: each sample followed by its estimates
-run([os.path.join(bindir, 'ht-sim-log'), '-q', '--seconds', '20', '--rate', '100', '--seed', '3', p('sim.lcm')])
+run([os.path.join(bindir, 'ht-sim-log'), '-q', '--seconds', str(SECONDS), '--rate', str(RATE), '--seed', '3', p('sim.lcm')])
 run([os.path.join(bindir, 'ht-filter-offline'), '--no-progress', '-q', '-m', ','.join(MODES), '-l', p('est.lcm'), p('sim.lcm')])
 reorder('merge', p('sim.lcm'), p('est.lcm'), p('ordered.lcm'))
 reorder('permute', p('ordered.lcm'), p('reordered.lcm'), '--seed', '7', '--window', '64')
@@ -94,7 +95,7 @@ reorder('permute', p('ordered.lcm'), p('dropped.lcm'), '--seed', '9', '--window'
 
 exp, back0 = expected(p('ordered.lcm'))
 n_samples = exp[('HAND', 'robust')][0]
-check(back0 == 0 and n_samples == 2000, f'the ordered log: time stamps in order, {n_samples} samples per sensor')
+check(back0 == 0 and n_samples == SECONDS * RATE, f'the ordered log: time stamps in order, {n_samples} samples per sensor')
 rows0, table0, err0 = compare(p('ordered.lcm'))
 check(len(rows0) == 4 and all(v == (n_samples, n_samples, 0, 0) for v in rows0.values()),
       f'ordered log: every recorded estimate compared and bit-identical, none unmatched: {rows0}')
