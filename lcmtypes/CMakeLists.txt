@@ -4,6 +4,13 @@ set(HT_LCM_TYPES imu_t orient_t filter_diag_t driver_status_t hand_pose_t ground
 set(HT_LCMTYPES_LIST "${HT_LCM_TYPES}" CACHE INTERNAL "")
 
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+# The generated C decoders are checked (cmake/HtLcmChecked.cmake): a copy of
+# LCM's lcm_coretypes.h with checked decoders, first on the include path, and
+# a pass over lcm-gen's output.
+include(${PROJECT_SOURCE_DIR}/cmake/HtLcmChecked.cmake)
+find_file(LCM_CORETYPES_H lcm/lcm_coretypes.h HINTS ${LCM_INCLUDE_DIRS} REQUIRED)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${LCM_CORETYPES_H} ${PROJECT_SOURCE_DIR}/cmake/HtLcmChecked.cmake)
+ht_lcm_checked_coretypes(${LCM_CORETYPES_H} ${gen}/include/lcm/lcm_coretypes.h)
 set(c_out "")
 set(lcm_files "")
 set(java_out "")
@@ -18,11 +25,12 @@ foreach(t IN LISTS HT_LCM_TYPES)
   add_custom_command(OUTPUT ${gen}/c/ht_${t}.c ${gen}/c/ht_${t}.h
     COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/c
     COMMAND ${LCM_GEN} -c --c-cpath ${gen}/c --c-hpath ${gen}/c ${src}
-    DEPENDS ${src} COMMENT "lcm-gen C ht_${t}" VERBATIM)
+    COMMAND ${CMAKE_COMMAND} -DHT_GEN_C=${gen}/c/ht_${t}.c -DHT_TYPE=ht_${t} -P ${PROJECT_SOURCE_DIR}/cmake/HtLcmChecked.cmake
+    DEPENDS ${src} ${PROJECT_SOURCE_DIR}/cmake/HtLcmChecked.cmake COMMENT "lcm-gen C ht_${t} (checked decoders)" VERBATIM)
 endforeach()
 
 add_library(ht_lcmtypes STATIC ${c_out})
-target_include_directories(ht_lcmtypes SYSTEM PUBLIC ${gen}/c)
+target_include_directories(ht_lcmtypes SYSTEM BEFORE PUBLIC ${gen}/include ${gen}/c)
 target_link_libraries(ht_lcmtypes PUBLIC PkgConfig::LCM)
 set_target_properties(ht_lcmtypes PROPERTIES POSITION_INDEPENDENT_CODE ON C_STANDARD 11)
 

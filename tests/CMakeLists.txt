@@ -117,7 +117,7 @@ foreach(_area IN LISTS _ht_test_areas)
 endforeach()
 
 # Sanitizer builds: the same options for a bare `ctest` as scripts/test-inner.sh passes
-# (lcm-gen's decoders leak on a failed decode: tests/lsan.supp).
+# (tests/lsan.supp: LeakSanitizer suppressions, none at present).
 if(HT_SANITIZE)
   get_property(_all_tests DIRECTORY PROPERTY TESTS)
   foreach(_t IN LISTS _all_tests)
