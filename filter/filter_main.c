@@ -24,6 +24,10 @@ static void usage(FILE *f)
             "FILTER_DIAG_<SENSOR> (first mode) and ORIENT_<SENSOR>_<MODE> (the others), and HAND_POSE.\n"
             "  -m, --modes LIST      comma-separated: gmv, gmv-d, gmvdmk, gyro, robust, all (default robust)\n"
             "  -s, --sensors LIST    only these sensors (default: every IMU_* channel seen)\n"
+            "      --sensor NAMES    configured sensors (comma-separated, repeatable): each always has a slot among the\n"
+            "                        %d, whatever other names arrive, and it never expires\n"
+            "      --expire-s S      a sensor not configured that sends no sample for S seconds loses\n"
+            "                        its slot; back, it starts a fresh filter (default %g; 0 = never)\n"
             "      --hand NAME       hand sensor for HAND_POSE (default HAND)\n"
             "      --index NAME      index sensor for HAND_POSE (default INDEX)\n"
             "      --diag-every N    FILTER_DIAG every N samples, 0 = never (default 10)\n"
@@ -37,7 +41,9 @@ static void usage(FILE *f)
             "                        instead of at every datagram (default 4000; 0 = never)\n"
             "      --batch-us US     that read period, microseconds (default 1000): fewer wake-ups,\n"
             "                        at most that much more latency\n"
-            "  -v, -q, -h\n");
+            "Sensor names longer than %d characters are refused (counted, warned once).\n"
+            "  -v, -q, -h\n",
+            HT_NODE_MAX_SENSORS, HT_NODE_EXPIRE_S_DEFAULT, HT_NODE_MAX_NAME);
 }
 
 /* At -v, every 10 s: the node's counters (and the input rate when known, >= 0). */
@@ -151,6 +157,8 @@ int main(int argc, char **argv)
                                          {"io", required_argument, 0, 'i'},
                                          {"batch-above-hz", required_argument, 0, 'B'},
                                          {"batch-us", required_argument, 0, 'b'},
+                                         {"sensor", required_argument, 0, 'S'},
+                                         {"expire-s", required_argument, 0, 'E'},
                                          {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     int c;
     char msg[256];
@@ -162,7 +170,47 @@ int main(int argc, char **argv)
                 return 2;
             }
             break;
-        case 's': cfg.sensors = optarg; break;
+        case 's': {
+            static char names[1024];
+            if (strlen(optarg) >= sizeof names) {
+                HT_ERROR("--sensors: the list is longer than %zu characters", sizeof names - 1);
+                return 2;
+            }
+            snprintf(names, sizeof names, "%s", optarg);
+            cfg.sensors = optarg;
+            for (char *save = NULL, *t = strtok_r(names, ",", &save); t; t = strtok_r(NULL, ",", &save))
+                if (ht_filter_node_reserve(&cfg, t, msg, sizeof msg) != 0) {
+                    HT_ERROR("--sensors: %s", msg);
+                    return 2;
+                }
+            break;
+        }
+        case 'S': {
+            static char names[HT_NODE_MAX_SENSORS][1024];
+            static int n_opts;
+            if (n_opts == HT_NODE_MAX_SENSORS || strlen(optarg) >= sizeof names[0]) {
+                HT_ERROR("--sensor: too many names");
+                return 2;
+            }
+            char *buf = names[n_opts++];
+            snprintf(buf, sizeof names[0], "%s", optarg);
+            if (!buf[0] && ht_filter_node_reserve(&cfg, buf, msg, sizeof msg) != 0) { /* says: empty */
+                HT_ERROR("--sensor: %s", msg);
+                return 2;
+            }
+            for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save))
+                if (ht_filter_node_reserve(&cfg, t, msg, sizeof msg) != 0) {
+                    HT_ERROR("--sensor: %s", msg);
+                    return 2;
+                }
+            break;
+        }
+        case 'E':
+            if (ht_parse_double(optarg, 0.0, 1e6, &cfg.expire_s) != 0) {
+                HT_ERROR("--expire-s: '%s' is not a time in 0..1e6 s", optarg);
+                return 2;
+            }
+            break;
         case 'H': cfg.hand = optarg; break;
         case 'I': cfg.index = optarg; break;
         case 'd': {
@@ -256,9 +304,12 @@ int main(int argc, char **argv)
     struct ht_filter_node_stats s;
     ht_filter_node_get_stats(node, &s);
     HT_INFO("stopping: %d sensors, %lld samples in, %lld rejected, %lld undecodable, %lld seq gaps, "
-            "%lld estimates out, %lld publish errors",
+            "%lld estimates out, %lld publish errors; %lld ignored (%lld for a full sensor table), "
+            "%lld with a refused name, %lld slots expired",
             s.n_sensors, (long long)s.n_in, (long long)s.n_rejected, (long long)s.n_decode_errors,
-            (long long)s.n_seq_gaps, (long long)s.n_published, (long long)s.n_publish_errors);
+            (long long)s.n_seq_gaps, (long long)s.n_published, (long long)s.n_publish_errors,
+            (long long)s.n_ignored, (long long)s.n_table_full, (long long)s.n_name_refused,
+            (long long)s.n_expired);
     if (rx) {
         struct ht_udpm_rx_stats r;
         struct ht_udpm_tx_stats t;

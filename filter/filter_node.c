@@ -13,13 +13,17 @@
 #include "ht_time.h"
 #include "ht_udpm.h"
 
+#define HT_NODE_STR_(x) #x
+#define HT_NODE_STR(x) HT_NODE_STR_(x)
+
 struct sensor {
     char name[64];
     ht_filter *f[HT_MODE_COUNT_];
     char orient_chan[HT_MODE_COUNT_][96], diag_chan[HT_MODE_COUNT_][96];
     ht_filter_output last[HT_MODE_COUNT_];
     int64_t last_seq, n;
-    int have;
+    int64_t last_rx_us; /* monotonic time of its last sample */
+    int have, reserved;
 };
 
 struct ht_filter_node {
@@ -27,8 +31,14 @@ struct ht_filter_node {
     lcm_t *lcm;               /* publishing (and the fallback for what tx cannot send) */
     struct ht_udpm_tx *tx;    /* batched publishing, or NULL */
     lcm_t *lcm_in;            /* receiving through liblcm, or NULL (ht_filter_node_feed) */
-    ht_imu_t_subscription_t *sub;
+    lcm_subscription_t *sub;
     struct ht_ratelimit rl_decode;
+    char res[HT_NODE_MAX_SENSORS][HT_NODE_MAX_NAME + 1]; /* reserved: cfg.reserved and the allowed */
+    int n_res, n_res_present; /* reserved sensors, and those that have their slot */
+    int64_t last_expire_scan;
+    int warned_name;
+    struct { char name[HT_NODE_MAX_NAME + 1]; int64_t at_us; } gone[HT_NODE_MAX_SENSORS]; /* recently expired */
+    int n_gone;
     struct sensor s[HT_NODE_MAX_SENSORS];
     int n_sensors;
     char allow[HT_NODE_MAX_SENSORS][64];
@@ -47,6 +57,26 @@ void ht_filter_node_cfg_default(struct ht_filter_node_cfg *cfg)
     cfg->hand = "HAND";
     cfg->index = "INDEX";
     cfg->diag_every = 10;
+    cfg->expire_s = HT_NODE_EXPIRE_S_DEFAULT;
+}
+
+int ht_filter_node_reserve(struct ht_filter_node_cfg *cfg, const char *name, char *msg, size_t msglen)
+{
+    size_t len = strlen(name);
+    if (len == 0 || len > HT_NODE_MAX_NAME) {
+        snprintf(msg, msglen, "sensor name '%s': %s", name,
+                 len ? "longer than " HT_NODE_STR(HT_NODE_MAX_NAME) " characters" : "empty");
+        return -1;
+    }
+    for (int i = 0; i < cfg->n_reserved; i++)
+        if (strcmp(cfg->reserved[i], name) == 0)
+            return 0;
+    if (cfg->n_reserved == HT_NODE_MAX_SENSORS) {
+        snprintf(msg, msglen, "more than %d sensors configured", HT_NODE_MAX_SENSORS);
+        return -1;
+    }
+    cfg->reserved[cfg->n_reserved++] = name;
+    return 0;
 }
 
 int ht_filter_node_parse_modes(struct ht_filter_node_cfg *cfg, const char *csv, char *msg, size_t msglen)
@@ -81,21 +111,77 @@ int ht_filter_node_parse_modes(struct ht_filter_node_cfg *cfg, const char *csv, 
     return 0;
 }
 
-static struct sensor *find_sensor(struct ht_filter_node *n, const char *name)
+static int is_reserved(const struct ht_filter_node *n, const char *name)
+{
+    for (int i = 0; i < n->n_res; i++)
+        if (strcmp(n->res[i], name) == 0)
+            return 1;
+    return 0;
+}
+
+/* Frees the slots of the sensors (not reserved) silent for cfg.expire_s;
+ * looked at 4 times a second at most, and whenever the table is full. */
+static void expire_silent(struct ht_filter_node *n, int64_t now, int force)
+{
+    if (n->cfg.expire_s <= 0 || (!force && now - n->last_expire_scan < 250000))
+        return;
+    n->last_expire_scan = now;
+    const int64_t lim = (int64_t)(n->cfg.expire_s * 1e6);
+    for (int i = n->n_sensors - 1; i >= 0; i--) {
+        struct sensor *s = &n->s[i];
+        if (s->reserved || now - s->last_rx_us <= lim)
+            continue;
+        HT_INFO("sensor %s: no sample for %.1f s: its slot is freed (a fresh filter if it comes back)", s->name,
+                (double)(now - s->last_rx_us) / 1e6);
+        int g = n->n_gone < HT_NODE_MAX_SENSORS ? n->n_gone++ : (int)(n->st.n_expired % HT_NODE_MAX_SENSORS);
+        snprintf(n->gone[g].name, sizeof n->gone[g].name, "%s", s->name);
+        n->gone[g].at_us = s->last_rx_us;
+        n->st.n_expired++;
+        for (int k = 0; k < n->cfg.n_modes; k++)
+            ht_filter_destroy(s->f[k]);
+        if (i != n->n_sensors - 1)
+            *s = n->s[n->n_sensors - 1];
+        n->n_sensors--;
+        n->st.n_sensors = n->n_sensors;
+    }
+}
+
+static struct sensor *find_sensor(struct ht_filter_node *n, const char *name, int64_t now)
 {
     for (int i = 0; i < n->n_sensors; i++)
         if (strcmp(n->s[i].name, name) == 0)
             return &n->s[i];
+    size_t len = strnlen(name, HT_NODE_MAX_NAME + 1);
+    if (len == 0 || len > HT_NODE_MAX_NAME) {
+        n->st.n_name_refused++;
+        if (!n->warned_name) {
+            n->warned_name = 1;
+            HT_WARN("a sensor name %s (%.20s...): its samples are refused and counted (warned once)",
+                    len ? "longer than " HT_NODE_STR(HT_NODE_MAX_NAME) " characters" : "that is empty", name);
+        }
+        return NULL;
+    }
     if (n->n_allow) {
         int ok = 0;
         for (int i = 0; i < n->n_allow; i++)
             ok |= strcmp(n->allow[i], name) == 0;
-        if (!ok)
+        if (!ok) {
+            n->st.n_ignored++;
             return NULL;
+        }
     }
-    if (n->n_sensors == HT_NODE_MAX_SENSORS) {
-        if (ht_ratelimit_ok(&n->rl, ht_mono_us(), 1000000))
-            HT_WARN("more than %d sensors: ignoring '%s'", HT_NODE_MAX_SENSORS, name);
+    const int reserved = is_reserved(n, name);
+    /* the slots kept for the configured sensors that have none yet */
+    const int keep = reserved ? 0 : n->n_res - n->n_res_present;
+    if (n->n_sensors + keep >= HT_NODE_MAX_SENSORS)
+        expire_silent(n, now, 1);
+    if (n->n_sensors + keep >= HT_NODE_MAX_SENSORS) {
+        n->st.n_ignored++;
+        n->st.n_table_full++;
+        if (ht_ratelimit_ok(&n->rl, now, 1000000))
+            HT_WARN("sensor table full (%d slots, %d kept for configured sensors): ignoring '%s' (%lld samples so "
+                    "far; a slot not configured is freed after %.0f s without a sample, if --expire-s > 0)",
+                    HT_NODE_MAX_SENSORS, keep, name, (long long)n->st.n_table_full, n->cfg.expire_s);
         return NULL;
     }
     struct sensor *s = &n->s[n->n_sensors];
@@ -114,10 +200,20 @@ static struct sensor *find_sensor(struct ht_filter_node *n, const char *name)
             return NULL;
         }
     }
+    s->reserved = reserved;
+    s->last_rx_us = now;
+    n->n_res_present += reserved;
     n->n_sensors++;
     n->st.n_sensors = n->n_sensors;
     HT_INFO("sensor %s: %d mode(s), primary %s on %s", name, n->cfg.n_modes, ht_filter_mode_name(n->cfg.modes[0]),
             s->orient_chan[0]);
+    for (int g = 0; g < n->n_gone; g++)
+        if (strcmp(n->gone[g].name, name) == 0) {
+            HT_INFO("sensor %s is back after %.1f s without a sample: a fresh filter (reference frame and bias "
+                    "start again)", name, (double)(now - n->gone[g].at_us) / 1e6);
+            n->gone[g] = n->gone[--n->n_gone];
+            break;
+        }
     return s;
 }
 
@@ -183,11 +279,12 @@ static void publish_pose(struct ht_filter_node *n, struct sensor *hand, struct s
 
 static void process_imu(struct ht_filter_node *n, const ht_imu_t *m)
 {
-    struct sensor *s = find_sensor(n, m->sensor);
-    if (!s) {
-        n->st.n_ignored++;
+    const int64_t now = ht_mono_us();
+    expire_silent(n, now, 0);
+    struct sensor *s = find_sensor(n, m->sensor, now);
+    if (!s)
         return;
-    }
+    s->last_rx_us = now;
     n->st.n_in++;
     if (s->have && m->seq != s->last_seq + 1)
         n->st.n_seq_gaps++;
@@ -225,11 +322,9 @@ static void process_imu(struct ht_filter_node *n, const ht_imu_t *m)
     }
 }
 
-static void on_imu(const lcm_recv_buf_t *rbuf, const char *chan, const ht_imu_t *m, void *user)
+static void on_lcm_message(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
 {
-    (void)rbuf;
-    (void)chan;
-    process_imu(user, m);
+    ht_filter_node_feed(user, chan, rbuf->data, rbuf->data_size);
 }
 
 void ht_filter_node_feed(struct ht_filter_node *n, const char *chan, const uint8_t *data, uint32_t len)
@@ -262,17 +357,24 @@ struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cf
              t = strtok_r(NULL, ",", &save))
             snprintf(n->allow[n->n_allow++], 64, "%s", t);
     }
+    for (int i = 0; i < cfg->n_reserved + n->n_allow; i++) {
+        const char *name = i < cfg->n_reserved ? cfg->reserved[i] : n->allow[i - cfg->n_reserved];
+        if (!is_reserved(n, name) && n->n_res < HT_NODE_MAX_SENSORS)
+            snprintf(n->res[n->n_res++], sizeof n->res[0], "%s", name);
+    }
+    n->cfg.n_reserved = 0; /* the names are copied: the caller's strings are not kept */
     return n;
 }
 
 int ht_filter_node_subscribe(struct ht_filter_node *n, lcm_t *lcm_in)
 {
-    n->sub = ht_imu_t_subscribe(lcm_in, HT_FILTER_NODE_CHANNELS, on_imu, n);
+    /* raw messages, decoded (and any that do not decode counted) by ht_filter_node_feed */
+    n->sub = lcm_subscribe(lcm_in, HT_FILTER_NODE_CHANNELS, on_lcm_message, n);
     if (!n->sub)
         return -1;
     n->lcm_in = lcm_in;
     /* 16 sensors x 1 kHz must never overflow the receive queue */
-    ht_imu_t_subscription_set_queue_capacity(n->sub, 100000);
+    lcm_subscription_set_queue_capacity(n->sub, 100000);
     return 0;
 }
 
@@ -281,7 +383,7 @@ void ht_filter_node_destroy(struct ht_filter_node *n)
     if (!n)
         return;
     if (n->sub)
-        ht_imu_t_unsubscribe(n->lcm_in, n->sub);
+        lcm_unsubscribe(n->lcm_in, n->sub);
     for (int i = 0; i < n->n_sensors; i++)
         for (int k = 0; k < n->cfg.n_modes; k++)
             ht_filter_destroy(n->s[i].f[k]);

@@ -15,6 +15,12 @@ extern "C" {
 #endif
 
 #define HT_NODE_MAX_SENSORS 64
+/* A sensor name's longest length: a longer name is refused (counted, warned
+ * once), never truncated (a truncated name would match no later sample). */
+#define HT_NODE_MAX_NAME 63
+/* A sensor with no sample for this long (monotonic clock at processing)
+ * loses its slot; when it comes back it gets a fresh filter (and says so). */
+#define HT_NODE_EXPIRE_S_DEFAULT 10.0
 
 struct ht_filter_node_cfg {
     ht_filter_mode modes[HT_MODE_COUNT_];
@@ -22,10 +28,19 @@ struct ht_filter_node_cfg {
     const char *sensors;        /* comma-separated names, NULL = every IMU_* channel */
     const char *hand, *index;   /* sensor names for HAND_POSE; default HAND, INDEX */
     int diag_every;             /* publish FILTER_DIAG every N samples (default 10; 0 = never) */
+    /* configured sensors (ht-filter --sensor, and every name of --sensors):
+     * a slot is kept for each, whatever other names flood the table, and
+     * they never expire */
+    const char *reserved[HT_NODE_MAX_SENSORS];
+    int n_reserved;
+    double expire_s;            /* see HT_NODE_EXPIRE_S_DEFAULT; <= 0 = never */
 };
 
 struct ht_filter_node_stats {
     int64_t n_in, n_rejected, n_decode_errors, n_published, n_publish_errors, n_ignored, n_seq_gaps;
+    int64_t n_name_refused;  /* samples whose sensor name is empty or longer than HT_NODE_MAX_NAME (not in n_ignored) */
+    int64_t n_table_full;    /* samples of a new sensor ignored for want of a free slot (also in n_ignored) */
+    int64_t n_expired;       /* slots freed after HT_NODE_EXPIRE_S of silence */
     int n_sensors;
 };
 
@@ -44,6 +59,9 @@ struct ht_udpm_tx;
  * receive path) or ht_filter_node_feed (the caller's). */
 struct ht_filter_node *ht_filter_node_create(const struct ht_filter_node_cfg *cfg, lcm_t *lcm_out,
                                              struct ht_udpm_tx *tx);
+/* Adds name to cfg->reserved; -1 (msg says why) if empty, too long or too many. */
+int ht_filter_node_reserve(struct ht_filter_node_cfg *cfg, const char *name, char *msg, size_t msglen);
+/* liblcm's receive path: every message goes through ht_filter_node_feed. */
 int ht_filter_node_subscribe(struct ht_filter_node *n, lcm_t *lcm_in);
 /* One encoded ht_imu_t from channel chan; undecodable ones are counted
  * (n_decode_errors) and warned about once a second. */

@@ -45,6 +45,7 @@ struct ht_logger {
     int n_sensors;
     int meta_dirty;
     char config_copy[8192];
+    struct ht_ratelimit rl_decode;
 };
 
 void ht_logger_cfg_default(struct ht_logger_cfg *c)
@@ -108,25 +109,41 @@ static int open_file(struct ht_logger *l)
     return 0;
 }
 
+static void undecodable(struct ht_logger *l, const char *chan, const char *type, int len)
+{
+    l->st.n_undecodable++;
+    if (ht_ratelimit_ok(&l->rl_decode, ht_mono_us(), 1000000))
+        HT_WARN("%s: an event that does not decode as %s (%d bytes; logged as received, %lld such so far)", chan,
+                type, len, (long long)l->st.n_undecodable);
+}
+
+/* Decodes (checked decoders: any bytes are safe) only to follow seq and the
+ * sensors' serial numbers; the event itself is logged as received. */
 static void track_seq(struct ht_logger *l, const char *chan, const void *data, int len)
 {
     int64_t seq;
     if (strncmp(chan, "IMU_", 4) == 0) {
         ht_imu_t m;
-        if (ht_imu_t_decode(data, 0, len, &m) < 0)
+        if (ht_imu_t_decode(data, 0, len, &m) < 0) {
+            undecodable(l, chan, "ht.imu_t", len);
             return;
+        }
         seq = m.seq;
         ht_imu_t_decode_cleanup(&m);
     } else if (strncmp(chan, "ORIENT_", 7) == 0) {
         ht_orient_t m;
-        if (ht_orient_t_decode(data, 0, len, &m) < 0)
+        if (ht_orient_t_decode(data, 0, len, &m) < 0) {
+            undecodable(l, chan, "ht.orient_t", len);
             return;
+        }
         seq = m.seq;
         ht_orient_t_decode_cleanup(&m);
     } else if (strncmp(chan, "DRIVER_STATUS_", 14) == 0) {
         ht_driver_status_t m;
-        if (ht_driver_status_t_decode(data, 0, len, &m) < 0)
+        if (ht_driver_status_t_decode(data, 0, len, &m) < 0) {
+            undecodable(l, chan, "ht.driver_status_t", len);
             return;
+        }
         int i = 0;
         for (; i < l->n_sensors; i++)
             if (strcmp(l->sensors[i], m.sensor) == 0)

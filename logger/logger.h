@@ -26,6 +26,9 @@ struct ht_logger_cfg {
 
 struct ht_logger_stats {
     int64_t n_received, n_written, n_write_errors, n_seq_gaps, bytes_written;
+    /* IMU_* / ORIENT_* / DRIVER_STATUS_* events that do not decode as their
+     * type (logged all the same: seq and sensor tracking skip them) */
+    int64_t n_undecodable;
     int file_index;
 };
 

@@ -234,9 +234,10 @@ int main(int argc, char **argv)
     }
     struct ht_logger_stats s;
     ht_logger_get_stats(l, &s);
-    HT_INFO("stopped: %lld events received, %lld written, %lld write errors, %lld seq gaps, %d file(s), last %s",
+    HT_INFO("stopped: %lld events received, %lld written, %lld write errors, %lld seq gaps, %lld undecodable "
+            "(logged), %d file(s), last %s",
             (long long)s.n_received, (long long)s.n_written, (long long)s.n_write_errors, (long long)s.n_seq_gaps,
-            s.file_index + 1, ht_logger_current_file(l));
+            (long long)s.n_undecodable, s.file_index + 1, ht_logger_current_file(l));
 out:
     ht_logger_destroy(l);
     ht_rxq_free(q);

@@ -178,6 +178,12 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
     if (strcmp(cfg->filter_io, "auto") != 0)
         arg(fl, "--io"), arg(fl, cfg->filter_io);
     arg(fl, "--batch-us"), argf(fl, "%g", cfg->filter_batch_us);
+    if (cfg->n_sensors > 0) { /* their slots in the filter are kept whatever else arrives */
+        char names[600] = "";
+        for (int i = 0; i < cfg->n_sensors; i++)
+            snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", i ? "," : "", cfg->sensors[i].name);
+        arg(fl, "--sensor"), arg(fl, names);
+    }
     if (cfg->viewer_port > 0) {
         struct child *v = add_child("viewer", ROLE_VIEWER, "ht-viewer");
         arg(v, "--port"), argf(v, "%.0f", cfg->viewer_port);
