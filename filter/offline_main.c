@@ -289,7 +289,7 @@ static int run_log(struct run *r, const char *path)
     }
     struct stat st;
     long size = stat(path, &st) == 0 ? (long)st.st_size : 0;
-    int64_t n_events = 0, n_bad = 0;
+    int64_t n_events = 0, n_bad = 0, n_bad_orient = 0;
     struct ht_evlog_event ev;
     int rc;
     while ((rc = ht_evlog_read(log, &ev)) == 1) {
@@ -307,6 +307,8 @@ static int run_log(struct run *r, const char *path)
             if (ht_orient_t_decode(ev.data, 0, ev.datalen, &o) >= 0) {
                 compare_recorded(r, &o);
                 ht_orient_t_decode_cleanup(&o);
+            } else {
+                n_bad_orient++;
             }
         }
         if ((n_events & 4095) == 0 && size > 0)
@@ -323,6 +325,8 @@ static int run_log(struct run *r, const char *path)
                 (long long)log->bytes_skipped);
     if (n_bad)
         HT_WARN("%lld IMU_* events did not decode as ht.imu_t and were skipped", (long long)n_bad);
+    if (n_bad_orient)
+        HT_WARN("%lld ORIENT_* events did not decode as ht.orient_t and were not compared", (long long)n_bad_orient);
     ht_evlog_close(log);
     return rc < 0 ? 1 : 0;
 }

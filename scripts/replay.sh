@@ -18,7 +18,10 @@ from ht import orient_t
 seen = []
 for i, ev in enumerate(lcm.EventLog(sys.argv[1], 'r')):
     if ev.channel.startswith('ORIENT_'):
-        m = orient_t.decode(ev.data).mode
+        try:
+            m = orient_t.decode(ev.data).mode
+        except Exception:
+            continue  # an event that does not decode: ht-filter-offline counts it
         if m not in seen: seen.append(m)
     if i > 20000: break
 print(','.join(seen))

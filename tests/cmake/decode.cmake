@@ -10,3 +10,12 @@ foreach(case filter-batched filter-lcm logger-batched logger-lcm offline table-f
                        ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
   math(EXPR _port "${_port} + 1")
 endforeach()
+
+if(HT_BUILD_FUZZ)
+  # every decoder on arbitrary bytes, and the filter's entry (./ht fuzz 60 lcmtypes); the generated
+  # decoders get the fuzzer's instrumentation (coverage) in this build only
+  target_compile_options(ht_lcmtypes PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  ht_fuzz_target(fuzz_lcmtypes SOURCES ${PROJECT_SOURCE_DIR}/filter/filter_node.c
+                 INCLUDES ${PROJECT_SOURCE_DIR}/filter ${PROJECT_SOURCE_DIR}/common
+                 LIBS ht_lcmtypes ht_filter_core ht_common m)
+endif()

@@ -202,6 +202,8 @@ elif case == 'offline':
     check(r.returncode == 0, f'ht-filter-offline exits 0 (got {r.returncode})')
     m = re.search(r'(\d+) IMU_\* events did not decode as ht.imu_t and were skipped', r.stderr)
     check(m is not None and int(m.group(1)) == n_bad, f'it says how many IMU_* events it skipped ({m and m.group(1)}, wrote {n_bad})')
+    m = re.search(r'(\d+) ORIENT_\* events did not decode as ht.orient_t and were not compared', r.stderr)
+    check(m is not None and int(m.group(1)) == n_bad, f'and how many ORIENT_* events it could not compare ({m and m.group(1)})')
     n_orient = sum(1 for ev in lcm.EventLog(out_log, 'r') if ev.channel == 'ORIENT_HAND')
     check(n_orient == n_good, f'every good sample filtered ({n_orient} of {n_good})')
 
