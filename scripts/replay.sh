@@ -22,7 +22,10 @@ from ht import orient_t
 seen, primary = [], None
 for i, ev in enumerate(lcm.EventLog(sys.argv[1], 'r')):
     if ev.channel.startswith('ORIENT_'):
-        o = orient_t.decode(ev.data)
+        try:
+            o = orient_t.decode(ev.data)
+        except Exception:
+            continue  # an event that does not decode: ht-filter-offline counts it
         if o.mode not in seen: seen.append(o.mode)
         if primary is None and ev.channel == 'ORIENT_' + o.sensor: primary = o.mode
     if i > 20000: break
