@@ -1,7 +1,7 @@
 #!/bin/sh
 # A stand-in for one of ht-launch's children (copied under the name of each: ht-logger, ht-filter,
 # ht-yost-driver, ht-yost-emulator, ht-viewer) for tests/launch/launch_test.py. It appends
-# "<time> start|stop <name> <pid>" to $HT_FAKE_LOG (name: the program, "-SENSOR" with --sensor),
+# "<time> start|stop <name> <pid>" to $HT_FAKE_LOG (name: the program, "-SENSOR" with a driver's or emulator's --sensor),
 # creates the --link path as the emulator does, and then does what $HT_FAKE_RULES says for it
 # (space-separated NAME=ACTION): exit:N  exit N at every start; once:N  exit N at the first start
 # only; runs:S1,S2,..:N  at the k-th start run Sk seconds, then exit N (after the list: as nothing);
@@ -10,7 +10,8 @@ me=$(basename "$0")
 name=$me
 prev=
 for a in "$@"; do
-    [ "$prev" = "--sensor" ] && name="$me-$a"
+    # the filter's --sensor lists the configured sensors; a driver's or emulator's names its one
+    [ "$prev" = "--sensor" ] && [ "$me" != ht-filter ] && name="$me-$a"
     [ "$prev" = "--link" ] && : > "$a"
     prev=$a
 done
