@@ -1,0 +1,11 @@
+# Area "oracle" (issue 18, the filter's part): independent oracles of the paper modes, truth checks,
+# HAND_POSE against the simulator's truth, ht-filter's read batching and --out-url.
+# Skips exit 77 (SKIP_RETURN_CODE) and print "SKIP: <why>".
+add_executable(dataset_to_log ${PROJECT_SOURCE_DIR}/tests/oracle/dataset_to_log.c)
+target_link_libraries(dataset_to_log PRIVATE ht_dataset ht_lcmtypes ht_common ht_warnings)
+
+add_test(NAME oracle_paper_modes COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/oracle/oracle_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${HT_SHARED_DATA_DIR}
+         ${CMAKE_BINARY_DIR}/oracle-test)
+set_tests_properties(oracle_paper_modes PROPERTIES LABELS "unit;data" TIMEOUT 600 SKIP_RETURN_CODE 77
+                     ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
