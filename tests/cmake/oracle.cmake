@@ -9,3 +9,5 @@ add_test(NAME oracle_paper_modes COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
          ${CMAKE_BINARY_DIR}/oracle-test)
 set_tests_properties(oracle_paper_modes PROPERTIES LABELS "unit;data" TIMEOUT 600 SKIP_RETURN_CODE 77
                      ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
+
+ht_cmocka_test(test_filter_truth SOURCES ${PROJECT_SOURCE_DIR}/tests/test_filter_truth.c LIBS ht_filter_core ht_sim LABELS unit)
