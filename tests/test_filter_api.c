@@ -312,22 +312,78 @@ static void test_modes_track_truth(void **st)
 }
 
 /* Golden outputs: each mode on the simulator's synthetic input reproduces the
- * committed tests/golden/filter_<mode>.csv (every 50th sample, 1e-9 tolerance).
- * HT_REGOLDEN=1 rewrites them (say why in the commit). */
+ * committed tests/golden/filter_<mode>.csv (every 50th sample, 1e-9 tolerance;
+ * the files hold %.17g, which reads back to the same double, so a
+ * regeneration on an unchanged build rewrites nothing). HT_REGOLDEN=1
+ * rewrites them and prints, per mode, whether it changed and by how much
+ * (say why in the commit). */
+#define GOLDEN_N 8000
+#define GOLDEN_EVERY 50
+#define GOLDEN_ROWS (GOLDEN_N / GOLDEN_EVERY)
+
+struct golden_row {
+    int i;
+    double q[4];
+    unsigned flags;
+};
+
+/* Reads a golden file (comment lines start with '#'); returns the rows read, -1 if absent. */
+static int golden_read(const char *path, struct golden_row *rows, int max)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp)
+        return -1;
+    char line[512];
+    int n = 0;
+    while (n < max && fgets(line, sizeof line, fp)) {
+        if (line[0] == '#' || line[0] == '\n')
+            continue;
+        struct golden_row *r = &rows[n];
+        if (sscanf(line, "%d,%lf,%lf,%lf,%lf,%u", &r->i, &r->q[0], &r->q[1], &r->q[2], &r->q[3], &r->flags) != 6) {
+            print_error("%s: row %d does not parse: %s", path, n + 1, line);
+            break;
+        }
+        n++;
+    }
+    fclose(fp);
+    return n;
+}
+
+/* Differences between two row sets: max |dq| over components, first row index differing at all. */
+static void golden_diff(const struct golden_row *a, int na, const struct golden_row *b, int nb, double *max_abs,
+                        int *first_i, int *n_changed)
+{
+    *max_abs = 0;
+    *first_i = -1;
+    *n_changed = 0;
+    for (int k = 0; k < (na > nb ? na : nb); k++) {
+        int changed = k >= na || k >= nb || a[k].i != b[k].i || a[k].flags != b[k].flags;
+        for (int j = 0; j < 4 && k < na && k < nb; j++) {
+            double d = fabs(a[k].q[j] - b[k].q[j]);
+            if (d > *max_abs)
+                *max_abs = d;
+            changed |= a[k].q[j] != b[k].q[j];
+        }
+        if (changed) {
+            (*n_changed)++;
+            if (*first_i < 0)
+                *first_i = k < na ? a[k].i : b[k].i;
+        }
+    }
+}
+
 static void test_golden_outputs(void **st)
 {
     (void)st;
     const char *src = getenv("HT_SOURCE_DIR");
     assert_non_null(src);
     int regolden = getenv("HT_REGOLDEN") && strcmp(getenv("HT_REGOLDEN"), "1") == 0;
+    int failed = 0;
     for (int mode = 0; mode < HT_MODE_COUNT_; mode++) {
+        const char *mname = ht_filter_mode_name((ht_filter_mode)mode);
         char path[1024];
-        snprintf(path, sizeof path, "%s/tests/golden/filter_%s.csv", src, ht_filter_mode_name((ht_filter_mode)mode));
-        FILE *fp = fopen(path, regolden ? "w" : "r");
-        if (!fp) {
-            print_error("cannot open %s (run with HT_REGOLDEN=1 to create)\n", path);
-            fail();
-        }
+        snprintf(path, sizeof path, "%s/tests/golden/filter_%s.csv", src, mname);
+        static struct golden_row now[GOLDEN_ROWS], old[GOLDEN_ROWS + 1];
         ht_filter *f = make((ht_filter_mode)mode);
         struct ht_sim_params sp;
         ht_sim_params_default(&sp);
@@ -335,35 +391,74 @@ static void test_golden_outputs(void **st)
         struct ht_sim sim;
         ht_sim_init(&sim, &sp);
         ht_filter_output o;
-        int compared = 0;
-        for (int i = 0; i < 8000; i++) {
+        int n = 0;
+        for (int i = 0; i < GOLDEN_N; i++) {
             struct ht_sim_sample ss;
             ht_sim_next(&sim, &ss);
             ht_filter_sample s;
             sim_to_sample(&ss, &s);
             ht_filter_step(f, &s, &o, NULL);
-            if (i % 50 != 0)
+            if (i % GOLDEN_EVERY != 0)
                 continue;
-            if (regolden) {
-                fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%u\n", i, o.q_wxyz[0], o.q_wxyz[1], o.q_wxyz[2], o.q_wxyz[3],
-                        o.flags);
-            } else {
-                int gi;
-                double g[4];
-                unsigned gf;
-                assert_int_equal(fscanf(fp, "%d,%lf,%lf,%lf,%lf,%u\n", &gi, &g[0], &g[1], &g[2], &g[3], &gf), 6);
-                assert_int_equal(gi, i);
-                for (int j = 0; j < 4; j++)
-                    assert_near(o.q_wxyz[j], g[j], 1e-9);
-                assert_int_equal(o.flags, gf);
-                compared++;
-            }
+            now[n].i = i;
+            memcpy(now[n].q, o.q_wxyz, sizeof now[n].q);
+            now[n].flags = o.flags;
+            n++;
         }
-        if (!regolden)
-            assert_int_equal(compared, 160);
-        fclose(fp);
         ht_filter_destroy(f);
+        int n_old = golden_read(path, old, GOLDEN_ROWS + 1);
+        double max_abs;
+        int first_i, n_changed;
+        golden_diff(now, n, old, n_old < 0 ? 0 : n_old, &max_abs, &first_i, &n_changed);
+        if (regolden) {
+            if (n_old < 0)
+                print_message("golden %-7s: new file %s\n", mname, path);
+            else if (n_changed == 0)
+                print_message("golden %-7s: unchanged\n", mname);
+            else
+                print_message("golden %-7s: CHANGED: %d of %d rows, max |dq| %.3g, first at sample %d\n", mname,
+                              n_changed, n, max_abs, first_i);
+            if (n_old >= 0 && n_changed == 0)
+                continue;
+            FILE *fp = fopen(path, "w");
+            if (!fp) {
+                print_error("cannot write %s\n", path);
+                fail();
+            }
+            fprintf(fp, "# filter mode %s, default parameters, on the simulator (ht_sim defaults, seed 2024, 100 Hz),\n"
+                        "# every %dth of %d samples: sample index, q_OUT w,x,y,z (%%.17g: reads back exactly), flags.\n"
+                        "# Checked by tests/test_filter_api.c (tolerance 1e-9); HT_REGOLDEN=1 rewrites it.\n",
+                    mname, GOLDEN_EVERY, GOLDEN_N);
+            for (int k = 0; k < n; k++)
+                fprintf(fp, "%d,%.17g,%.17g,%.17g,%.17g,%u\n", now[k].i, now[k].q[0], now[k].q[1], now[k].q[2],
+                        now[k].q[3], now[k].flags);
+            fclose(fp);
+            continue;
+        }
+        if (n_old < 0) {
+            print_error("cannot open %s (run with HT_REGOLDEN=1 to create)\n", path);
+            failed++;
+            continue;
+        }
+        int flags_bad = 0, first_bad = -1;
+        for (int k = 0; k < n && k < n_old; k++) {
+            int bad = now[k].i != old[k].i || now[k].flags != old[k].flags;
+            for (int j = 0; j < 4; j++)
+                bad |= !(fabs(now[k].q[j] - old[k].q[j]) <= 1e-9);
+            flags_bad += now[k].flags != old[k].flags;
+            if (bad && first_bad < 0)
+                first_bad = now[k].i;
+        }
+        if (n_old != n || first_bad >= 0) {
+            print_error("golden %s: differs from %s: %d of %d rows (file has %d), max |dq| %.3g, first at sample %d, "
+                        "%d with other flags (tolerance 1e-9; HT_REGOLDEN=1 rewrites it: say why in the commit)\n",
+                        mname, path, n_changed, n, n_old, max_abs, first_bad >= 0 ? first_bad : first_i, flags_bad);
+            failed++;
+        } else {
+            print_message("golden %-7s: %d rows, max |dq| %.3g (%d bit-identical)\n", mname, n, max_abs, n - n_changed);
+        }
     }
+    assert_int_equal(failed, 0);
 }
 
 int main(void)
