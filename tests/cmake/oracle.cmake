@@ -11,3 +11,4 @@ set_tests_properties(oracle_paper_modes PROPERTIES LABELS "unit;data" TIMEOUT 60
                      ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
 
 ht_cmocka_test(test_filter_truth SOURCES ${PROJECT_SOURCE_DIR}/tests/test_filter_truth.c LIBS ht_filter_core ht_sim LABELS unit)
+ht_cmocka_test(test_hand_pose SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_pose.c LIBS ht_filter_node ht_sim LABELS unit)
