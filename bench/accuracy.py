@@ -296,8 +296,8 @@ def main():
     t0 = time.time()
     bdir, fdir = os.path.join(a.data, 'broad'), os.path.join(a.data, 'fiumargdb')
     if a.only != 'fiumargdb':
-        if not os.path.isdir(bdir):
-            print(f'accuracy: SKIP BROAD: {bdir} not found')
+        if not os.path.isdir(bdir) or not any(f.endswith('.csv') for f in os.listdir(bdir)):
+            print(f'accuracy: SKIP BROAD: no trials in {bdir}')
         else:
             print('BROAD:')
             res, curves = run_broad(bdir, modes, peers, a.out)
@@ -327,8 +327,8 @@ def main():
             plot(curves, os.path.join(a.out, 'broad_error.png'), 'BROAD: total error over time',
                  [k for k in ('robust', 'gmv', 'vqf-9d') if k in keys])
     if a.only != 'broad':
-        if not os.path.isdir(fdir):
-            print(f'accuracy: SKIP FIUMARGDB: {fdir} not found')
+        if not os.path.isdir(fdir) or not any(f.startswith('rec') and f.endswith('.csv') for f in os.listdir(fdir)):
+            print(f'accuracy: SKIP FIUMARGDB: no records in {fdir}')
         else:
             print('FIUMARGDB:')
             res, curves = run_fiumargdb(fdir, modes, peers, a.out)
@@ -356,12 +356,13 @@ def main():
     json.dump(report, open(os.path.join(a.out, 'accuracy.json'), 'w'), indent=1)
     print()
     print(text)
-    bad = False
+    bad, skipped = False, []
     for c in a.check:
         ds, mode, mx = c.split(':')
         key = 'broad_means' if ds == 'broad' else 'fiumargdb_means'
         if key not in report:
             print(f'check {c}: SKIP (no {ds} data)')
+            skipped.append(c)
             continue
         v = report[key][mode]['all']['total'] if ds == 'broad' else report[key][mode]['all']
         ok = v <= float(mx)
@@ -369,6 +370,9 @@ def main():
         print(f"check {ds} {mode}: {v:.2f} deg {'<=' if ok else '>'} {mx}: {'ok' if ok else 'FAIL'}")
     if bad:
         sys.exit(1)
+    if skipped:  # a check that could not run is a skip, not a pass (ctest: SKIP_RETURN_CODE 77)
+        print(f"SKIP: {', '.join(skipped)}: dataset folder missing or empty under {a.data}")
+        sys.exit(77)
 
 
 if __name__ == '__main__':

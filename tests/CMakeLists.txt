@@ -28,18 +28,24 @@ set_tests_properties(lcm_pubsub_multiprocess PROPERTIES LABELS lcm TIMEOUT 60)
 
 add_executable(encode_imu encode_imu.c)
 target_link_libraries(encode_imu PRIVATE ht_lcmtypes ht_warnings)
+# The Java tests exist only in builds that make the jar (release; the sanitizer and fuzz presets
+# set HT_BUILD_JAVA=OFF): registered there, not reported as passed where they cannot run.
+string(REPLACE ";" " " _types "${HT_LCMTYPES_LIST}")
 if(HT_BUILD_JAVA)
   set(_jar ${HT_TYPES_JAR})
+  set(_bindings_test bindings_java_python)
 else()
   set(_jar none)
+  set(_bindings_test bindings_python)
 endif()
-string(REPLACE ";" " " _types "${HT_LCMTYPES_LIST}")
-add_test(NAME bindings_java_python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_bindings.sh ${_jar} ${HT_PYTHONPATH}
+add_test(NAME ${_bindings_test} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_bindings.sh ${_jar} ${HT_PYTHONPATH}
          "${_types}" ${PROJECT_SOURCE_DIR}/.venv/bin/python $<TARGET_FILE:encode_imu>)
-set_tests_properties(bindings_java_python PROPERTIES LABELS unit TIMEOUT 60)
-add_test(NAME java_receives_segmented COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/java_receive_test.sh
-         ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${_jar} 7843)
-set_tests_properties(java_receives_segmented PROPERTIES LABELS lcm TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP:")
+set_tests_properties(${_bindings_test} PROPERTIES LABELS unit TIMEOUT 60)
+if(HT_BUILD_JAVA)
+  add_test(NAME java_receives_segmented COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/java_receive_test.sh
+           ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${_jar} 7843)
+  set_tests_properties(java_receives_segmented PROPERTIES LABELS lcm TIMEOUT 60 SKIP_RETURN_CODE 77)
+endif()
 ht_cmocka_test(test_yost_proto SOURCES test_yost_proto.c LIBS ht_yost_proto LABELS unit)
 
 # The serial layer on real ptys, libserialport linked statically with the ioctl shim.
@@ -58,7 +64,7 @@ foreach(case clean faults replug stall notyost replay)
   add_test(NAME pty_driver_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
            ${CMAKE_CURRENT_SOURCE_DIR}/pty/driver_test.py ${case} ${_port})
   set_tests_properties(pty_driver_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120
-                       ENVIRONMENT "${_pyenv};HT_DATA_DIR=${HT_SHARED_DATA_DIR}" SKIP_REGULAR_EXPRESSION "SKIP:")
+                       ENVIRONMENT "${_pyenv};HT_DATA_DIR=${HT_SHARED_DATA_DIR}" SKIP_RETURN_CODE 77)
   math(EXPR _port "${_port} + 1")
 endforeach()
 
@@ -89,7 +95,7 @@ endforeach()
 add_test(NAME e2e_netns_two_hosts COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/netns_test.sh
          ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/.venv/bin/python 7891)
 set_tests_properties(e2e_netns_two_hosts PROPERTIES LABELS "e2e;lcm" TIMEOUT 120 ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}"
-                     SKIP_REGULAR_EXPRESSION "SKIP:")
+                     SKIP_RETURN_CODE 77)
 
 add_test(NAME readme_catalogue COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python ${PROJECT_SOURCE_DIR}/tools/msg_catalogue.py --check)
 set_tests_properties(readme_catalogue PROPERTIES LABELS unit)
@@ -97,8 +103,9 @@ set_tests_properties(readme_catalogue PROPERTIES LABELS unit)
 # The live 3D view in headless Chromium during an emulated demo.
 add_test(NAME browser_viewer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
          7921 8743 ${CMAKE_BINARY_DIR}/viewer-screenshot.png)
-set_tests_properties(browser_viewer PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_REGULAR_EXPRESSION "SKIP:")
+set_tests_properties(browser_viewer PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_RETURN_CODE 77)
 ht_cmocka_test(test_fiumargdb_convention SOURCES test_fiumargdb_convention.c LIBS ht_dataset LABELS data)
+set_tests_properties(test_fiumargdb_convention PROPERTIES SKIP_RETURN_CODE 77)
 
 # Accuracy regression guard on the real datasets (skips without them): the robust mode must stay
 # within a margin of its published figures (README "Accuracy on real data").
@@ -106,7 +113,7 @@ add_test(NAME accuracy_robust_real_data COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/
          --data ${HT_SHARED_DATA_DIR} --out ${CMAKE_BINARY_DIR}/accuracy-test --modes robust --no-peers
          --check broad:robust:2.3 --check fiumargdb:robust:8.0)
 set_tests_properties(accuracy_robust_real_data PROPERTIES LABELS "data" TIMEOUT 600
-                     ENVIRONMENT "HT_BUILD_DIR=${CMAKE_BINARY_DIR}" SKIP_REGULAR_EXPRESSION "SKIP BROAD")
+                     ENVIRONMENT "HT_BUILD_DIR=${CMAKE_BINARY_DIR}" SKIP_RETURN_CODE 77)
 ht_cmocka_test(test_evlog SOURCES test_evlog.c LIBS ht_common PkgConfig::LCM LABELS unit)
 
 # Each area's further tests live in tests/cmake/<area>.cmake (one file per area, so that work on

@@ -6,7 +6,7 @@
 # usage: java_receive_test.sh BIN_DIR TYPES_JAR PORT   (TYPES_JAR "none": skipped)
 set -u
 bin=$1; jar=$2; port=$3
-[ "$jar" = none ] && { echo "SKIP: this build has HT_BUILD_JAVA=OFF"; exit 0; }
+[ "$jar" = none ] && { echo "SKIP: this build has HT_BUILD_JAVA=OFF"; exit 77; }
 url="udpm://239.255.76.67:$port?ttl=0"
 tmp=$(mktemp -d); pids=()
 cleanup() { [ ${#pids[@]} -gt 0 ] && kill "${pids[@]}" 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"; return 0; }

@@ -10,7 +10,7 @@ if [ "$jar" != "none" ]; then
   done
   echo "jar: $(echo "$list" | grep -c 'ht/.*\.class') classes"
 else
-  echo "jar: skipped (this build has HT_BUILD_JAVA=OFF)"
+  echo "jar: not in this build (HT_BUILD_JAVA=OFF): this test is bindings_python; the release build checks the jar"
 fi
 for t in $types; do
   [ -f "$pydir/ht/$t.py" ] || { echo "python lacks ht/$t.py"; fail=1; }

@@ -106,6 +106,8 @@ static void evaluate(const struct ht_dataset_row *r, int64_t n, int wrong_hand, 
     *mag_med = k ? em[k / 2] : NAN;
 }
 
+static int g_missing; /* recordings not found: the run is reported as skipped (exit 77), not passed */
+
 static void test_convention_on_recorded_data(void **st)
 {
     (void)st;
@@ -117,6 +119,7 @@ static void test_convention_on_recorded_data(void **st)
         FILE *f = fopen(path, "r");
         if (!f) {
             print_message("SKIP: %s not found (../shared/data absent)\n", path);
+            g_missing++;
             continue;
         }
         fclose(f);
@@ -145,5 +148,6 @@ static void test_convention_on_recorded_data(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_convention_on_recorded_data)};
-    return cmocka_run_group_tests_name("fiumargdb_convention", tests, NULL, NULL);
+    int rc = cmocka_run_group_tests_name("fiumargdb_convention", tests, NULL, NULL);
+    return rc ? rc : (g_missing ? 77 : 0);
 }

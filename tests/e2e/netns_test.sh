@@ -4,11 +4,11 @@
 # drivers; host B runs the filter and the logger. LCM multicast with ttl=1
 # crosses the link; the log on B must hold every sample A sent, and a liblcm
 # logger on A every estimate B sent (in segmented sends), the same bytes.
-# Needs root (ip netns); prints SKIP and exits 0 otherwise.
+# Needs root (ip netns); prints SKIP and exits 77 (ctest: skipped) otherwise.
 set -u
 bin=$1; pybin=$2; port=${3:-7871}
 if [ "$(id -u)" != 0 ] || ! ip netns add ht-probe-$$ 2>/dev/null; then
-  echo "SKIP: netns test needs root and 'ip netns' (not available here)"; exit 0
+  echo "SKIP: netns test needs root and 'ip netns' (not available here)"; exit 77
 fi
 ip netns del ht-probe-$$
 A=ht-a-$$; B=ht-b-$$

@@ -146,7 +146,7 @@ try:
         data = os.path.join(os.environ.get('HT_DATA_DIR', ''), 'fiumargdb', 'rec11.csv')
         if not os.path.isfile(data):
             print(f'SKIP: {data} not found (../shared/data absent)')
-            sys.exit(0)
+            sys.exit(77)  # ctest: SKIP_RETURN_CODE
         import numpy as np
         d = np.genfromtxt(data, delimiter=',', names=True, autostrip=True)
         want = np.column_stack([-d['gyro_x'], -d['gyro_y'], d['gyro_z'], d['acc_x'] * 9.80665, d['acc_y'] * 9.80665,
