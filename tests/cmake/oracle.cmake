@@ -12,3 +12,12 @@ set_tests_properties(oracle_paper_modes PROPERTIES LABELS "unit;data" TIMEOUT 60
 
 ht_cmocka_test(test_filter_truth SOURCES ${PROJECT_SOURCE_DIR}/tests/test_filter_truth.c LIBS ht_filter_core ht_sim LABELS unit)
 ht_cmocka_test(test_hand_pose SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_pose.c LIBS ht_filter_node ht_sim LABELS unit)
+
+# ht-filter's read batching above --batch-above-hz and --out-url (multicast: run in a netns).
+set(_port 8010)
+foreach(case batching out_url)
+  add_test(NAME filter_io_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+           ${PROJECT_SOURCE_DIR}/tests/filter_io_test.py ${case} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${_port})
+  set_tests_properties(filter_io_${case} PROPERTIES LABELS lcm TIMEOUT 120 ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
+  math(EXPR _port "${_port} + 3")
+endforeach()

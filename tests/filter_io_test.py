@@ -1,0 +1,145 @@
+"""ht-filter's I/O choices as a user sees them (run inside a private network namespace, like
+every multicast test):
+
+batching: above --batch-above-hz (default 4,000 samples/s in total) the batched loop reads the
+  socket once per --batch-us instead of at every datagram. Observable in the filter's own
+  words: the info line "input N samples/s: reading in batches" and, at the stop, "batched I/O:
+  D datagrams in R reads". With --batch-us 5000 (5 ms, so the two regimes are far apart):
+  - 1,000 samples/s (below): no "reading in batches", D/R close to 1 (each sample read as it
+    arrives; bound < 4 to allow a busy machine to queue a few);
+  - 8,000 samples/s (above the default 4,000): "reading in batches", D/R > 8 (ideally 40);
+  - the same 8,000 samples/s with --batch-above-hz 16000: no batching, D/R < 8 (the threshold
+    decides, not the load).
+  In every run every sample read gives one estimate (samples in = estimates out).
+out_url: with --out-url the estimates appear on the other URL (every one of them) and none on
+  the input URL; with --io batched and with --io lcm.
+
+usage: filter_io_test.py batching|out_url BIN_DIR PORT   (uses PORT .. PORT+2)
+"""
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import lcm
+
+GROUP = '239.255.76.67'
+
+
+def url(port):
+    return f'udpm://{GROUP}:{port}?ttl=0'
+
+
+class Filter:
+    def __init__(self, bin_dir, *args):
+        self.p = subprocess.Popen([os.path.join(bin_dir, 'ht-filter'), *args], stderr=subprocess.PIPE, text=True)
+        self.lines = []
+        self.ready = threading.Event()
+        self.t = threading.Thread(target=self._read, daemon=True)
+        self.t.start()
+        if not self.ready.wait(30):
+            self.p.kill()
+            sys.exit(f'FAIL: ht-filter did not start: {self.lines}')
+
+    def _read(self):
+        for line in self.p.stderr:
+            self.lines.append(line.rstrip())
+            if ' I/O' in line and 'modes ' in line:
+                self.ready.set()
+
+    def stop(self):
+        self.p.send_signal(signal.SIGINT)
+        rc = self.p.wait(30)
+        self.t.join(5)
+        text = '\n'.join(self.lines)
+        if rc != 0:
+            sys.exit(f'FAIL: ht-filter exited {rc}:\n{text}')
+        return text
+
+
+def stats(text):
+    m = re.search(r'stopping: \d+ sensors, (\d+) samples in, .* (\d+) estimates out', text)
+    b = re.search(r'batched I/O: (\d+) datagrams in (\d+) reads', text)
+    if not m or not b:
+        sys.exit(f'FAIL: no stop statistics in the filter log:\n{text}')
+    return int(m.group(1)), int(m.group(2)), int(b.group(1)), int(b.group(2))
+
+
+def blast(bin_dir, rate, secs, port):
+    out = subprocess.run([os.path.join(bin_dir, 'lcm_blast'), str(rate), str(secs), '1', url(port)],
+                         capture_output=True, text=True, check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def batching(bin_dir, port):
+    ok = True
+    runs = [(1000, [], False, lambda r: r < 4), (8000, [], True, lambda r: r > 8),
+            (8000, ['--batch-above-hz', '16000'], False, lambda r: r < 8)]
+    for rate, extra, want_batches, ratio_ok in runs:
+        f = Filter(bin_dir, '--lcm-url', url(port), '-m', 'gyro', '--diag-every', '0', '--batch-us', '5000', *extra)
+        sent = blast(bin_dir, rate, 3, port)
+        time.sleep(0.5)
+        text = f.stop()
+        n_in, n_out, dgrams, reads = stats(text)
+        batched = 'reading in batches' in text
+        ratio = dgrams / max(reads, 1)
+        print(f'{rate} samples/s {" ".join(extra) or "(default threshold 4000)"}: sent {sent}; filter: {n_in} '
+              f'samples in, {n_out} estimates out, {dgrams} datagrams in {reads} reads ({ratio:.1f} per read), '
+              f'"reading in batches" {"said" if batched else "not said"}')
+        good = batched == want_batches and ratio_ok(ratio) and n_in == n_out and n_in >= 0.5 * sent.get('sent', 0)
+        if not good:
+            print(f'  FAIL: expected {"" if want_batches else "no "}batching\n' + text)
+            ok = False
+    return ok
+
+
+def out_url(bin_dir, port):
+    ok = True
+    for io in ('batched', 'lcm'):
+        got = {port: 0, port + 1: 0}
+        stop = threading.Event()
+
+        def listen(p):
+            lc = lcm.LCM(url(p))
+
+            def h(chan, data):
+                got[p] += 1
+            lc.subscribe('ORIENT_.*', h)
+            while not stop.is_set():
+                lc.handle_timeout(50)
+        ths = [threading.Thread(target=listen, args=(p,), daemon=True) for p in got]
+        for t in ths:
+            t.start()
+        time.sleep(0.5)
+        f = Filter(bin_dir, '--lcm-url', url(port), '--out-url', url(port + 1), '--io', io, '-m', 'gmv',
+                   '--diag-every', '0')
+        sent = blast(bin_dir, 500, 2, port)['sent']
+        deadline = time.time() + 10
+        while got[port + 1] < sent and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.3)
+        text = f.stop()
+        stop.set()
+        for t in ths:
+            t.join(5)
+        print(f'--io {io}: {sent} samples on {url(port)}; estimates: {got[port + 1]} on the --out-url '
+              f'{url(port + 1)}, {got[port]} on the input URL')
+        if got[port + 1] != sent or got[port] != 0:
+            print('  FAIL: every estimate must be on the --out-url, none on the input URL\n' + text)
+            ok = False
+    return ok
+
+
+def main():
+    case, bin_dir, port = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    ok = {'batching': batching, 'out_url': out_url}[case](bin_dir, port)
+    print('filter_io: ' + ('ok' if ok else 'FAILED'))
+    return 0 if ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
