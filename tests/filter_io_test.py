@@ -1,20 +1,26 @@
 """ht-filter's I/O choices as a user sees them (run inside a private network namespace, like
 every multicast test):
 
-batching: above --batch-above-hz (default 4,000 samples/s in total) the batched loop reads the
-  socket once per --batch-us instead of at every datagram. Observable in the filter's own
-  words: the info line "input N samples/s: reading in batches" and, at the stop, "batched I/O:
-  D datagrams in R reads". With --batch-us 5000 (5 ms, so the two regimes are far apart):
-  - 1,000 samples/s (below): no "reading in batches", D/R close to 1 (each sample read as it
-    arrives; bound < 4 to allow a busy machine to queue a few);
-  - 8,000 samples/s (above the default 4,000): "reading in batches", D/R > 8 (ideally 40);
-  - the same 8,000 samples/s with --batch-above-hz 16000: no batching, D/R < 8 (the threshold
-    decides, not the load).
-  In every run every sample read gives one estimate (samples in = estimates out).
+batching: above --batch-above-hz (default 4,000 samples/s in total, measured over >= 100 ms
+  windows) the batched loop reads the socket once per --batch-us instead of at every datagram.
+  Observable in the filter's own words: the info lines "input N samples/s: reading in batches"
+  / "...: reading every datagram as it arrives" (its decision at each change) and, at the stop,
+  "batched I/O: D datagrams in R reads". With --batch-us 10000 (10 ms):
+  A. 5,000 samples/s, default threshold: it batches (some window is above 4,000), and every
+     decision line agrees with 4,000 (N > 4000 exactly when it says "reading in batches");
+  B. 1,500 samples/s with --batch-above-hz 1000: it batches, every decision agrees with 1,000,
+     and it needs fewer reads: D/R > 3 (ideally 15 per 10 ms period);
+  C. the same 1,500 samples/s with the default threshold: every decision agrees with 4,000, and
+     D/R is below half of B's (the threshold decides, not the rate).
+  In every run every sample read gives one estimate (samples in = estimates out). The checks
+  hold on a loaded machine: a starved publisher sends in bursts, which moves the windows'
+  rates and the filter's decisions, never their agreement with the threshold; the publisher's
+  mean rate is 1.25-1.5x the threshold, so some window exceeds it. (RUN_SERIAL: no other test
+  of the suite competes for the CPU meanwhile.)
 out_url: with --out-url the estimates appear on the other URL (every one of them) and none on
   the input URL; with --io batched and with --io lcm.
 
-usage: filter_io_test.py batching|out_url BIN_DIR PORT   (uses PORT .. PORT+2)
+usage: filter_io_test.py batching|out_url BIN_DIR PORT   (uses PORT .. PORT+1)
 """
 import json
 import os
@@ -75,24 +81,37 @@ def blast(bin_dir, rate, secs, port):
     return json.loads(out.strip().splitlines()[-1])
 
 
+def decisions(text):
+    """(rate, batching?) of every 'input N samples/s: ...' line."""
+    return [(float(m.group(1)), m.group(2) == 'reading in batches')
+            for m in re.finditer(r'input (\d+) samples/s: (reading in batches|reading every datagram as it arrives)', text)]
+
+
 def batching(bin_dir, port):
     ok = True
-    runs = [(1000, [], False, lambda r: r < 4), (8000, [], True, lambda r: r > 8),
-            (8000, ['--batch-above-hz', '16000'], False, lambda r: r < 8)]
-    for rate, extra, want_batches, ratio_ok in runs:
-        f = Filter(bin_dir, '--lcm-url', url(port), '-m', 'gyro', '--diag-every', '0', '--batch-us', '5000', *extra)
-        sent = blast(bin_dir, rate, 3, port)
+    ratios = {}
+    runs = [('A', 5000, [], 4000), ('B', 1500, ['--batch-above-hz', '1000'], 1000), ('C', 1500, [], 4000)]
+    for name, rate, extra, thr in runs:
+        f = Filter(bin_dir, '--lcm-url', url(port), '-m', 'gyro', '--diag-every', '0', '--batch-us', '10000', *extra)
+        sent = blast(bin_dir, rate, 2, port)
         time.sleep(0.5)
         text = f.stop()
         n_in, n_out, dgrams, reads = stats(text)
-        batched = 'reading in batches' in text
-        ratio = dgrams / max(reads, 1)
-        print(f'{rate} samples/s {" ".join(extra) or "(default threshold 4000)"}: sent {sent}; filter: {n_in} '
-              f'samples in, {n_out} estimates out, {dgrams} datagrams in {reads} reads ({ratio:.1f} per read), '
-              f'"reading in batches" {"said" if batched else "not said"}')
-        good = batched == want_batches and ratio_ok(ratio) and n_in == n_out and n_in >= 0.5 * sent.get('sent', 0)
+        dec = decisions(text)
+        ratios[name] = ratio = dgrams / max(reads, 1)
+        wrong = [d for d in dec if d[1] != (d[0] > thr)]
+        print(f'{name}: {rate} samples/s, threshold {thr}: sent {sent["sent"]}; filter: {n_in} samples in, {n_out} '
+              f'estimates out, {dgrams} datagrams in {reads} reads ({ratio:.1f} per read); decisions: '
+              + (', '.join(f'{r:.0f}/s {"batches" if b else "every datagram"}' for r, b in dec) or 'none'))
+        good = not wrong and n_in == n_out and n_in >= 0.5 * sent['sent']
+        if name in 'AB':
+            good &= any(b for _, b in dec)
+        if name == 'B':
+            good &= ratio > 3
+        if name == 'C':
+            good &= ratio < ratios['B'] / 2
         if not good:
-            print(f'  FAIL: expected {"" if want_batches else "no "}batching\n' + text)
+            print(f'  FAIL: {name}' + (f': decisions against the threshold {thr}: {wrong}' if wrong else '') + '\n' + text)
             ok = False
     return ok
 

@@ -19,5 +19,8 @@ foreach(case batching out_url)
   add_test(NAME filter_io_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
            ${PROJECT_SOURCE_DIR}/tests/filter_io_test.py ${case} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${_port})
   set_tests_properties(filter_io_${case} PROPERTIES LABELS lcm TIMEOUT 120 ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
+  if(case STREQUAL batching)
+    set_tests_properties(filter_io_${case} PROPERTIES RUN_SERIAL TRUE) # its rates need the CPU
+  endif()
   math(EXPR _port "${_port} + 3")
 endforeach()
