@@ -1,10 +1,12 @@
 #include "ht_evlog.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static void put32(unsigned char *p, uint32_t v)
 {
@@ -39,14 +41,39 @@ static int reserve(struct ht_evlog *l, size_t n)
     return 0;
 }
 
+static struct ht_evlog *open_writer(const char *path, int excl)
+{
+    int fd = open(path, O_WRONLY | O_CREAT | O_CLOEXEC | (excl ? O_EXCL : O_TRUNC), 0644);
+    if (fd < 0)
+        return NULL;
+    struct ht_evlog *l = calloc(1, sizeof *l);
+    unsigned char *b = malloc(HT_EVLOG_WBUF);
+    if (!l || !b) {
+        free(l);
+        free(b);
+        close(fd);
+        if (excl)
+            unlink(path); /* we created it */
+        errno = ENOMEM;
+        return NULL;
+    }
+    l->fd = fd;
+    l->writing = 1;
+    l->wbuf = b;
+    l->wcap = HT_EVLOG_WBUF;
+    return l;
+}
+
 struct ht_evlog *ht_evlog_open(const char *path, const char *mode)
 {
-    int w = mode && mode[0] == 'w';
+    int w = mode && (mode[0] == 'w' || mode[0] == 'x');
     if (!path || !mode || (!w && mode[0] != 'r')) {
         errno = EINVAL;
         return NULL;
     }
-    FILE *f = fopen(path, w ? "wb" : "rb");
+    if (w)
+        return open_writer(path, mode[0] == 'x');
+    FILE *f = fopen(path, "rb");
     if (!f)
         return NULL;
     struct ht_evlog *l = calloc(1, sizeof *l);
@@ -56,10 +83,9 @@ struct ht_evlog *ht_evlog_open(const char *path, const char *mode)
         return NULL;
     }
     l->f = f;
-    l->writing = w;
-    setvbuf(f, NULL, _IOFBF, 1 << 20);
+    l->fd = -1;
     struct stat st;
-    if (!w && fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
         /* read through a mapping: no copy into a buffer, no read() per event */
         void *m = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fileno(f), 0);
         if (m != MAP_FAILED) {
@@ -167,13 +193,84 @@ int ht_evlog_read(struct ht_evlog *l, struct ht_evlog_event *ev)
     return 1;
 }
 
+/* Whole records in wbuf[0, n): how many and where the last one ends. */
+static size_t whole_records(const unsigned char *b, size_t n, int64_t *count)
+{
+    size_t off = 0;
+    *count = 0;
+    while (off + 28 <= n) {
+        size_t rec = 28 + (size_t)get32(b + off + 20) + (size_t)get32(b + off + 24);
+        if (off + rec > n)
+            break;
+        off += rec;
+        ++*count;
+    }
+    return off;
+}
+
+int ht_evlog_flush(struct ht_evlog *l)
+{
+    if (!l->writing)
+        return 0;
+    size_t done = 0;
+    int err = 0;
+    while (done < l->wlen) {
+        l->n_write_calls++;
+        ssize_t k = pwrite(l->fd, l->wbuf + done, l->wlen - done, (off_t)(l->bytes_written + (int64_t)done));
+        if (k > 0) {
+            done += (size_t)k;
+            continue;
+        }
+        if (k < 0 && errno == EINTR)
+            continue;
+        err = k < 0 ? errno : ENOSPC; /* a write of 0 bytes: treat as no space */
+        break;
+    }
+    int64_t nrec = l->n_buffered;
+    size_t whole = done;
+    if (done < l->wlen) {
+        /* cut back to the last whole record written: the rest is retried */
+        whole = whole_records(l->wbuf, done, &nrec);
+        if (whole < done && ftruncate(l->fd, (off_t)(l->bytes_written + (int64_t)whole)) != 0)
+            l->trunc_failed = 1;
+    }
+    l->n_written += nrec;
+    l->n_buffered -= nrec;
+    l->bytes_written += (int64_t)whole;
+    memmove(l->wbuf, l->wbuf + whole, l->wlen - whole);
+    l->wlen -= whole;
+    l->write_errno = err;
+    if (err) {
+        errno = err;
+        return -1;
+    }
+    return 0;
+}
+
 int ht_evlog_write(struct ht_evlog *l, int64_t ts, const char *channel, const void *data, int32_t datalen)
 {
+    if (!l->writing || datalen < 0) {
+        errno = EINVAL;
+        return -1;
+    }
     size_t clen = strlen(channel);
     size_t n = 28 + clen + (size_t)datalen;
-    if (reserve(l, n) != 0)
-        return -1;
-    unsigned char *p = l->buf;
+    if (l->wlen + n > l->wcap) {
+        if (l->write_errno) { /* retried by the next ht_evlog_flush only */
+            errno = l->write_errno;
+            return -1;
+        }
+        if (l->wlen && ht_evlog_flush(l) != 0)
+            return -1;
+        if (n > l->wcap) { /* a record larger than the buffer: the buffer grows to hold it */
+            unsigned char *b = realloc(l->wbuf, n);
+            if (!b)
+                return -1;
+            l->wbuf = b;
+            l->wcap = n;
+        }
+    }
+    unsigned char *p = l->wbuf + l->wlen;
     put32(p, HT_EVLOG_MAGIC);
     put64(p + 4, (uint64_t)l->next_eventnum++);
     put64(p + 12, (uint64_t)ts);
@@ -181,19 +278,36 @@ int ht_evlog_write(struct ht_evlog *l, int64_t ts, const char *channel, const vo
     put32(p + 24, (uint32_t)datalen);
     memcpy(p + 28, channel, clen);
     memcpy(p + 28 + clen, data, (size_t)datalen);
-    return fwrite(p, 1, n, l->f) == n ? 0 : -1;
+    l->wlen += n;
+    l->n_buffered++;
+    return 0;
 }
 
-int ht_evlog_flush(struct ht_evlog *l) { return fflush(l->f); }
-long ht_evlog_tell(const struct ht_evlog *l) { return l->map ? (long)l->map_pos : ftell(l->f); }
+long ht_evlog_tell(const struct ht_evlog *l)
+{
+    if (l->writing)
+        return (long)(l->bytes_written + (int64_t)l->wlen);
+    return l->map ? (long)l->map_pos : ftell(l->f);
+}
 
 int ht_evlog_close(struct ht_evlog *l)
 {
     if (!l)
         return 0;
-    if (l->map)
-        munmap((void *)l->map, l->map_len);
-    int rc = fclose(l->f);
+    int rc = 0;
+    if (l->writing) {
+        rc = ht_evlog_flush(l);
+        int e = errno;
+        if (close(l->fd) != 0 && rc == 0)
+            rc = -1;
+        else if (rc != 0)
+            errno = e;
+        free(l->wbuf);
+    } else {
+        if (l->map)
+            munmap((void *)l->map, l->map_len);
+        rc = fclose(l->f);
+    }
     free(l->buf);
     free(l);
     return rc;
