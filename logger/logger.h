@@ -6,6 +6,7 @@
 #define HT_LOGGER_H
 
 #include <lcm/lcm.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -24,14 +25,21 @@ struct ht_logger_cfg {
     int flush_ms;             /* default 100 */
 };
 
+/* n_received = n_written + n_write_errors + n_lost_before_writing + n_buffered */
 struct ht_logger_stats {
-    int64_t n_received, n_written, n_write_errors, n_seq_gaps, bytes_written;
-    int file_index;
+    int64_t n_received;            /* events handed to the logger, and those lost before it (below) */
+    int64_t n_written;             /* events in the files: whole records that reached them (HT_SESSION not counted) */
+    int64_t n_write_errors;        /* events dropped: they could not be written (disk full...) */
+    int64_t n_lost_before_writing; /* ht_logger_add_lost */
+    int64_t n_buffered;            /* received, not yet in the file */
+    int64_t n_seq_gaps, bytes_written;
+    int file_index, first_index;   /* first_index: the file this process started with (> 0: a restart) */
 };
 
 struct ht_logger;
 void ht_logger_cfg_default(struct ht_logger_cfg *c);
-/* Opens the first file. lcm: where LOGGER_STATUS is published. The caller
+/* Opens the first free file of the session (<session>.lcm, else the next
+ * rotation index: a restarted logger never overwrites a file). lcm: where LOGGER_STATUS is published. The caller
  * feeds the messages (liblcm's subscription or rx_queue). */
 struct ht_logger *ht_logger_create(const struct ht_logger_cfg *c, lcm_t *lcm, char *msg, size_t msglen);
 /* One received message, written with its receive time (us since the epoch). */
@@ -41,7 +49,12 @@ void ht_logger_record(struct ht_logger *l, const char *channel, const void *data
 void ht_logger_add_lost(struct ht_logger *l, int64_t n);
 /* Call often (after lcm_handle_timeout): flushes, rotates, publishes status. */
 ht_logger_err ht_logger_tick(struct ht_logger *l, int64_t now_mono_us);
-void ht_logger_get_stats(const struct ht_logger *l, struct ht_logger_stats *s);
+void ht_logger_get_stats(struct ht_logger *l, struct ht_logger_stats *s);
+/* Checks dir and session_id (a safe file name: no '/', no '..'); 0 or -1 with msg. */
+int ht_logger_check_cfg(const struct ht_logger_cfg *c, char *msg, size_t msglen);
+/* The final flush and LOGGER_STATUS: what could not be written is counted
+ * into n_write_errors. Call before ht_logger_destroy. */
+void ht_logger_finish(struct ht_logger *l);
 const char *ht_logger_current_file(const struct ht_logger *l);
 void ht_logger_destroy(struct ht_logger *l); /* flushes and closes */
 

@@ -34,12 +34,18 @@ static void usage(FILE *f)
                "      --batch-us US      read period of --io batched, microseconds (default 1000)\n"
                "      --queue-mb N       queue of --io batched between reading and writing, MiB (default 64;\n"
                "                         resident once used): how long a disk stall may last\n"
-               "  -v, -q, -h\n");
+               "  -v, -q, -h\n"
+               "Never overwrites a file: a logger restarted with the same --session-id continues in the next\n"
+               "free rotation index (HT_SESSION.run_first_index says where this run began). Exit status: 0,\n"
+               "2 bad option, 1 error, 3 stopped normally but some received events were not logged (disk full,\n"
+               "full queue or socket buffer: counted on LOGGER_STATUS and in the final summary).\n");
 }
 
 static void on_lcm(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
 {
-    ht_logger_record(user, chan, rbuf->data, rbuf->data_size, rbuf->recv_utime);
+    struct ht_logger **l = user; /* subscribed before the logger (its files) exists; called once it does */
+    if (*l)
+        ht_logger_record(*l, chan, rbuf->data, rbuf->data_size, rbuf->recv_utime);
 }
 
 static void on_queued(const char *chan, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
@@ -168,13 +174,16 @@ int main(int argc, char **argv)
     struct ht_logger *l = NULL;
     struct ht_rxq *q = NULL;
     char msg[800];
-    lcm_t *lcm = ht_lcm_create(url); /* LOGGER_STATUS; with --io lcm also the subscription */
-    if (!lcm)
-        goto out;
-    if (!(l = ht_logger_create(&cfg, lcm, msg, sizeof msg))) {
+    lcm_t *lcm = NULL;
+    /* everything is checked before the first file is created */
+    if (ht_logger_check_cfg(&cfg, msg, sizeof msg) != 0) {
         HT_ERROR("%s", msg);
+        rc = 2;
         goto out;
     }
+    lcm = ht_lcm_create(url); /* LOGGER_STATUS; with --io lcm also the subscription */
+    if (!lcm)
+        goto out;
     if (batched) {
         const struct ht_rxq_cfg qc = {.url = u, .channels = cfg.channels,
                                       .queue_bytes = (size_t)(queue_mb * 1048576.0), .batch_us = (long)batch_us};
@@ -189,13 +198,17 @@ int main(int argc, char **argv)
         if (ht_udpm_buf_short(u, rs.rx.recv_buf_bytes, msg, sizeof msg))
             HT_WARN("%s", msg);
     } else {
-        lcm_subscription_t *sub = lcm_subscribe(lcm, cfg.channels, on_lcm, l);
+        lcm_subscription_t *sub = lcm_subscribe(lcm, cfg.channels, on_lcm, &l);
         if (!sub) {
             HT_ERROR("cannot subscribe to '%s'", cfg.channels);
             rc = 2;
             goto out;
         }
         lcm_subscription_set_queue_capacity(sub, 1000000);
+    }
+    if (!(l = ht_logger_create(&cfg, lcm, msg, sizeof msg))) {
+        HT_ERROR("%s", msg);
+        goto out;
     }
     HT_DEBUG("reading %s with %s", u, batched ? "batched reads" : "liblcm");
     ht_install_stop_handler();
@@ -232,11 +245,21 @@ int main(int argc, char **argv)
         while (lcm_handle_timeout(lcm, 0) > 0)
             ;
     }
+    ht_logger_finish(l);
     struct ht_logger_stats s;
     ht_logger_get_stats(l, &s);
-    HT_INFO("stopped: %lld events received, %lld written, %lld write errors, %lld seq gaps, %d file(s), last %s",
-            (long long)s.n_received, (long long)s.n_written, (long long)s.n_write_errors, (long long)s.n_seq_gaps,
-            s.file_index + 1, ht_logger_current_file(l));
+    HT_INFO("stopped: %lld events received, %lld written, %lld write errors, %lld lost before writing, "
+            "%lld seq gaps, %d file(s) from index %d, last %s",
+            (long long)s.n_received, (long long)s.n_written, (long long)s.n_write_errors,
+            (long long)s.n_lost_before_writing, (long long)s.n_seq_gaps, s.file_index - s.first_index + 1,
+            s.first_index, ht_logger_current_file(l));
+    if (rc == 0 && s.n_written < s.n_received) {
+        HT_ERROR("%lld of %lld events received were not logged (%lld could not be written, %lld lost before "
+                 "writing): exit status 3",
+                 (long long)(s.n_received - s.n_written), (long long)s.n_received, (long long)s.n_write_errors,
+                 (long long)s.n_lost_before_writing);
+        rc = 3;
+    }
 out:
     ht_logger_destroy(l);
     ht_rxq_free(q);
