@@ -202,18 +202,33 @@ elif case == 'sigkill':
 
 elif case == 'sigterm':
     bus = Bus(url, {'LOGGER_STATUS': logger_status_t})
-    for flush in ('60000', '100'):
-        d, sid = os.path.join(tmp, f't{flush}'), f't{flush}'
-        p = start_logger(d, sid, '--flush-ms', flush)
-        rec = os.path.join(tmp, f'pub{flush}.txt')
-        publish(1000, 1000, rec)
-        rc = p.stop(signal.SIGTERM)  # right after the last message
+    shim = os.path.join(BIN, 'ht_stall_shim.so')
+    # where the last messages are when SIGTERM comes: in the write buffer (no periodic flush for 60 s), in the
+    # socket (read every 200 ms), in the queue (the disk stalled: the writer is blocked until after the signal)
+    for k, (flush, extra, stalled) in enumerate([('60000', [], False), ('100', [], False),
+                                                 ('60000', ['--batch-us', '100000'], False), ('100', [], True)]):
+        what = f'--flush-ms {flush} {" ".join(extra)}' + (' disk stalled' if stalled else '')
+        d, sid = os.path.join(tmp, f't{k}'), f't{k}'
+        stall = os.path.join(tmp, f'stall{k}')
+        env2 = dict(env, LD_PRELOAD=shim, HT_STALL_FILE=stall) if stalled else None
+        p = start_logger(d, sid, '--flush-ms', flush, *extra, env_=env2)
+        if stalled:
+            time.sleep(0.3)
+            open(stall, 'w').close()
+        publish(1000, 1000, os.path.join(tmp, f'pub{k}.txt'))
+        p.p.send_signal(signal.SIGTERM)  # right after the last message
+        if stalled:
+            time.sleep(0.3)
+            os.unlink(stall)
+        rc = p.stop(signal.SIGTERM)
         seqs, partial, _, _ = logged_seqs(d, sid)
         check(seqs == list(range(1000)) and partial[sid + '.lcm'] == 0,
-              f'--flush-ms {flush}: SIGTERM right after the last message: {len(seqs)} of 1000 logged, exit {rc}')
+              f'{what}: SIGTERM right after the last message: {len(seqs)} of 1000 logged, exit {rc}')
         check(rc == 0, f'exit status 0 ({rc})')
-        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 1000, 5)
-        check(st is not None and st.n_written == 1000 and st.n_buffered == 0,
+        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 1000 and m.n_buffered == 0, 5)
+        if st is None:
+            print([(m.n_received, m.n_written, m.n_buffered) for _, m in bus.get('LOGGER_STATUS') if m.session_id == sid])
+        check(st is not None and st.n_written == 1000,
               'the final LOGGER_STATUS: 1000 received, 1000 written, none buffered')
     check_invariant(bus)
     bus.close()
