@@ -77,6 +77,7 @@ static int put(struct ht_evlog *w, int64_t i)
 }
 
 #define REC (28 + 6 + 100)
+#define MIB (1 << 20) /* the write size promised (HT_EVLOG_WBUF), as a literal: smaller writes fail the test */
 
 static void test_writes_are_the_buffer_size(void **st)
 {
@@ -85,12 +86,12 @@ static void test_writes_are_the_buffer_size(void **st)
     g_calls = 0, g_bytes = 0, g_min_size = (size_t)-1, g_budget = -1;
     struct ht_evlog *w = ht_evlog_open(g_path, "w");
     assert_non_null(w);
-    const int64_t n = 3 * (HT_EVLOG_WBUF / REC) + 17; /* three full buffers and a bit */
+    const int64_t n = 3 * (MIB / REC) + 17; /* three full buffers and a bit */
     for (int64_t i = 0; i < n; i++)
         assert_int_equal(put(w, i), 0);
     /* three writes so far, each a full buffer of whole records */
     assert_int_equal(g_calls, 3);
-    assert_true(g_min_size >= HT_EVLOG_WBUF - REC);
+    assert_true(g_min_size >= MIB - REC);
     assert_int_equal(w->n_written + w->n_buffered, n);
     assert_int_equal(w->bytes_written, (int64_t)g_bytes);
     assert_int_equal(ht_evlog_close(w), 0);
@@ -129,7 +130,7 @@ static void test_disk_full_keeps_whole_records_and_resumes(void **st)
     /* records are taken until the buffer is full, then refused without a write per record */
     int64_t i = 1000, refused = 0;
     long calls = g_calls;
-    for (; i < 1000 + (int64_t)(HT_EVLOG_WBUF / REC) + 100; i++)
+    for (; i < 1000 + (int64_t)(MIB / REC) + 100; i++)
         if (put(w, i - refused) != 0) {
             assert_int_equal(errno, ENOSPC);
             refused++;
