@@ -239,6 +239,7 @@ static void write_failed(struct ht_logger *l, int e)
         l->failing = 1;
         l->fail_since_us = now;
         l->fail_errors0 = l->st.n_write_errors;
+        l->fail_rl.last_us = now; /* the next "still fails" in 5 s */
         HT_ERROR("writing the log fails: %s; %lld events held in memory, later ones dropped (counted) "
                  "until space returns; retrying every %d ms",
                  l->write_error, (long long)l->st.n_buffered, l->cfg.flush_ms);

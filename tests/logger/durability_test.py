@@ -24,6 +24,14 @@ tmp = tempfile.mkdtemp(prefix=f'ht-logger-{case}-')
 LOGGER = os.path.join(BIN, 'ht-logger')
 
 
+def shim_env(stall):
+    """The stalled-disk shim preloaded (under ASan: the runtime need not come first for it)."""
+    e = dict(env, LD_PRELOAD=os.path.join(BIN, 'ht_stall_shim.so'), HT_STALL_FILE=stall)
+    if 'ASAN_OPTIONS' in e:
+        e['ASAN_OPTIONS'] += ':verify_asan_link_order=0'
+    return e
+
+
 def read_events(path):
     """Every whole record of a log (tolerant: stops at a cut-short last record): (events, partial_bytes)."""
     data = open(path, 'rb').read()
@@ -202,7 +210,6 @@ elif case == 'sigkill':
 
 elif case == 'sigterm':
     bus = Bus(url, {'LOGGER_STATUS': logger_status_t})
-    shim = os.path.join(BIN, 'ht_stall_shim.so')
     # where the last messages are when SIGTERM comes: in the write buffer (no periodic flush for 60 s), in the
     # socket (read every 200 ms), in the queue (the disk stalled: the writer is blocked until after the signal)
     for k, (flush, extra, stalled) in enumerate([('60000', [], False), ('100', [], False),
@@ -210,7 +217,7 @@ elif case == 'sigterm':
         what = f'--flush-ms {flush} {" ".join(extra)}' + (' disk stalled' if stalled else '')
         d, sid = os.path.join(tmp, f't{k}'), f't{k}'
         stall = os.path.join(tmp, f'stall{k}')
-        env2 = dict(env, LD_PRELOAD=shim, HT_STALL_FILE=stall) if stalled else None
+        env2 = shim_env(stall) if stalled else None
         p = start_logger(d, sid, '--flush-ms', flush, *extra, env_=env2)
         if stalled:
             time.sleep(0.3)
@@ -272,8 +279,7 @@ elif case == 'counters':
     # a full queue: the disk stalls (every pwrite waits) while 10 kHz arrive into a 1 MiB queue
     d, sid = os.path.join(tmp, 'full'), 'f'
     stall = os.path.join(tmp, 'stall')
-    shim = os.path.join(BIN, 'ht_stall_shim.so')
-    env2 = dict(env, LD_PRELOAD=shim, HT_STALL_FILE=stall)
+    env2 = shim_env(stall)
     p = start_logger(d, sid, '--queue-mb', '1', env_=env2)
     time.sleep(0.3)
     open(stall, 'w').close()
