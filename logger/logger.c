@@ -138,7 +138,10 @@ static void switch_to(struct ht_logger *l, struct ht_evlog *g, int index, const 
 {
     if (l->log) {
         ht_evlog_flush(l->log);
-        int64_t left = l->log->n_buffered;
+        int64_t left = l->log->n_buffered; /* events not written, HT_SESSION records not counted */
+        for (int i = 0; i < l->n_session_recs; i++)
+            if (l->session_nums[i] >= l->log->n_written)
+                left--;
         int64_t ev = file_events_written(l);
         int64_t by = l->log->bytes_written;
         if (ht_evlog_close(l->log) != 0 || left) {
