@@ -24,6 +24,9 @@ tmp = tempfile.mkdtemp(prefix=f'ht-logger-{case}-')
 LOGGER = os.path.join(BIN, 'ht-logger')
 
 
+ALLOWED_OTHER = 20  # LOGGER_STATUS datagrams (1 Hz) a full socket buffer may drop in a run of a few seconds
+
+
 def shim_env(stall):
     """The stalled-disk shim preloaded (under ASan: the runtime need not come first for it)."""
     e = dict(env, LD_PRELOAD=os.path.join(BIN, 'ht_stall_shim.so'), HT_STALL_FILE=stall)
@@ -292,17 +295,21 @@ elif case == 'counters':
     time.sleep(0.5)
     rc = p.stop()
     out = p.output()
-    st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == n and m.n_buffered == 0, 5)
+    st = wait_status(bus, lambda m: m.session_id == sid and m.n_received >= n and m.n_buffered == 0, 5)
     seqs = logged_seqs(d, sid)[0]
     if st is None:
         fail(f'no final LOGGER_STATUS with {n} received: {last_status(bus)}\n{out}')
     print(f'published {n}, received {st.n_received}, written {st.n_written}, lost before writing '
           f'{st.n_lost_before_writing}, write errors {st.n_write_errors}, seq gaps {st.n_seq_gaps}, in the log {len(seqs)}')
+    # the kernel counts the datagrams it drops for a full socket buffer whatever their channel: one of the
+    # logger's own LOGGER_STATUS (not recorded: -c IMU_.*) may be among them, counted as received and lost
+    extra = st.n_received - n
+    check(0 <= extra <= ALLOWED_OTHER, f'received = published + {extra} datagrams of other channels lost in the kernel')
     check(st.n_lost_before_writing > 0, 'the queue was full: messages were dropped before the writer')
-    check(st.n_written == len(seqs) and st.n_lost_before_writing == n - len(seqs) and st.n_write_errors == 0,
+    check(st.n_written == len(seqs) and st.n_lost_before_writing == n - len(seqs) + extra and st.n_write_errors == 0,
           'n_written = events in the log, n_lost_before_writing = published - logged, exactly')
     check(seqs == sorted(set(seqs)) and seqs[-1] == n - 1, 'in order, none twice, logging went on after the stall')
-    check(st.n_seq_gaps == st.n_lost_before_writing, f'the dropped seqs are seen as gaps too ({st.n_seq_gaps})')
+    check(st.n_seq_gaps == n - len(seqs), f'the dropped seqs are seen as gaps too ({st.n_seq_gaps})')
     check('lost before writing' in out and rc == 3, f'warned on stderr; exit status 3 (data lost): {rc}')
     check_invariant(bus)
     bus.close()
@@ -339,7 +346,7 @@ elif case == 'diskfull':
         time.sleep(0.3)
         rc = p.stop()
         out = p.output()
-        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == n and m.n_buffered == 0, 5)
+        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received >= n and m.n_buffered == 0, 5)
         seqs, partial, _, files = logged_seqs(d, sid)
         if st is None:
             fail(f'no final LOGGER_STATUS with {n} received: {last_status(bus)}\n{out}')
@@ -353,8 +360,11 @@ elif case == 'diskfull':
               'stderr: the failure at once with the free space, and the resumption')
         check(st.n_written == len(seqs) and st.bytes_written == sum(os.path.getsize(f) for f in files),
               'n_written = events on disk, bytes_written = the files\' size')
-        check(st.n_write_errors == n - len(seqs) - st.n_lost_before_writing and st.n_write_errors > 0,
-              f'the loss is exact: {st.n_write_errors} write errors = published - on disk - lost before writing')
+        extra = st.n_received - n  # other channels' datagrams dropped by the kernel (see counters)
+        check(0 <= extra <= ALLOWED_OTHER and st.n_write_errors > 0 and
+              st.n_write_errors + st.n_lost_before_writing == n - len(seqs) + extra,
+              f'the loss is exact: {st.n_write_errors} write errors + {st.n_lost_before_writing} lost before writing '
+              f'= published - on disk (+ {extra} of other channels)')
         check(not any(partial.values()) and seqs == sorted(set(seqs)), 'only whole records, in order, none twice')
         check(seqs[-1] == n - 1, 'writing resumed when the space returned (the last event is in the log)')
         check(rc == 3, f'exit status 3: data was lost ({rc})')
