@@ -11,7 +11,7 @@ usage: durability_test.py CASE PORT
   diskfull  a small tmpfs filled then freed: exact counters, the failure said at once, writing resumes
 HT_TEST_SEED (default 20261215) seeds the sigkill moments; HT_TEST_TRIALS (default 5) how many.
 """
-import glob, os, random, signal, struct, subprocess, sys, tempfile, time
+import glob, json, os, random, signal, struct, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'pty'))
 from harness import BIN, Bus, Proc, check, fail, wait_file
@@ -108,7 +108,17 @@ def publish(n, rate, rec, gap_every=0, wait=True):
 
 def last_status(bus):
     st = bus.get('LOGGER_STATUS')
-    return st[-1][1] if st else None
+    if not st:
+        return None
+    m = st[-1][1]
+    return {k: getattr(m, k) for k in m.__slots__}
+
+
+def sent_by(pub):
+    """What the publisher really sent (a send the kernel refused is not in its record)."""
+    out = pub.stdout.read().decode()
+    pub.wait()
+    return json.loads(out)['sent'], out
 
 
 def check_invariant(bus):
@@ -291,7 +301,7 @@ elif case == 'counters':
     pub = publish(n, 10000, os.path.join(tmp, 'full.txt'), wait=False)
     time.sleep(1.5)
     os.unlink(stall)  # the disk is back while messages still arrive
-    pub.wait()
+    n, pub_out = sent_by(pub)
     time.sleep(0.5)
     rc = p.stop()
     out = p.output()
@@ -308,8 +318,10 @@ elif case == 'counters':
     check(st.n_lost_before_writing > 0, 'the queue was full: messages were dropped before the writer')
     check(st.n_written == len(seqs) and st.n_lost_before_writing == n - len(seqs) + extra and st.n_write_errors == 0,
           'n_written = events in the log, n_lost_before_writing = published - logged, exactly')
-    check(seqs == sorted(set(seqs)) and seqs[-1] == n - 1, 'in order, none twice, logging went on after the stall')
-    check(st.n_seq_gaps == n - len(seqs), f'the dropped seqs are seen as gaps too ({st.n_seq_gaps})')
+    check(seqs == sorted(set(seqs)) and seqs[-1] == read_record(os.path.join(tmp, 'full.txt'))[-1][0],
+          'in order, none twice, logging went on after the stall')
+    check(st.n_seq_gaps == read_record(os.path.join(tmp, 'full.txt'))[-1][0] + 1 - len(seqs),
+          f'the dropped seqs are seen as gaps too ({st.n_seq_gaps})')
     check('lost before writing' in out and rc == 3, f'warned on stderr; exit status 3 (data lost): {rc}')
     check_invariant(bus)
     bus.close()
@@ -342,7 +354,7 @@ elif case == 'diskfull':
         time.sleep(max(0.0, 6.0 - (time.monotonic() - t0)))
         os.unlink(filler)  # space returns
         t_free = time.monotonic() - t0
-        pub.wait()
+        n, pub_out = sent_by(pub)
         time.sleep(0.3)
         rc = p.stop()
         out = p.output()
@@ -366,7 +378,7 @@ elif case == 'diskfull':
               f'the loss is exact: {st.n_write_errors} write errors + {st.n_lost_before_writing} lost before writing '
               f'= published - on disk (+ {extra} of other channels)')
         check(not any(partial.values()) and seqs == sorted(set(seqs)), 'only whole records, in order, none twice')
-        check(seqs[-1] == n - 1, 'writing resumed when the space returned (the last event is in the log)')
+        check(seqs[-1] == read_record(rec)[-1][0], 'writing resumed when the space returned (the last event is in the log)')
         check(rc == 3, f'exit status 3: data was lost ({rc})')
         check_invariant(bus)
         bus.close()
