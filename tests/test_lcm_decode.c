@@ -167,7 +167,7 @@ static void test_every_type(void **st)
     ht_session_t s = {.session_id = "id", .version = "v1", .config = "[session]\n", .n_sensors = 3,
                       .sensors = names, .serial_numbers = serials};
     HOSTILE(ht_session_t, s);
-    ht_logger_status_t ls = {.session_id = "id", .file = "x.lcm"};
+    ht_logger_status_t ls = {.session_id = "id", .file = "x.lcm", .write_error = ""};
     HOSTILE(ht_logger_status_t, ls);
 }
 
