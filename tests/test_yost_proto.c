@@ -289,6 +289,169 @@ static void test_unwrap_and_plausible(void **st)
     assert_false(ht_yost_data_plausible(&d));
 }
 
+/* A plausible sample at rest-ish, in natural axes and sensor units. */
+static struct ht_yost_data sample(void)
+{
+    struct ht_yost_data d = {0};
+    d.has_gyro = d.has_accel = d.has_mag = d.has_quat = d.has_confidence = 1;
+    d.gyro_rad_s[0] = 0.1f;
+    d.accel_g[1] = 1.0f;
+    d.mag_gauss[0] = 0.2f;
+    d.mag_gauss[2] = 0.4f;
+    d.quat_xyzw[0] = 0.6f;
+    d.quat_xyzw[3] = 0.8f;
+    d.confidence = 0.5f;
+    return d;
+}
+
+/* Each reason, alone, and its boundary: what a real sensor can send passes. */
+static void test_check_value_reasons(void **st)
+{
+    (void)st;
+    struct ht_yost_data d = sample();
+    assert_int_equal(ht_yost_data_check(&d), HT_YOST_REJ_NONE);
+    struct {
+        const char *what;
+        float *field;
+        float value;
+        int expect;
+    } t[] = {
+        {"gyro NaN", &d.gyro_rad_s[1], NAN, HT_YOST_REJ_NONFINITE},
+        {"mag inf", &d.mag_gauss[2], INFINITY, HT_YOST_REJ_NONFINITE},
+        {"confidence NaN", &d.confidence, NAN, HT_YOST_REJ_NONFINITE},
+        {"gyro at 2000 deg/s", &d.gyro_rad_s[2], -34.9f, HT_YOST_REJ_NONE},
+        {"gyro 2000 deg/s + 20 %", &d.gyro_rad_s[2], 41.8f, HT_YOST_REJ_NONE},
+        {"gyro beyond", &d.gyro_rad_s[2], 42.0f, HT_YOST_REJ_RANGE},
+        {"accel at 8 g", &d.accel_g[0], -8.0f, HT_YOST_REJ_NONE},
+        {"accel beyond 9.6 g", &d.accel_g[0], -9.7f, HT_YOST_REJ_RANGE},
+        {"compass 8.1 G", &d.mag_gauss[1], 8.1f, HT_YOST_REJ_NONE},
+        {"compass beyond 9.72 G", &d.mag_gauss[1], 9.8f, HT_YOST_REJ_RANGE},
+        {"|q| 1 + 8e-6", &d.quat_xyzw[3], 0.8f + 1e-5f, HT_YOST_REJ_NONE},
+        {"|q| 1 + 3e-5", &d.quat_xyzw[3], 0.8f + 4e-5f, HT_YOST_REJ_QUAT},
+        {"|q| 1 - 3e-5", &d.quat_xyzw[0], 0.6f - 5e-5f, HT_YOST_REJ_QUAT},
+        {"confidence 1", &d.confidence, 1.0f, HT_YOST_REJ_NONE},
+        {"confidence 0", &d.confidence, 0.0f, HT_YOST_REJ_NONE},
+        {"confidence > 1", &d.confidence, 1.0001f, HT_YOST_REJ_CONFIDENCE},
+        {"confidence < 0", &d.confidence, -0.001f, HT_YOST_REJ_CONFIDENCE},
+    };
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+        d = sample();
+        *t[i].field = t[i].value; /* a field of d */
+        int r = ht_yost_data_check(&d);
+        if (r != t[i].expect)
+            print_error("%s: %s, expected %s\n", t[i].what, ht_yost_reject_name(r), ht_yost_reject_name(t[i].expect));
+        assert_int_equal(r, t[i].expect);
+        assert_int_equal(ht_yost_data_plausible(&d), t[i].expect == HT_YOST_REJ_NONE);
+    }
+    /* a slot that is absent is not checked */
+    d = sample();
+    d.has_gyro = 0;
+    d.gyro_rad_s[0] = NAN;
+    assert_int_equal(ht_yost_data_check(&d), HT_YOST_REJ_NONE);
+}
+
+/* The stream checks: time order and confirmation, time ahead of the host, jumps. */
+static void test_check_stream_reasons(void **st)
+{
+    (void)st;
+    struct ht_yost_check c;
+    memset(&c, 0, sizeof c);
+    ht_yost_check_init(&c);
+    struct ht_yost_data d = sample();
+    int64_t t = 1000000, host = 5000000; /* host - device = 4 s, delivered at once */
+    const int64_t iv = 5000;             /* 200 Hz */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, host), HT_YOST_REJ_NONE);
+    for (int i = 0; i < 10; i++) {
+        t += iv;
+        host += iv;
+        assert_int_equal(ht_yost_check_sample(&c, &d, t, host + (i % 3) * 30000), HT_YOST_REJ_NONE); /* late: fine */
+    }
+    /* a time stamp flipped downwards past the previous one: rejected; the next good one passes */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + iv - 8192, host + iv), HT_YOST_REJ_TIME_ORDER);
+    t += 2 * iv;
+    host += 2 * iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, host), HT_YOST_REJ_NONE);
+    /* equal time stamp: rejected */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, host + iv), HT_YOST_REJ_TIME_ORDER);
+    /* flipped upwards by 2^24 us (> 1 s): rejected */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + iv + (1 << 24), host + iv), HT_YOST_REJ_TIME_ORDER);
+    t += 2 * iv;
+    host += 2 * iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, host), HT_YOST_REJ_NONE);
+    /* flipped upwards by 2^14 us: ahead of the host clock by more than the slack */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + iv + 16384, host + iv), HT_YOST_REJ_TIME_AHEAD);
+    /* by 2^13: within the slack, not told from jitter (documented limit) */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + 2 * iv + 8192, host + 2 * iv), HT_YOST_REJ_NONE);
+    t += 3 * iv + 8192;
+    host += 3 * iv;
+    /* a real clock reset (0x5F): the first packet after it is rejected, the second confirms */
+    assert_int_equal(ht_yost_check_sample(&c, &d, 100, host + iv), HT_YOST_REJ_TIME_ORDER);
+    assert_int_equal(ht_yost_check_sample(&c, &d, 100 + iv, host + 2 * iv), HT_YOST_REJ_NONE);
+    t = 100 + iv;
+    host += 2 * iv;
+    /* after the reset the host offset is measured afresh: on time is not "ahead" */
+    t += iv;
+    host += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, host), HT_YOST_REJ_NONE);
+    /* a device clock 200 ppm fast over 100 s is followed, not rejected */
+    for (int i = 0; i < 20000; i++) {
+        t += iv + 1;
+        host += iv;
+        assert_int_equal(ht_yost_check_sample(&c, &d, t, host), HT_YOST_REJ_NONE);
+    }
+    /* gyro jump: 5000 rad/s^2 * 5 ms = 25 rad/s per sample */
+    struct ht_yost_data j = d;
+    j.gyro_rad_s[1] = d.gyro_rad_s[1] + 24.0f;
+    t += iv;
+    host += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &j, t, host), HT_YOST_REJ_NONE);
+    j.gyro_rad_s[1] = d.gyro_rad_s[1] + 24.0f - 26.0f; /* back and beyond: 26 rad/s in 5 ms */
+    t += iv;
+    host += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &j, t, host), HT_YOST_REJ_JUMP);
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + iv, host + iv), HT_YOST_REJ_NONE); /* vs the last accepted */
+    t += iv;
+    host += iv;
+    /* field magnitude: 44.7 uT -> 174.8 uT in 5 ms (the flip of the issue): rejected; 100 uT passes */
+    j = d;
+    j.mag_gauss[1] = 1.748f;
+    t += iv;
+    host += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &j, t, host), HT_YOST_REJ_JUMP);
+    j.mag_gauss[1] = 0.9f; /* |m| 44.7 -> 100.6 uT */
+    assert_int_equal(ht_yost_check_sample(&c, &j, t + iv, host + iv), HT_YOST_REJ_NONE);
+    t += iv;
+    host += iv;
+    /* a real step the limit does not allow (the sensor moved onto a magnet) is confirmed by the next */
+    j.mag_gauss[1] = 3.0f;
+    assert_int_equal(ht_yost_check_sample(&c, &j, t + iv, host + iv), HT_YOST_REJ_JUMP);
+    assert_int_equal(ht_yost_check_sample(&c, &j, t + 2 * iv, host + 2 * iv), HT_YOST_REJ_NONE);
+    /* value checks come first, and everything is counted by reason */
+    struct ht_yost_data n = d;
+    n.accel_g[2] = NAN;
+    assert_int_equal(ht_yost_check_sample(&c, &n, t + 3 * iv, host + 3 * iv), HT_YOST_REJ_NONFINITE);
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_ORDER], 4);
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_AHEAD], 1);
+    assert_int_equal(c.rejected[HT_YOST_REJ_JUMP], 3);
+    assert_int_equal(c.rejected[HT_YOST_REJ_NONFINITE], 1);
+    assert_string_equal(ht_yost_reject_name(HT_YOST_REJ_TIME_AHEAD), "time ahead");
+    /* a new stream forgets the history (a time stamp far back is fine), keeps the counts */
+    ht_yost_check_init(&c);
+    assert_int_equal(ht_yost_check_sample(&c, &d, 5, 0), HT_YOST_REJ_NONE);
+    assert_int_equal(c.rejected[HT_YOST_REJ_JUMP], 3);
+    /* the first samples all 50 ms late, then on time: the first on time looks ahead, the next confirms it */
+    ht_yost_check_init(&c);
+    t = 0;
+    for (int i = 0; i < 3; i++, t += iv)
+        assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 50000), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, t), HT_YOST_REJ_TIME_AHEAD);
+    t += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 300), HT_YOST_REJ_NONE);
+    t += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + 16384, t), HT_YOST_REJ_TIME_AHEAD); /* from the new minimum */
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_AHEAD], 3);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -298,6 +461,8 @@ int main(void)
         cmocka_unit_test(test_framer_table),
         cmocka_unit_test(test_framer_command_responses),
         cmocka_unit_test(test_unwrap_and_plausible),
+        cmocka_unit_test(test_check_value_reasons),
+        cmocka_unit_test(test_check_stream_reasons),
     };
     return cmocka_run_group_tests_name("yost_proto", tests, NULL, NULL);
 }

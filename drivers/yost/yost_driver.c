@@ -25,10 +25,9 @@ struct drv {
     struct ht_yost_slots slots;
     int stream_len;
     struct ht_yost_unwrap unwrap;
-    int64_t last_dev_us;      /* device time of the last published sample */
-    int have_last_dev;
-    int64_t cand_dev_us;      /* a jumped time stamp waiting for confirmation */
-    int have_cand;
+    struct ht_yost_check check; /* plausibility of values and time stamps; rejections by reason */
+    uint64_t rejected_reported; /* total rejections already reported on stderr */
+    char reported_error[1024];  /* the connection error last said on stderr */
     int64_t seq;
     int8_t state;
     int64_t serial_number;
@@ -60,6 +59,8 @@ static void set_error(struct drv *d, const char *fmt, ...)
     va_end(ap);
 }
 
+static void report_rejected(struct drv *d, int final);
+
 static void publish_status(struct drv *d)
 {
     int64_t now = ht_now_us();
@@ -68,6 +69,7 @@ static void publish_status(struct drv *d)
         d->measured_rate = (double)(d->st.n_samples - d->samples_at_status) / dt;
     d->last_status_us = now;
     d->samples_at_status = d->st.n_samples;
+    report_rejected(d, 0);
     ht_driver_status_t m = {0};
     m.utime = now;
     m.sensor = (char *)d->cfg->sensor;
@@ -89,6 +91,33 @@ static void publish_status(struct drv *d)
     m.last_error = d->last_error;
     if (ht_driver_status_t_publish(d->lcm, d->status_chan, &m) != 0)
         HT_WARN("publish %s failed", d->status_chan);
+}
+
+/* "3 time order, 1 jump": the rejections by reason */
+static void rejected_by_reason(const struct drv *d, char *out, size_t cap)
+{
+    size_t k = 0;
+    out[0] = 0;
+    for (int r = 1; r < HT_YOST_REJ_N; r++)
+        if (d->check.rejected[r] && k < cap)
+            k += (size_t)snprintf(out + k, cap - k, "%s%llu %s", k ? ", " : "",
+                                  (unsigned long long)d->check.rejected[r], ht_yost_reject_name(r));
+}
+
+/* on stderr, at most once per status period: the rejections since the last report */
+static void report_rejected(struct drv *d, int final)
+{
+    if ((uint64_t)d->st.n_rejected == d->rejected_reported)
+        return;
+    char why[256];
+    rejected_by_reason(d, why, sizeof why);
+    if (final)
+        HT_INFO("%s: %lld samples rejected as implausible in all (%s)", d->port_path, (long long)d->st.n_rejected, why);
+    else
+        HT_WARN("%s: %llu more samples rejected as implausible; in all %lld (%s)", d->port_path,
+                (unsigned long long)((uint64_t)d->st.n_rejected - d->rejected_reported), (long long)d->st.n_rejected,
+                why);
+    d->rejected_reported = (uint64_t)d->st.n_rejected;
 }
 
 static void set_state(struct drv *d, int8_t s)
@@ -239,7 +268,7 @@ static ht_yost_err configure(struct drv *d)
         return e;
     d->framer.expect_stream_len = d->stream_len;
     memset(&d->unwrap, 0, sizeof d->unwrap);
-    d->have_last_dev = d->have_cand = 0;
+    ht_yost_check_init(&d->check);
     d->last_data_mono = ht_mono_us();
     HT_INFO("%s: streaming %s at %.1f Hz (serial %08llX, firmware %s, %s)", d->port_path, d->cfg->sensor,
             d->cfg->rate_hz, (unsigned long long)d->serial_number, d->firmware, d->hardware);
@@ -247,42 +276,19 @@ static ht_yost_err configure(struct drv *d)
     return HT_YOST_OK;
 }
 
-/* Timestamp plausibility: a jump (backwards, or more than 1 s) is accepted
- * only when the next packet confirms it; the packet that jumped is dropped. */
-static int accept_time(struct drv *d, int64_t dev)
-{
-    if (!d->have_last_dev) {
-        d->have_last_dev = 1;
-        d->last_dev_us = dev;
-        return 1;
-    }
-    int64_t dt = dev - d->last_dev_us;
-    if (dt > 0 && dt <= 1000000) {
-        d->last_dev_us = dev;
-        d->have_cand = 0;
-        return 1;
-    }
-    if (d->have_cand && dev - d->cand_dev_us > 0 && dev - d->cand_dev_us <= 1000000) {
-        d->last_dev_us = dev; /* the jump was real (sensor clock reset) */
-        d->have_cand = 0;
-        return 1;
-    }
-    d->cand_dev_us = dev;
-    d->have_cand = 1;
-    return 0;
-}
-
-static void handle_frame(struct drv *d, const struct ht_yost_frame *fr)
+/* host_mono: read after the frame's bytes arrived */
+static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t host_mono)
 {
     if (fr->h.echo != 0xFF)
         return; /* start reply */
     struct ht_yost_data y;
-    if (ht_yost_decode_slots(&d->slots, fr->data, fr->len, &y) != HT_YOST_OK || !ht_yost_data_plausible(&y)) {
+    if (ht_yost_decode_slots(&d->slots, fr->data, fr->len, &y) != HT_YOST_OK) {
+        d->check.rejected[HT_YOST_REJ_DECODE]++;
         d->st.n_rejected++;
         return;
     }
     int64_t dev = ht_yost_unwrap_push(&d->unwrap, fr->h.timestamp_us);
-    if (!accept_time(d, dev)) {
+    if (ht_yost_check_sample(&d->check, &y, dev, host_mono) != HT_YOST_REJ_NONE) {
         d->st.n_rejected++;
         return;
     }
@@ -363,6 +369,7 @@ static int connect(struct drv *d, int first)
         if (e == HT_YOST_OK) {
             if (!first)
                 d->st.n_reconnects++;
+            d->reported_error[0] = 0;
             return 0;
         }
         if (first && !d->cfg->wait) {
@@ -370,6 +377,10 @@ static int connect(struct drv *d, int first)
             return 2;
         }
         set_state(d, HT_DRIVER_STATUS_T_STATE_DISCONNECTED);
+        if (strcmp(d->last_error, d->reported_error) != 0) { /* once, and again when it changes */
+            HT_WARN("%s; waiting for the sensor (--wait): retrying, said again only if this changes", d->last_error);
+            snprintf(d->reported_error, sizeof d->reported_error, "%s", d->last_error);
+        }
         HT_DEBUG("%s; retrying in %d ms", d->last_error, backoff_ms);
         int64_t until = ht_mono_us() + backoff_ms * 1000;
         while (!*d->stop && ht_mono_us() < until) {
@@ -406,8 +417,8 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
     int rc = connect(d, 1);
     uint8_t buf[4096];
     while (rc == 0 && !*stop) {
-        int64_t now = ht_mono_us();
         ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, 100);
+        int64_t now = ht_mono_us(); /* after the bytes arrived */
         if (k < 0) {
             HT_WARN("%s: port gone (unplugged?); reconnecting", d->port_path);
             set_error(d, "%s: disconnected", d->port_path);
@@ -420,7 +431,7 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
             off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
             struct ht_yost_frame fr;
             while (ht_yost_framer_next(&d->framer, &fr)) {
-                handle_frame(d, &fr);
+                handle_frame(d, &fr, now);
                 d->last_data_mono = now;
             }
         }
@@ -446,19 +457,23 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
         int64_t end = ht_mono_us() + 300000;
         while (ht_mono_us() < end) {
             ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, 50);
+            int64_t now = ht_mono_us();
             if (k <= 0)
                 break;
             for (ssize_t off = 0; off < k;) {
                 off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
                 struct ht_yost_frame fr;
                 while (ht_yost_framer_next(&d->framer, &fr))
-                    handle_frame(d, &fr);
+                    handle_frame(d, &fr, now);
             }
         }
         close_port(d);
     }
     d->state = HT_DRIVER_STATUS_T_STATE_STOPPED;
+    d->rejected_reported = (uint64_t)d->st.n_rejected; /* said once below, as the total */
     publish_status(d);
+    d->rejected_reported = 0;
+    report_rejected(d, 1);
     int code = rc == 2 ? 2 : 0;
     free(d);
     return code;

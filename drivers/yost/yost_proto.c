@@ -1,6 +1,7 @@
 #include "yost_proto.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 const char *ht_yost_strerror(ht_yost_err e)
@@ -258,33 +259,133 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
     return k;
 }
 
-static int finite_norm_below(const float *v, int n, double max, double *norm)
+const char *ht_yost_reject_name(int r)
 {
-    double s = 0;
-    for (int i = 0; i < n; i++) {
+    static const char *const names[HT_YOST_REJ_N] = {"none", "decode", "non-finite", "range", "quaternion norm",
+                                                     "confidence", "jump", "time order", "time ahead"};
+    return r >= 0 && r < HT_YOST_REJ_N ? names[r] : "?";
+}
+
+static int all_finite(const float *v, int n)
+{
+    for (int i = 0; i < n; i++)
         if (!isfinite(v[i]))
             return 0;
-        s += (double)v[i] * v[i];
+    return 1;
+}
+
+static int within(const float *v, int n, double max)
+{
+    for (int i = 0; i < n; i++)
+        if (!(fabs((double)v[i]) <= max))
+            return 0;
+    return 1;
+}
+
+int ht_yost_data_check(const struct ht_yost_data *d)
+{
+    if ((d->has_gyro && !all_finite(d->gyro_rad_s, 3)) || (d->has_accel && !all_finite(d->accel_g, 3)) ||
+        (d->has_mag && !all_finite(d->mag_gauss, 3)) || (d->has_quat && !all_finite(d->quat_xyzw, 4)) ||
+        (d->has_confidence && !isfinite(d->confidence)))
+        return HT_YOST_REJ_NONFINITE;
+    if ((d->has_gyro && !within(d->gyro_rad_s, 3, HT_YOST_GYRO_MAX_RAD_S)) ||
+        (d->has_accel && !within(d->accel_g, 3, HT_YOST_ACCEL_MAX_G)) ||
+        (d->has_mag && !within(d->mag_gauss, 3, HT_YOST_COMPASS_MAX_GAUSS)))
+        return HT_YOST_REJ_RANGE;
+    if (d->has_quat) {
+        double s = 0;
+        for (int i = 0; i < 4; i++)
+            s += (double)d->quat_xyzw[i] * d->quat_xyzw[i];
+        if (!(fabs(sqrt(s) - 1.0) <= HT_YOST_QUAT_NORM_TOL))
+            return HT_YOST_REJ_QUAT;
     }
-    *norm = sqrt(s);
-    return *norm <= max;
+    if (d->has_confidence && !(d->confidence >= 0.0f && d->confidence <= 1.0f))
+        return HT_YOST_REJ_CONFIDENCE;
+    return HT_YOST_REJ_NONE;
 }
 
 int ht_yost_data_plausible(const struct ht_yost_data *d)
 {
-    double nrm;
-    /* gyro range up to 2000 deg/s (35 rad/s), accel up to 8 g, compass up to 8.1 G; margin x2 */
-    if (d->has_gyro && !finite_norm_below(d->gyro_rad_s, 3, 70.0, &nrm))
-        return 0;
-    if (d->has_accel && !finite_norm_below(d->accel_g, 3, 16.0 * 1.733, &nrm))
-        return 0;
-    if (d->has_mag && !finite_norm_below(d->mag_gauss, 3, 16.2 * 1.733, &nrm))
-        return 0;
-    if (d->has_quat && (!finite_norm_below(d->quat_xyzw, 4, 1.01, &nrm) || nrm < 0.99))
-        return 0;
-    if (d->has_confidence && !(d->confidence >= 0.0f && d->confidence <= 1.0f))
-        return 0;
-    return 1;
+    return ht_yost_data_check(d) == HT_YOST_REJ_NONE;
+}
+
+void ht_yost_check_init(struct ht_yost_check *c)
+{
+    c->have_prev = c->have_cand = c->have_jcand = c->have_acand = c->have_anchor = 0;
+}
+
+static double norm3(const float v[3])
+{
+    return sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+}
+
+/* JUMP against the previous accepted sample, dt_s of device time later */
+static int jumped(const struct ht_yost_data *p, const struct ht_yost_data *d, double dt_s)
+{
+    if (p->has_gyro && d->has_gyro)
+        for (int i = 0; i < 3; i++)
+            if (fabs((double)d->gyro_rad_s[i] - p->gyro_rad_s[i]) > HT_YOST_GYRO_MAX_RAD_S2 * dt_s)
+                return 1;
+    double mag_step = HT_YOST_MAG_MAX_STEP_UT * fmax(1.0, dt_s / 0.01); /* per 10 ms */
+    if (p->has_mag && d->has_mag && fabs(norm3(d->mag_gauss) - norm3(p->mag_gauss)) * 100.0 > mag_step)
+        return 1;
+    return 0;
+}
+
+int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us, int64_t host_us)
+{
+    int r = ht_yost_data_check(d);
+    if (r == HT_YOST_REJ_NONE && c->have_prev) {
+        int64_t dt = dev_us - c->prev_dev_us;
+        if (!(dt > 0 && dt <= HT_YOST_TIME_MAX_GAP_US)) {
+            int64_t dc = dev_us - c->cand_dev_us;
+            if (c->have_cand && dc > 0 && dc <= HT_YOST_TIME_MAX_GAP_US) {
+                c->have_anchor = 0; /* the jump was real (the sensor clock was reset): start afresh */
+                dt = dc;
+            } else {
+                c->cand_dev_us = dev_us;
+                c->have_cand = 1;
+                r = HT_YOST_REJ_TIME_ORDER;
+            }
+        }
+        int64_t off = host_us - dev_us;
+        if (r == HT_YOST_REJ_NONE && c->have_anchor && off < c->anchor_us - HT_YOST_TIME_AHEAD_SLACK_US) {
+            /* faster than any delivery so far by more than the slack: a corrupted time stamp, or the
+             * minimum was not reached yet (every sample so far late); the latter repeats in the next
+             * sample, which confirms it: never locked out */
+            if (c->have_acand && llabs(off - c->acand_off_us) <= HT_YOST_TIME_AHEAD_SLACK_US) {
+                c->anchor_us = off;
+            } else {
+                c->acand_off_us = off;
+                c->have_acand = 1;
+                r = HT_YOST_REJ_TIME_AHEAD;
+            }
+        }
+        if (r == HT_YOST_REJ_NONE && jumped(&c->prev, d, (double)dt * 1e-6)) {
+            /* a real step larger than the limits (or a stale reference) is accepted when the next
+             * sample confirms it, as for the time stamp: never locked out */
+            int64_t dj = dev_us - c->jcand_dev_us;
+            if (!(c->have_jcand && dj > 0 && !jumped(&c->jcand, d, (double)dj * 1e-6))) {
+                c->jcand = *d;
+                c->jcand_dev_us = dev_us;
+                c->have_jcand = 1;
+                r = HT_YOST_REJ_JUMP;
+            }
+        }
+    }
+    if (r != HT_YOST_REJ_NONE) {
+        c->rejected[r]++;
+        return r;
+    }
+    c->have_prev = 1;
+    c->have_cand = c->have_jcand = c->have_acand = 0;
+    c->prev = *d;
+    c->prev_dev_us = dev_us;
+    if (!c->have_anchor || host_us - dev_us < c->anchor_us) {
+        c->anchor_us = host_us - dev_us;
+        c->have_anchor = 1;
+    }
+    return HT_YOST_REJ_NONE;
 }
 
 void ht_yost_to_si_rh(const struct ht_yost_data *d, double g[3], double a[3], double m[3], double q[4])

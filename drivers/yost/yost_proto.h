@@ -126,9 +126,87 @@ ht_yost_err ht_yost_decode_slots(const struct ht_yost_slots *s, const uint8_t *d
 /* Encode (emulator side): data for the slots. Returns bytes or 0. */
 size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_data *in, uint8_t *out, size_t cap);
 
-/* Plausibility (no NaN/Inf, magnitudes a real sensor can give, |q| ~ 1,
- * confidence in [0,1]). Returns 1 if plausible. */
+/* Plausibility of one decoded sample, and of its device time stamp against
+ * the stream so far. The Yost checksum is an 8-bit sum of the data only: two
+ * bit flips that cancel (same bit, opposite directions) pass it, and the
+ * header's time stamp is not covered at all. What a real sensor cannot send
+ * is rejected, each for one reason (the first that applies, in this order):
+ *  - NONFINITE: a NaN or infinite float;
+ *  - RANGE: a component beyond the sensor's largest full scale (2.x: gyro
+ *    2000 deg/s, accelerometer 8 g, compass 8.1 G; 0x7D/0x79/0x7E) with 20 %
+ *    for the calibration's scale, i.e. 41.9 rad/s, 9.6 g, 9.72 G;
+ *  - QUAT: | |q| - 1 | > 1e-5 (the sensor normalises in float: in the
+ *    FIUMARGDB recordings <= 4e-7 in 99.9 % of the rows, 4.2e-6 at worst);
+ *  - CONFIDENCE: the confidence factor outside [0, 1];
+ *  - JUMP: a change from the previous accepted sample that the physics do
+ *    not allow in the device time between them: a gyro component faster than
+ *    5000 rad/s^2 (12x the largest step in FIUMARGDB, 3.5 rad/s in one 8.3 ms
+ *    row), or the magnetic field's magnitude by more than 100 uT per 10 ms
+ *    (at least 100 uT: a rotation leaves it unchanged; moving over FIUMARGDB's
+ *    steel bars changed it by at most 37 uT in one row). The accelerometer has
+ *    no jump limit: a shock takes it from rest to full scale within a sample.
+ *    A jump the next sample confirms was real: that one is accepted;
+ *  - TIME_ORDER: the time stamp does not follow the previous one (backwards,
+ *    equal, or more than 1 s later) and does not follow a previous such jump
+ *    within 1 s either (a real clock reset is accepted on its second packet);
+ *  - TIME_AHEAD: the time stamp is later than the host clock allows: the
+ *    host-minus-device offset is below its running minimum (the fastest
+ *    delivery seen) by more than 10 ms. Load on the host only delays
+ *    reception; a device clock that runs fast is followed (each accepted
+ *    sample lowers the minimum); a minimum not reached yet (every sample so
+ *    far late by more than 10 ms) is confirmed by the next sample, which is
+ *    then accepted.
+ * A flip in a low bit of the time stamp (below the sample interval, or below
+ * the 10 ms slack upwards) cannot be told from jitter and is not caught. */
+enum ht_yost_reject {
+    HT_YOST_REJ_NONE = 0,
+    HT_YOST_REJ_DECODE,     /* (the driver's: data does not decode for the slots) */
+    HT_YOST_REJ_NONFINITE,
+    HT_YOST_REJ_RANGE,
+    HT_YOST_REJ_QUAT,
+    HT_YOST_REJ_CONFIDENCE,
+    HT_YOST_REJ_JUMP,
+    HT_YOST_REJ_TIME_ORDER,
+    HT_YOST_REJ_TIME_AHEAD,
+    HT_YOST_REJ_N
+};
+const char *ht_yost_reject_name(int reason);
+
+#define HT_YOST_GYRO_MAX_RAD_S (2000.0 * 3.14159265358979323846 / 180.0 * 1.2)
+#define HT_YOST_ACCEL_MAX_G (8.0 * 1.2)
+#define HT_YOST_COMPASS_MAX_GAUSS (8.1 * 1.2)
+#define HT_YOST_QUAT_NORM_TOL 1e-5
+#define HT_YOST_GYRO_MAX_RAD_S2 5000.0
+#define HT_YOST_MAG_MAX_STEP_UT 100.0
+#define HT_YOST_TIME_MAX_GAP_US 1000000
+#define HT_YOST_TIME_AHEAD_SLACK_US 10000
+
+/* The value checks alone (NONFINITE, RANGE, QUAT, CONFIDENCE); no state. */
+int ht_yost_data_check(const struct ht_yost_data *d);
+/* 1 when ht_yost_data_check() finds nothing. */
 int ht_yost_data_plausible(const struct ht_yost_data *d);
+
+struct ht_yost_check {
+    int have_prev;
+    struct ht_yost_data prev; /* the last accepted sample */
+    int64_t prev_dev_us;
+    int have_cand;
+    int64_t cand_dev_us; /* a jumped time stamp waiting for confirmation */
+    int have_jcand;
+    struct ht_yost_data jcand; /* a jumped sample waiting for confirmation */
+    int64_t jcand_dev_us;
+    int have_anchor;
+    int64_t anchor_us;   /* min over accepted samples of host - device time */
+    int have_acand;
+    int64_t acand_off_us; /* host - device time of a sample rejected as ahead */
+    uint64_t rejected[HT_YOST_REJ_N];
+};
+void ht_yost_check_init(struct ht_yost_check *c); /* a new stream: forget the history, keep the counts */
+/* dev_us: the unwrapped device time stamp; host_us: a monotonic host clock
+ * read after the bytes arrived. Returns HT_YOST_REJ_NONE when the sample is
+ * to be published (it becomes the reference for the next), else the reason
+ * (counted in c->rejected). */
+int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us, int64_t host_us);
 
 /* Natural left-handed axes (X right, Y up, Z forward) -> handtrack's
  * right-handed sensor frame (X right, Y up, Z backward): vectors (x, y, -z),

@@ -164,6 +164,9 @@ try:
             got = list(m.gyro_rad_s) + list(m.accel_m_s2) + list(m.mag_ut) + list(m.onboard_quat_wxyz) + [m.confidence]
             worst = max(worst, max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(got, want[m.seq])))
         check(worst < 1e-6, f'every sample equals the recording in the right-handed frame (worst rel. {worst:.1e})')
+        st = status_last(bus)
+        check(st.n_rejected == 0 and st.n_checksum_errors == 0,
+              f'the recorded stream passes every plausibility check: {st.n_rejected} rejected')
         dt = (imus[-1].device_utime - imus[0].device_utime) / (len(imus) - 1)
         check(abs(dt - 1e6 / 120) < 300, f'replayed at the recording\'s 120 Hz (mean step {dt:.0f} us)')
     elif case == 'notyost':

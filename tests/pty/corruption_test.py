@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""Corrupted samples under bit flips: the real driver against the emulator, every published sample
+compared with what the emulator sent.
+
+usage: corruption_test.py PORT [--measure] [--rates P,P,...] [--seconds S] [--hz HZ] [--drop P]
+
+The emulator logs every streamed sample before it injects faults (--sent-csv: index, device time
+stamp, faulted, values in handtrack's frame). Each published IMU_HAND sample is looked up there:
+  - by its device time stamp, with every value equal (float precision): intact;
+  - else by its values, among the sent samples near that time: its values are intact, its time
+    stamp was changed (a flip in the header's time stamp, which no checksum covers); the error is
+    the published minus the sent time stamp;
+  - else: corrupted values (a checksum-passing flip pattern the plausibility checks let through).
+Without --measure (the ctest mode) it asserts, at each flip rate: no sample with corrupted values,
+every time stamp error below what the checks can resolve (TS_BOUND_US), and the driver's counters
+consistent with the emulator's. --measure prints the figures instead of asserting.
+"""
+import argparse, bisect, csv, os, sys, tempfile, time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import BIN, Bus, Proc, check, fail, read_json, wait_file
+from ht import driver_status_t, imu_t
+
+ap = argparse.ArgumentParser()
+ap.add_argument('port', type=int)
+ap.add_argument('--measure', action='store_true')
+ap.add_argument('--rates', default='0.0005,0.002,0.01,0.03')
+ap.add_argument('--seconds', type=float, default=8.0)
+ap.add_argument('--hz', type=float, default=500.0)
+ap.add_argument('--drop', type=float, default=0.002)
+ap.add_argument('--seed', type=int, default=3)
+a = ap.parse_args()
+
+# A time stamp flip the driver cannot tell from jitter: downwards, less than one sample interval
+# (the time stamp still increases); upwards, less than the 10 ms slack of the TIME_AHEAD check plus
+# the spread of delivery delays. Bits 0..13 (<= 8192 us); bit 14 and up must never get through.
+TS_BOUND_US = 16384
+
+url = f'udpm://239.255.76.67:{a.port}?ttl=0'
+env = dict(os.environ, LCM_DEFAULT_URL=url)
+tmp = tempfile.mkdtemp(prefix='ht-corrupt-')
+link = os.path.join(tmp, 'ttyYOST')
+
+
+def load_sent(path):
+    ts, vals, faulted = [], [], []
+    with open(path) as f:
+        for r in csv.reader(f):
+            ts.append(int(r[1]))
+            faulted.append(int(r[2]))
+            vals.append([float(x) for x in r[3:]])
+    return ts, vals, faulted
+
+
+def equal(got, want):
+    return all(abs(x - y) <= 1e-6 * max(1.0, abs(y)) for x, y in zip(got, want))
+
+
+def values(m):
+    return list(m.gyro_rad_s) + list(m.accel_m_s2) + list(m.mag_ut) + list(m.onboard_quat_wxyz) + [m.confidence]
+
+
+NAMES = ['gyro x', 'gyro y', 'gyro z', 'acc x', 'acc y', 'acc z', 'mag x', 'mag y', 'mag z', 'q w', 'q x', 'q y',
+         'q z', 'confidence']
+
+
+def run(p):
+    stats = os.path.join(tmp, f'emu-{p}.json')
+    sent_csv = os.path.join(tmp, f'sent-{p}.csv')
+    bus = Bus(url, {'IMU_.*': imu_t, 'DRIVER_STATUS_.*': driver_status_t})
+    try:
+        emu = Proc([os.path.join(BIN, 'ht-yost-emulator'), '--link', link, '--sensor', 'HAND', '--stats-file', stats,
+                    '--sent-csv', sent_csv, '--seed', str(a.seed), '--no-truth', '--flip-bits', str(p),
+                    '--drop-bytes', str(a.drop)], env=env)
+        if not wait_file(link):
+            fail('emulator did not create its pty link')
+        drv = Proc([os.environ.get('HT_DRIVER_BIN', os.path.join(BIN, 'ht-yost-driver')), '--port', link, '--sensor', 'HAND', '--rate', str(a.hz)],
+                   env=env)
+        time.sleep(a.seconds)
+        rc = drv.stop()
+        time.sleep(0.3)
+        s = read_json(stats)
+        emu.stop()
+        if rc != 0:
+            fail(f'driver exit {rc}: {drv.output()[-2000:]}')
+        time.sleep(0.2)
+        imus = [m for _, m in bus.get('IMU_HAND')]
+        st = bus.get('DRIVER_STATUS_HAND')[-1][1]
+    finally:
+        bus.close()
+    ts, vals, faulted = load_sent(sent_csv)
+    by_ts = {t: i for i, t in enumerate(ts)}
+    intact = ts_bad = val_bad = 0
+    ts_err = []
+    bad = []
+    for m in imus:
+        t = m.device_utime & 0xFFFFFFFF
+        got = values(m)
+        i = by_ts.get(t)
+        if i is not None and equal(got, vals[i]):
+            intact += 1
+            continue
+        k = bisect.bisect_left(ts, t)
+        near = [j for j in range(max(0, k - 400), min(len(ts), k + 400)) if equal(got, vals[j])]
+        if near:
+            j = min(near, key=lambda j: abs(ts[j] - t))
+            ts_bad += 1
+            ts_err.append(t - ts[j])
+            continue
+        val_bad += 1
+        j = min(max(k, 0), len(ts) - 1)
+        if i is not None:
+            j = i
+        diff = [(NAMES[c], got[c], vals[j][c]) for c in range(len(got)) if not equal([got[c]], [vals[j][c]])]
+        bad.append((t, diff[:3]))
+    return dict(p=p, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
+                flipped=s['bits_flipped'], dropped=s['bytes_dropped'], published=len(imus), intact=intact,
+                ts_bad=ts_bad, val_bad=val_bad, ts_err=ts_err, bad=bad, rejected=st.n_rejected,
+                checksum=st.n_checksum_errors, resyncs=st.n_resyncs, log=drv.output())
+
+
+results = []
+for p in [float(x) for x in a.rates.split(',')]:
+    r = run(p)
+    results.append(r)
+    worst = max((abs(e) for e in r['ts_err']), default=0)
+    print(f'flip {p}, drop {a.drop}, {a.hz:g} Hz, {a.seconds:g} s: sent {r["sent"]} (faulted {r["faulted"]}, '
+          f'time-stamp-only {r["ts_only"]}), published {r["published"]}: intact {r["intact"]}, time stamp changed '
+          f'{r["ts_bad"]} (worst {worst} us), values corrupted {r["val_bad"]}; driver: checksum {r["checksum"]}, '
+          f'rejected {r["rejected"]}, resyncs {r["resyncs"]}')
+    for t, diff in r['bad'][:5]:
+        print('   corrupted:', t, ', '.join(f'{n} {g:.6g} (sent {w:.6g})' for n, g, w in diff))
+    rej = [l for l in r['log'].splitlines() if 'rejected as implausible in all' in l]
+    if rej:
+        print('   ' + rej[-1].split(': ', 1)[-1])
+    if not a.measure:
+        check(r['published'] > 0.2 * (r['sent'] - r['faulted']), 'samples published')
+        check(r['val_bad'] == 0, f'flip {p}: no published sample with corrupted values ({r["val_bad"]})')
+        check(worst < TS_BOUND_US, f'flip {p}: every changed time stamp within {TS_BOUND_US} us of the truth '
+              f'({r["ts_bad"]} changed, worst {worst} us)')
+        check(r['published'] <= r['sent'], 'never more published than sent')
+print('corruption: ' + ('measured' if a.measure else 'passed'))
