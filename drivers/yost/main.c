@@ -56,17 +56,25 @@ int main(int argc, char **argv)
                 return 2;
             }
             break;
-        case 'b':
-            if (ht_parse_double(optarg, 1200, 921600, &v)) {
-                HT_ERROR("--baud: '%s' is not a baud rate", optarg);
+        case 'b': {
+            /* the rates a 3-Space UART takes (0xE7) */
+            static const int bauds[] = {1200, 2400, 4800, 9600, 19200, 28800, 38400, 57600, 115200, 230400, 460800, 921600};
+            int ok = 0;
+            if (ht_parse_double(optarg, 1200, 921600, &v) == 0)
+                for (size_t i = 0; i < sizeof bauds / sizeof bauds[0]; i++)
+                    ok |= v == bauds[i];
+            if (!ok) {
+                HT_ERROR("--baud: '%s' is not a 3-Space baud rate (1200, 2400, 4800, 9600, 19200, 28800, 38400, "
+                         "57600, 115200, 230400, 460800, 921600)", optarg);
                 return 2;
             }
             cfg.baud = (int)v;
             break;
+        }
         case 'w': cfg.wait = 1; break;
         case 'T':
             if (ht_parse_double(optarg, 0.01, 3600, &cfg.stall_timeout_s)) {
-                HT_ERROR("--stall-timeout: '%s' is not a number of seconds", optarg);
+                HT_ERROR("--stall-timeout: '%s' is not a number of seconds in [0.01, 3600]", optarg);
                 return 2;
             }
             break;

@@ -12,6 +12,9 @@
 static speed_t baud_const(int baud)
 {
     switch (baud) {
+    case 1200: return B1200;
+    case 2400: return B2400;
+    case 4800: return B4800;
     case 9600: return B9600;
     case 19200: return B19200;
     case 38400: return B38400;

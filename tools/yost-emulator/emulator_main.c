@@ -292,9 +292,8 @@ static void usage(FILE *f)
 int main(int argc, char **argv)
 {
     ht_log_init(argv[0]);
-    struct emu_run *r = calloc(1, sizeof *r);
-    if (!r)
-        return 1;
+    static struct emu_run run; /* static: the early exits (bad options) leave nothing allocated */
+    struct emu_run *r = &run;
     r->o.sensor = "HAND";
     r->o.source = "sim";
     r->o.serial = 0x12345678u;
@@ -318,18 +317,37 @@ int main(int argc, char **argv)
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
         {"sent-csv", required_argument, 0, 'W'},
         {0, 0, 0, 0}};
+    /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
+    static const struct {
+        int c;
+        double lo, hi;
+        int integer;
+        const char *what;
+    } num[] = {
+        {'e', 0, 9007199254740992.0, 1, "an integer seed >= 0"},
+        {'P', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'d', 0, 1, 0, "a probability in [0, 1]"},
+        {'f', 0, 1, 0, "a probability in [0, 1]"},
+        {'g', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'G', 0, 256, 1, "a byte count in 0..256"},
+        {'t', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'T', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'c', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'C', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'D', 0, 86400, 0, "seconds in [0, 86400]"},
+    };
     int c;
     while ((c = getopt_long(argc, argv, "L:s:vqh", lo, NULL)) != -1) {
-        char *end = NULL;
         double v = 0;
-        if (strchr("ePdfgGtTcCDn", c)) {
-            v = strtod(optarg, &end);
-            if (end == optarg || *end || v < 0) {
+        for (size_t i = 0; i < sizeof num / sizeof num[0]; i++) {
+            if (num[i].c != c)
+                continue;
+            if (ht_parse_double(optarg, num[i].lo, num[i].hi, &v) != 0 || (num[i].integer && v != floor(v))) {
                 const char *name = "?";
                 for (const struct option *o = lo; o->name; o++)
                     if (o->val == c)
                         name = o->name;
-                HT_ERROR("option --%s: '%s' is not a non-negative number", name, optarg);
+                HT_ERROR("option --%s: '%s' is not %s", name, optarg, num[i].what);
                 return 2;
             }
         }
@@ -337,7 +355,17 @@ int main(int argc, char **argv)
         case 'L': r->o.link = optarg; break;
         case 's': r->o.sensor = optarg; break;
         case 'S': r->o.source = optarg; break;
-        case 'n': r->o.serial = (uint32_t)strtoul(optarg, NULL, 0); break;
+        case 'n': {
+            char *end = NULL;
+            errno = 0;
+            unsigned long long n = strtoull(optarg, &end, 0);
+            if (!*optarg || *end || errno || n > 0xFFFFFFFFull || optarg[0] == '-') {
+                HT_ERROR("option --serial: '%s' is not a 32-bit serial number (decimal or 0x hex)", optarg);
+                return 2;
+            }
+            r->o.serial = (uint32_t)n;
+            break;
+        }
         case 'e': r->o.seed = (uint64_t)v; break;
         case 'P': phase = v; break;
         case 'd': r->o.drop_p = v; break;
@@ -366,8 +394,12 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
-    if (!r->o.link || optind < argc || r->o.drop_p > 1 || r->o.flip_p > 1) {
-        HT_ERROR("need --link PATH; probabilities in [0,1] (try --help)");
+    if (optind < argc) {
+        HT_ERROR("unexpected argument '%s' (try --help)", argv[optind]);
+        return 2;
+    }
+    if (!r->o.link) {
+        HT_ERROR("need --link PATH (try --help)");
         return 2;
     }
     if (strncmp(r->o.source, "fiumargdb:", 10) == 0) {
@@ -491,6 +523,5 @@ int main(int argc, char **argv)
         fclose(r->sent);
     HT_INFO("sent %llu packets (%llu with injected faults)", (unsigned long long)r->st.packets_sent,
             (unsigned long long)r->st.packets_faulted);
-    free(r);
     return 0;
 }

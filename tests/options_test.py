@@ -1,0 +1,55 @@
+#!/usr/bin/env python3
+"""Bad options of ht-yost-emulator and ht-yost-driver: exit 2 and a message naming the option and the
+value, before anything starts; --help exits 0. Non-finite (nan, inf, 1e999) and out-of-range numbers
+included. usage: options_test.py BIN_DIR"""
+import os, subprocess, sys, tempfile
+
+bindir = sys.argv[1]
+tmp = tempfile.mkdtemp(prefix='ht-options-')
+link = os.path.join(tmp, 'tty')
+failures = 0
+
+
+def run(prog, args, want_rc, want_text, stream='stderr'):
+    global failures
+    cmd = [os.path.join(bindir, prog)] + args
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=10,
+                           env=dict(os.environ, LCM_DEFAULT_URL='udpm://239.255.76.67:7999?ttl=0'))
+        rc, out = p.returncode, getattr(p, stream)
+    except subprocess.TimeoutExpired:
+        rc, out = 'timeout (it started)', ''
+    ok = rc == want_rc and want_text in out
+    print(f'{"ok" if ok else "FAIL"}: {prog} {" ".join(args)} -> {rc}: {out.strip().splitlines()[-1] if out.strip() else ""!r}'
+          + ('' if ok else f'  (wanted {want_rc} and {want_text!r})'))
+    failures += not ok
+
+
+E = 'ht-yost-emulator'
+for opt, val, what in [('--flip-bits', 'nan', 'a probability in [0, 1]'), ('--flip-bits', '1e999', 'a probability'),
+                       ('--drop-bytes', '1.5', 'a probability'), ('--drop-bytes', '-0.1', 'a probability'),
+                       ('--duration', 'inf', 'seconds'), ('--duration', '-1', 'seconds'), ('--duration', '1e999', 'seconds'),
+                       ('--stall-at', '5x', 'seconds'), ('--stall-for', 'nan', 'seconds'),
+                       ('--disconnect-at', 'NaN', 'seconds'), ('--disconnect-for', '1e6', 'seconds'),
+                       ('--garbage-at', '', 'seconds'), ('--phase', '-inf', 'seconds'),
+                       ('--seed', '1.5', 'an integer seed'), ('--seed', 'nan', 'an integer seed'),
+                       ('--garbage-n', '300', 'a byte count'), ('--garbage-n', '2.5', 'a byte count'),
+                       ('--serial', 'abc', 'a 32-bit serial number'), ('--serial', '0x1FFFFFFFF', 'a 32-bit serial number'),
+                       ('--serial', '-1', 'a 32-bit serial number')]:
+    run(E, ['--link', link, opt, val], 2, f"--{opt[2:]}: '{val}' is not {what}")
+run(E, [opt for opt in ['--flip-bits', '0.5']], 2, 'need --link')
+run(E, ['--link', link, 'extra'], 2, "unexpected argument 'extra'")
+run(E, ['--link', link, '--bogus'], 2, 'usage:')
+run(E, ['--link', link, '--clock', 'wall'], 2, '--clock')
+run(E, ['--help'], 0, 'usage: ht-yost-emulator', 'stdout')
+
+D = 'ht-yost-driver'
+for opt, val in [('--rate', 'nan'), ('--rate', '1e999'), ('--rate', 'inf'), ('--rate', '0'), ('--rate', '2000'),
+                 ('--rate', 'fast'), ('--baud', '12345'), ('--baud', '115200.5'), ('--baud', 'nan'), ('--baud', '1e999'),
+                 ('--stall-timeout', 'inf'), ('--stall-timeout', '-1'), ('--stall-timeout', 'nan')]:
+    run(D, ['--port', link, opt, val], 2, f"{opt}: '{val}' is not")
+run(D, ['--port', link, 'extra'], 2, "unexpected argument 'extra'")
+run(D, ['--bogus'], 2, 'usage:')
+run(D, ['--help'], 0, 'usage: ht-yost-driver', 'stdout')
+print('options: ' + (f'{failures} FAILED' if failures else 'passed'))
+sys.exit(1 if failures else 0)
