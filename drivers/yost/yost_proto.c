@@ -164,10 +164,13 @@ int ht_yost_slot_data_len(uint8_t cmd)
 
 void ht_yost_slots_driver(struct ht_yost_slots *s)
 {
+    /* the quaternion last: a byte dropped inside a packet shifts everything after it and the framer
+     * completes the packet with the next one's first byte (0x00, which the 8-bit sum cannot see);
+     * with the unit quaternion at the end, such a packet fails the norm check wherever the drop */
     memset(s->cmd, 0xFF, sizeof s->cmd);
-    s->cmd[0] = HT_YOST_CMD_CORRECTED_ALL;
-    s->cmd[1] = HT_YOST_CMD_TARED_QUAT;
-    s->cmd[2] = HT_YOST_CMD_CONFIDENCE;
+    s->cmd[0] = HT_YOST_CMD_CONFIDENCE;
+    s->cmd[1] = HT_YOST_CMD_CORRECTED_ALL;
+    s->cmd[2] = HT_YOST_CMD_TARED_QUAT;
 }
 
 int ht_yost_slots_data_len(const struct ht_yost_slots *s)
@@ -261,7 +264,7 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
 
 const char *ht_yost_reject_name(int r)
 {
-    static const char *const names[HT_YOST_REJ_N] = {"none", "decode", "non-finite", "range", "quaternion norm",
+    static const char *const names[HT_YOST_REJ_N] = {"none", "decode", "non-finite", "range", "below resolution", "quaternion norm",
                                                      "confidence", "jump", "time order", "time ahead"};
     return r >= 0 && r < HT_YOST_REJ_N ? names[r] : "?";
 }
@@ -282,6 +285,14 @@ static int within(const float *v, int n, double max)
     return 1;
 }
 
+static int tiny(const float v[3])
+{
+    for (int i = 0; i < 3; i++)
+        if (v[i] != 0.0f && fabs((double)v[i]) < HT_YOST_TINY)
+            return 1;
+    return 0;
+}
+
 int ht_yost_data_check(const struct ht_yost_data *d)
 {
     if ((d->has_gyro && !all_finite(d->gyro_rad_s, 3)) || (d->has_accel && !all_finite(d->accel_g, 3)) ||
@@ -292,6 +303,9 @@ int ht_yost_data_check(const struct ht_yost_data *d)
         (d->has_accel && !within(d->accel_g, 3, HT_YOST_ACCEL_MAX_G)) ||
         (d->has_mag && !within(d->mag_gauss, 3, HT_YOST_COMPASS_MAX_GAUSS)))
         return HT_YOST_REJ_RANGE;
+    if ((d->has_gyro && tiny(d->gyro_rad_s)) || (d->has_accel && tiny(d->accel_g)) ||
+        (d->has_mag && tiny(d->mag_gauss)))
+        return HT_YOST_REJ_TINY;
     if (d->has_quat) {
         double s = 0;
         for (int i = 0; i < 4; i++)

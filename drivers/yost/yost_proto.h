@@ -108,7 +108,7 @@ int ht_yost_slot_data_len(uint8_t cmd);
 struct ht_yost_slots {
     uint8_t cmd[8];
 };
-/* The driver's slots: corrected gyro/accel/compass, tared quaternion, confidence. */
+/* The driver's slots: confidence, corrected gyro/accel/compass, tared quaternion (last: see the .c). */
 void ht_yost_slots_driver(struct ht_yost_slots *s);
 /* Total data length of the slots, or -1 if a slot is not supported. */
 int ht_yost_slots_data_len(const struct ht_yost_slots *s);
@@ -135,6 +135,10 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
  *  - RANGE: a component beyond the sensor's largest full scale (2.x: gyro
  *    2000 deg/s, accelerometer 8 g, compass 8.1 G; 0x7D/0x79/0x7E) with 20 %
  *    for the calibration's scale, i.e. 41.9 rad/s, 9.6 g, 9.72 G;
+ *  - TINY: a non-zero gyro, accelerometer or compass component below 1e-9
+ *    (rad/s, g, gauss): far below what the sensor resolves (FIUMARGDB's
+ *    smallest non-zero values: 1.2e-3 rad/s, 2.4e-4 g, 1.2e-6 G); a bit
+ *    flip in a high exponent bit makes such values;
  *  - QUAT: | |q| - 1 | > 1e-5 (the sensor normalises in float: in the
  *    FIUMARGDB recordings <= 4e-7 in 99.9 % of the rows, 4.2e-6 at worst);
  *  - CONFIDENCE: the confidence factor outside [0, 1];
@@ -163,6 +167,7 @@ enum ht_yost_reject {
     HT_YOST_REJ_DECODE,     /* (the driver's: data does not decode for the slots) */
     HT_YOST_REJ_NONFINITE,
     HT_YOST_REJ_RANGE,
+    HT_YOST_REJ_TINY,
     HT_YOST_REJ_QUAT,
     HT_YOST_REJ_CONFIDENCE,
     HT_YOST_REJ_JUMP,
@@ -175,13 +180,14 @@ const char *ht_yost_reject_name(int reason);
 #define HT_YOST_GYRO_MAX_RAD_S (2000.0 * 3.14159265358979323846 / 180.0 * 1.2)
 #define HT_YOST_ACCEL_MAX_G (8.0 * 1.2)
 #define HT_YOST_COMPASS_MAX_GAUSS (8.1 * 1.2)
+#define HT_YOST_TINY 1e-9
 #define HT_YOST_QUAT_NORM_TOL 1e-5
 #define HT_YOST_GYRO_MAX_RAD_S2 5000.0
 #define HT_YOST_MAG_MAX_STEP_UT 100.0
 #define HT_YOST_TIME_MAX_GAP_US 1000000
 #define HT_YOST_TIME_AHEAD_SLACK_US 10000
 
-/* The value checks alone (NONFINITE, RANGE, QUAT, CONFIDENCE); no state. */
+/* The value checks alone (NONFINITE, RANGE, TINY, QUAT, CONFIDENCE); no state. */
 int ht_yost_data_check(const struct ht_yost_data *d);
 /* 1 when ht_yost_data_check() finds nothing. */
 int ht_yost_data_plausible(const struct ht_yost_data *d);
