@@ -328,15 +328,27 @@ static int resolve_port(struct drv *d)
         snprintf(d->port_path, sizeof d->port_path, "%s", d->cfg->port);
         return 0;
     }
-    char paths[16][512], serials[16][64];
+    static char paths[16][512], serials[16][64];
     int n = ht_serial_list_yost(paths, serials, 16);
-    for (int i = 0; i < n; i++) {
-        if (d->cfg->serial_filter && strcasecmp(d->cfg->serial_filter, serials[i]) != 0)
-            continue;
+    if (n < 0) {
+        set_error(d, "--port auto: cannot list the serial ports (libserialport)");
+        return -1;
+    }
+    int i = ht_serial_pick_yost(serials, n, d->cfg->serial_filter);
+    if (i >= 0) {
         snprintf(d->port_path, sizeof d->port_path, "%s", paths[i]);
         return 0;
     }
-    set_error(d, "no Yost sensor (USB vendor 0x2476)%s found", d->cfg->serial_filter ? " with that serial" : "");
+    char found[600] = "";
+    size_t k = 0;
+    for (int j = 0; j < n && k < sizeof found; j++)
+        k += (size_t)snprintf(found + k, sizeof found - k, "%s%s (serial '%s')", j ? ", " : "", paths[j], serials[j]);
+    if (n == 0)
+        set_error(d, "--port auto: no Yost sensor (USB vendor id 0x2476) found");
+    else if (i == -2)
+        set_error(d, "--port auto: %d Yost sensors found: %s; choose one with --serial", n, found);
+    else
+        set_error(d, "--port auto: no Yost sensor with serial '%s' among %s", d->cfg->serial_filter, found);
     return -1;
 }
 

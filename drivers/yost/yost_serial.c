@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <stdio.h>
 #include <string.h>
+#include <strings.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -186,4 +187,26 @@ int ht_serial_list_yost(char (*paths)[512], char (*serials)[64], int max)
     }
     sp_free_port_list(ports);
     return n;
+}
+
+static const char *serial_digits(const char *s)
+{
+    if (s[0] == '0' && (s[1] == 'x' || s[1] == 'X'))
+        s += 2;
+    while (s[0] == '0' && s[1])
+        s++;
+    return s;
+}
+
+int ht_serial_pick_yost(char (*serials)[64], int n, const char *filter)
+{
+    if (n <= 0)
+        return -1;
+    if (!filter || !*filter)
+        return n == 1 ? 0 : -2;
+    const char *want = serial_digits(filter);
+    for (int i = 0; i < n; i++)
+        if (serials[i][0] && strcasecmp(serial_digits(serials[i]), want) == 0)
+            return i;
+    return -1;
 }

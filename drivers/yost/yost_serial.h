@@ -39,6 +39,12 @@ void ht_serial_close(struct ht_serial *s);
  * bytes) and their USB serial strings; returns how many, -1 on error. */
 int ht_serial_list_yost(char (*paths)[512], char (*serials)[64], int max);
 
+/* Which of n discovered sensors to open (pure): with filter, the one whose USB
+ * serial string equals it, ignoring case, a 0x prefix and leading zeros on
+ * either side; without, the only one. Returns its index, -1 when none is
+ * found or none matches, -2 when several are found and no filter is given. */
+int ht_serial_pick_yost(char (*serials)[64], int n, const char *filter);
+
 #ifdef __cplusplus
 }
 #endif
