@@ -61,7 +61,7 @@ static void test_fiumargdb_passes(void **st)
         for (int clock = 0; clock < 2; clock++) {
             struct ht_yost_check c;
             memset(&c, 0, sizeof c);
-            ht_yost_check_init(&c);
+            ht_yost_check_init(&c, 200.0); /* what the replay test configures */
             uint64_t rng = 12345;
             int64_t last = -1, host = 0;
             int64_t checked = 0;

@@ -118,13 +118,25 @@ static void test_example_packet_decodes(void **st)
     d.quat_xyzw[0] = 0.5f;
     d.quat_xyzw[2] = 0.25f;
     ht_yost_to_si_rh(&d, g, a, m, q);
+    d.gyro_rad_s[2] = 0.75f;
+    d.accel_g[0] = 0.5f;
+    d.accel_g[2] = -0.25f;
+    d.mag_gauss[1] = 0.125f;
+    d.quat_xyzw[1] = -0.125f;
+    ht_yost_to_si_rh(&d, g, a, m, q);
+    /* every component (tests/test_yost_vectors.c checks the same on the API's vectors) */
     assert_near(g[0], -0.1, 1e-7);
     assert_near(g[1], -0.5, 1e-7);
+    assert_near(g[2], 0.75, 0);
+    assert_near(a[0], 0.5 * 9.80665, 1e-9);
     assert_near(a[1], 9.80665, 1e-9);
+    assert_near(a[2], 0.25 * 9.80665, 1e-9);
     assert_near(m[0], 25.0, 1e-9);
+    assert_near(m[1], 12.5, 1e-9);
     assert_near(m[2], 50.0, 1e-9);
     assert_near(q[0], 1.0, 0);
     assert_near(q[1], -0.5, 0);
+    assert_near(q[2], 0.125, 0);
     assert_near(q[3], 0.25, 0);
 }
 
@@ -362,7 +374,7 @@ static void test_check_stream_reasons(void **st)
     (void)st;
     struct ht_yost_check c;
     memset(&c, 0, sizeof c);
-    ht_yost_check_init(&c);
+    ht_yost_check_init(&c, 200.0);
     struct ht_yost_data d = sample();
     int64_t t = 1000000, host = 5000000; /* host - device = 4 s, delivered at once */
     const int64_t iv = 5000;             /* 200 Hz */
@@ -418,6 +430,13 @@ static void test_check_stream_reasons(void **st)
     assert_int_equal(ht_yost_check_sample(&c, &d, t + iv, host + iv), HT_YOST_REJ_NONE); /* vs the last accepted */
     t += iv;
     host += iv;
+    /* time stamps 1 us apart (jitter, a burst): the step is judged over one configured interval, 5 ms */
+    j = d;
+    j.gyro_rad_s[0] = d.gyro_rad_s[0] + 3.0f;
+    assert_int_equal(ht_yost_check_sample(&c, &j, t + 1, host + 1), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + 2, host + 2), HT_YOST_REJ_NONE);
+    t += iv;
+    host += iv;
     /* field magnitude: 44.7 uT -> 174.8 uT in 5 ms (the flip of the issue): rejected; 100 uT passes */
     j = d;
     j.mag_gauss[1] = 1.748f;
@@ -442,11 +461,11 @@ static void test_check_stream_reasons(void **st)
     assert_int_equal(c.rejected[HT_YOST_REJ_NONFINITE], 1);
     assert_string_equal(ht_yost_reject_name(HT_YOST_REJ_TIME_AHEAD), "time ahead");
     /* a new stream forgets the history (a time stamp far back is fine), keeps the counts */
-    ht_yost_check_init(&c);
+    ht_yost_check_init(&c, 200.0);
     assert_int_equal(ht_yost_check_sample(&c, &d, 5, 0), HT_YOST_REJ_NONE);
     assert_int_equal(c.rejected[HT_YOST_REJ_JUMP], 3);
     /* the first samples all 50 ms late, then on time: the first on time looks ahead, the next confirms it */
-    ht_yost_check_init(&c);
+    ht_yost_check_init(&c, 200.0);
     t = 0;
     for (int i = 0; i < 3; i++, t += iv)
         assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 50000), HT_YOST_REJ_NONE);

@@ -268,7 +268,7 @@ static ht_yost_err configure(struct drv *d)
         return e;
     d->framer.expect_stream_len = d->stream_len;
     memset(&d->unwrap, 0, sizeof d->unwrap);
-    ht_yost_check_init(&d->check);
+    ht_yost_check_init(&d->check, d->cfg->rate_hz);
     d->last_data_mono = ht_mono_us();
     HT_INFO("%s: streaming %s at %.1f Hz (serial %08llX, firmware %s, %s)", d->port_path, d->cfg->sensor,
             d->cfg->rate_hz, (unsigned long long)d->serial_number, d->firmware, d->hardware);
@@ -288,8 +288,12 @@ static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t 
         return;
     }
     int64_t dev = ht_yost_unwrap_push(&d->unwrap, fr->h.timestamp_us);
-    if (ht_yost_check_sample(&d->check, &y, dev, host_mono) != HT_YOST_REJ_NONE) {
+    int64_t prev_dev = d->check.prev_dev_us;
+    int why = ht_yost_check_sample(&d->check, &y, dev, host_mono);
+    if (why != HT_YOST_REJ_NONE) {
         d->st.n_rejected++;
+        HT_DEBUG("sample rejected (%s): device time %lld us, %lld us after the last accepted one",
+                 ht_yost_reject_name(why), (long long)dev, (long long)(dev - prev_dev));
         return;
     }
     ht_imu_t m = {0};

@@ -323,8 +323,9 @@ int ht_yost_data_plausible(const struct ht_yost_data *d)
     return ht_yost_data_check(d) == HT_YOST_REJ_NONE;
 }
 
-void ht_yost_check_init(struct ht_yost_check *c)
+void ht_yost_check_init(struct ht_yost_check *c, double rate_hz)
 {
+    c->interval_us = rate_hz > 0 ? (int64_t)(1e6 / rate_hz) : 0;
     c->have_prev = c->have_cand = c->have_jcand = c->have_acand = c->have_anchor = 0;
 }
 
@@ -375,11 +376,12 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
                 r = HT_YOST_REJ_TIME_AHEAD;
             }
         }
-        if (r == HT_YOST_REJ_NONE && jumped(&c->prev, d, (double)dt * 1e-6)) {
+        if (r == HT_YOST_REJ_NONE && jumped(&c->prev, d, (double)(dt > c->interval_us ? dt : c->interval_us) * 1e-6)) {
             /* a real step larger than the limits (or a stale reference) is accepted when the next
              * sample confirms it, as for the time stamp: never locked out */
             int64_t dj = dev_us - c->jcand_dev_us;
-            if (!(c->have_jcand && dj > 0 && !jumped(&c->jcand, d, (double)dj * 1e-6))) {
+            if (!(c->have_jcand && dj > 0 &&
+                  !jumped(&c->jcand, d, (double)(dj > c->interval_us ? dj : c->interval_us) * 1e-6))) {
                 c->jcand = *d;
                 c->jcand_dev_us = dev_us;
                 c->have_jcand = 1;

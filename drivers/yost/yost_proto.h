@@ -143,7 +143,9 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
  *    FIUMARGDB recordings <= 4e-7 in 99.9 % of the rows, 4.2e-6 at worst);
  *  - CONFIDENCE: the confidence factor outside [0, 1];
  *  - JUMP: a change from the previous accepted sample that the physics do
- *    not allow in the device time between them: a gyro component faster than
+ *    not allow in the device time between them (at least one configured
+ *    sample interval: time stamps closer than that are jitter, the samples
+ *    are one interval apart on the sensor): a gyro component faster than
  *    5000 rad/s^2 (12x the largest step in FIUMARGDB, 3.5 rad/s in one 8.3 ms
  *    row), or the magnetic field's magnitude by more than 100 uT per 10 ms
  *    (at least 100 uT: a rotation leaves it unchanged; moving over FIUMARGDB's
@@ -193,6 +195,7 @@ int ht_yost_data_check(const struct ht_yost_data *d);
 int ht_yost_data_plausible(const struct ht_yost_data *d);
 
 struct ht_yost_check {
+    int64_t interval_us;      /* the configured sample interval: the shortest time a jump is given */
     int have_prev;
     struct ht_yost_data prev; /* the last accepted sample */
     int64_t prev_dev_us;
@@ -207,7 +210,8 @@ struct ht_yost_check {
     int64_t acand_off_us; /* host - device time of a sample rejected as ahead */
     uint64_t rejected[HT_YOST_REJ_N];
 };
-void ht_yost_check_init(struct ht_yost_check *c); /* a new stream: forget the history, keep the counts */
+/* A new stream at rate_hz (the configured rate): forget the history, keep the counts. */
+void ht_yost_check_init(struct ht_yost_check *c, double rate_hz);
 /* dev_us: the unwrapped device time stamp; host_us: a monotonic host clock
  * read after the bytes arrived. Returns HT_YOST_REJ_NONE when the sample is
  * to be published (it becomes the reference for the next), else the reason

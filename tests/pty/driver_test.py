@@ -64,6 +64,10 @@ def stream_for(seconds, *emu_args):
     check(drv.stop() == 0, 'driver exits 0 on SIGTERM')
     time.sleep(0.3)
     s = read_json(stats)
+    end = time.monotonic() + 3.0  # the emulator rewrites its stats file once a second
+    while s['streaming'] and time.monotonic() < end:
+        time.sleep(0.1)
+        s = read_json(stats)
     emu.stop()
     return s
 

@@ -196,7 +196,9 @@ static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
     }
 }
 
-static void send_packet(struct emu_run *r, int64_t now_mono)
+/* now_mono: when it goes out; due_mono: when the sample was due (its time stamp, as a sensor stamps
+ * the sample's time, not the transmission's; --clock mono stamps the transmission, for latency) */
+static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
 {
     struct ht_yost_data d;
     ht_ground_truth_t g = {0};
@@ -206,7 +208,7 @@ static void send_packet(struct emu_run *r, int64_t now_mono)
         ht_stop_requested = 1;
         return;
     }
-    uint32_t ts = sensor_clock(r, now_mono);
+    uint32_t ts = sensor_clock(r, r->o.clock_mono ? now_mono : due_mono);
     uint8_t pkt[512];
     size_t n = ht_yost_emu_packet(&r->emu, &d, ts, pkt, sizeof pkt);
     if (!n)
@@ -476,6 +478,11 @@ int main(int argc, char **argv)
                 write_out(r, out, m);
             }
         }
+        if (r->emu.streaming && !was_streaming) { /* just started: the first sample is due now (+ delay) */
+            r->stream_start_mono = now;
+            r->next_due = now + r->emu.delay_us;
+            was_streaming = 1;
+        }
         if (r->emu.streaming && r->master >= 0 && now >= r->next_due) {
             int stalled = r->o.stall_at >= 0 && since >= r->o.stall_at && since < r->o.stall_at + r->o.stall_for;
             if (stalled && !stall_counted) {
@@ -484,7 +491,7 @@ int main(int argc, char **argv)
                 HT_INFO("fault: stalling for %.1f s", r->o.stall_for);
             }
             if (!stalled)
-                send_packet(r, now);
+                send_packet(r, now, r->next_due);
             double period = r->rows ? 1e6 / 120.0 : (double)r->emu.interval_us;
             r->next_due += (int64_t)llround(period);
             if (now - r->next_due > 100000)
