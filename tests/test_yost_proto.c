@@ -279,6 +279,54 @@ static void test_framer_command_responses(void **st)
     assert_int_equal(ht_yost_framer_init(&f, 0x03, -1), HT_YOST_ERR_ARG); /* header cannot frame */
 }
 
+/* A packet with a 0x00 byte dropped passes the 8-bit sum (the framer completes it with the next
+ * packet's 0x00 status byte); rejected by the checks, the framer must still find the next packet. */
+static void test_framer_reject_finds_next(void **st)
+{
+    (void)st;
+    struct ht_yost_slots s;
+    ht_yost_slots_driver(&s);
+    uint8_t stream[512];
+    size_t n = 0;
+    for (int p = 0; p < 3; p++) {
+        uint8_t pkt[128];
+        size_t len = make_packet(&s, 1000u * (uint32_t)(p + 1), (float)p, pkt);
+        if (p == 1) { /* data: conf 4, gyro 12, accel x (0.0f) at data offset 16 = packet offset 24 */
+            assert_int_equal(pkt[25], 0x00);
+            memmove(pkt + 25, pkt + 26, len - 26);
+            len--;
+        }
+        memcpy(stream + n, pkt, len);
+        n += len;
+    }
+    for (int reject = 0; reject < 2; reject++) {
+        struct ht_yost_framer f;
+        ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, ht_yost_slots_data_len(&s));
+        ht_yost_framer_feed(&f, stream, n);
+        struct ht_yost_frame fr;
+        uint32_t seen[4] = {0};
+        int k = 0;
+        while (k < 4 && ht_yost_framer_next(&f, &fr)) {
+            struct ht_yost_data d;
+            ht_yost_decode_slots(&s, fr.data, fr.len, &d);
+            seen[k++] = fr.h.timestamp_us;
+            if (reject && fr.h.timestamp_us == 2000) {
+                assert_int_not_equal(ht_yost_data_check(&d), HT_YOST_REJ_NONE); /* the shifted packet */
+                ht_yost_framer_reject(&f);
+            }
+        }
+        assert_int_equal(seen[0], 1000);
+        assert_int_equal(seen[1], 2000); /* the damaged packet passes the checksum */
+        if (reject) {
+            assert_int_equal(k, 3);
+            assert_int_equal(seen[2], 3000); /* found after the rejection */
+            assert_int_equal(f.frames, 2);
+        } else {
+            assert_int_equal(k, 2); /* without: the next packet is lost (its first byte was taken) */
+        }
+    }
+}
+
 static void test_unwrap_and_plausible(void **st)
 {
     (void)st;
@@ -485,6 +533,7 @@ int main(void)
         cmocka_unit_test(test_example_packet_decodes),
         cmocka_unit_test(test_framer_table),
         cmocka_unit_test(test_framer_command_responses),
+        cmocka_unit_test(test_framer_reject_finds_next),
         cmocka_unit_test(test_unwrap_and_plausible),
         cmocka_unit_test(test_check_value_reasons),
         cmocka_unit_test(test_check_stream_reasons),

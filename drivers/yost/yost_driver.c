@@ -285,17 +285,21 @@ static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t 
     if (ht_yost_decode_slots(&d->slots, fr->data, fr->len, &y) != HT_YOST_OK) {
         d->check.rejected[HT_YOST_REJ_DECODE]++;
         d->st.n_rejected++;
+        ht_yost_framer_reject(&d->framer);
         return;
     }
-    int64_t dev = ht_yost_unwrap_push(&d->unwrap, fr->h.timestamp_us);
+    struct ht_yost_unwrap uw = d->unwrap; /* kept only if the sample is: a corrupted time stamp must not fake a wrap */
+    int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
     int64_t prev_dev = d->check.prev_dev_us;
     int why = ht_yost_check_sample(&d->check, &y, dev, host_mono);
     if (why != HT_YOST_REJ_NONE) {
         d->st.n_rejected++;
         HT_DEBUG("sample rejected (%s): device time %lld us, %lld us after the last accepted one",
                  ht_yost_reject_name(why), (long long)dev, (long long)(dev - prev_dev));
+        ht_yost_framer_reject(&d->framer); /* no frame: look for the next packet inside it */
         return;
     }
+    d->unwrap = uw;
     ht_imu_t m = {0};
     m.utime = ht_now_us();
     m.device_utime = dev;

@@ -481,6 +481,16 @@ static void slide(struct ht_yost_framer *f)
     drop(f, 1);
 }
 
+void ht_yost_framer_reject(struct ht_yost_framer *f)
+{
+    if (!f->consumed)
+        return;
+    f->consumed = 0;
+    f->frames--;
+    f->in_sync = 1; /* the slide counts a resync */
+    slide(f);
+}
+
 int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out)
 {
     if (f->consumed) {

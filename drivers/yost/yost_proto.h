@@ -259,6 +259,12 @@ size_t ht_yost_framer_feed(struct ht_yost_framer *f, const uint8_t *p, size_t n)
 /* 1 and *out when a valid frame is available, 0 when more bytes are needed. */
 int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out);
 void ht_yost_framer_reset(struct ht_yost_framer *f);
+/* The frame returned last passed the checksum but its content was rejected
+ * (ht_yost_check_sample): it was no frame. The next call resumes one byte
+ * after its start instead of after its end (counted as a resync), so that a
+ * packet whose first bytes it took (a byte dropped inside it, completed by
+ * the next packet's) is still found. */
+void ht_yost_framer_reject(struct ht_yost_framer *f);
 
 #ifdef __cplusplus
 }

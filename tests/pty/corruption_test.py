@@ -11,11 +11,14 @@ stamp, faulted, values in handtrack's frame). Each published IMU_HAND sample is 
     stamp was changed (a flip in the header's time stamp, which no checksum covers); the error is
     the published minus the sent time stamp;
   - else: corrupted values (a checksum-passing flip pattern the plausibility checks let through).
-Without --measure (the ctest mode) it asserts, at each flip rate: no sample with corrupted values,
-every time stamp error below what the checks can resolve (TS_BOUND_US), and the driver's counters
-consistent with the emulator's. --measure prints the figures instead of asserting.
+Without --measure (the ctest mode) it asserts, at each flip rate: the intact packets are published;
+published samples with corrupted values within the measured residual (RESIDUAL_BOUND, + 4 sigma;
+zero where the measurement saw none); published device times strictly increasing; every changed
+time stamp within what the checks guarantee (downwards less than the gap to the previous published
+sample; upwards at most 10 ms, + 2 ms, ahead of the fastest delivery so far). --measure prints the
+figures instead of asserting.
 """
-import argparse, bisect, csv, os, sys, tempfile, time
+import argparse, bisect, csv, math, os, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from harness import BIN, Bus, Proc, check, fail, read_json, wait_file
@@ -31,10 +34,10 @@ ap.add_argument('--drop', type=float, default=0.002)
 ap.add_argument('--seed', type=int, default=3)
 a = ap.parse_args()
 
-# A time stamp flip the driver cannot tell from jitter: downwards, less than one sample interval
-# (the time stamp still increases); upwards, less than the 10 ms slack of the TIME_AHEAD check plus
-# the spread of delivery delays. Bits 0..13 (<= 8192 us); bit 14 and up must never get through.
-TS_BOUND_US = 16384
+# The residual: corrupted values published per published sample, measured over 60 s at 500 Hz per
+# rate (drop 0.002; see the report): patterns the 8-bit sum cannot see (two flips of the same bit in
+# opposite directions, ...) that leave every value plausible. 0 where none was seen in the measurement.
+RESIDUAL_BOUND = {0.0005: 0.0, 0.002: 0.0, 0.01: 0.0, 0.03: 0.0}
 
 url = f'udpm://239.255.76.67:{a.port}?ttl=0'
 env = dict(os.environ, LCM_DEFAULT_URL=url)
@@ -93,19 +96,36 @@ def run(p):
     intact = ts_bad = val_bad = 0
     ts_err = []
     bad = []
+    ts_violations = []  # time stamp errors beyond what the checks guarantee
+    order_ok = all(b.device_utime > a.device_utime for a, b in zip(imus, imus[1:]))
+    anchor = None       # the driver's TIME_AHEAD reference, from the published samples (utime: host clock)
+    prev_true = None
     for m in imus:
         t = m.device_utime & 0xFFFFFFFF
         got = values(m)
         i = by_ts.get(t)
+        true_t = None
         if i is not None and equal(got, vals[i]):
             intact += 1
-            continue
-        k = bisect.bisect_left(ts, t)
-        near = [j for j in range(max(0, k - 400), min(len(ts), k + 400)) if equal(got, vals[j])]
-        if near:
-            j = min(near, key=lambda j: abs(ts[j] - t))
-            ts_bad += 1
-            ts_err.append(t - ts[j])
+            true_t = t
+        else:
+            k = bisect.bisect_left(ts, t)
+            near = [j for j in range(max(0, k - 400), min(len(ts), k + 400)) if equal(got, vals[j])]
+            if near:
+                j = min(near, key=lambda j: abs(ts[j] - t))
+                ts_bad += 1
+                err = t - ts[j]
+                ts_err.append(err)
+                true_t = ts[j]
+                # guaranteed: later than the previous published sample (downwards less than the gap), and
+                # at most 10 ms (+2 ms for publishing and the clocks) ahead of the fastest delivery so far
+                late = (m.utime - true_t) - (anchor if anchor is not None else m.utime - true_t)
+                if (err < 0 and prev_true is not None and -err >= true_t - prev_true) or err > 12000 + late:
+                    ts_violations.append((true_t, err, late))
+        off = m.utime - t
+        anchor = off if anchor is None else min(anchor, off)
+        if true_t is not None:
+            prev_true = true_t
             continue
         val_bad += 1
         j = min(max(k, 0), len(ts) - 1)
@@ -113,7 +133,7 @@ def run(p):
             j = i
         diff = [(NAMES[c], got[c], vals[j][c]) for c in range(len(got)) if not equal([got[c]], [vals[j][c]])]
         bad.append((t, diff[:3]))
-    return dict(p=p, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
+    return dict(p=p, order_ok=order_ok, ts_violations=ts_violations, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
                 flipped=s['bits_flipped'], dropped=s['bytes_dropped'], published=len(imus), intact=intact,
                 ts_bad=ts_bad, val_bad=val_bad, ts_err=ts_err, bad=bad, rejected=st.n_rejected,
                 checksum=st.n_checksum_errors, resyncs=st.n_resyncs, log=drv.output())
@@ -134,9 +154,17 @@ for p in [float(x) for x in a.rates.split(',')]:
     if rej:
         print('   ' + rej[-1].split(': ', 1)[-1])
     if not a.measure:
-        check(r['published'] > 0.2 * (r['sent'] - r['faulted']), 'samples published')
-        check(r['val_bad'] == 0, f'flip {p}: no published sample with corrupted values ({r["val_bad"]})')
-        check(worst < TS_BOUND_US, f'flip {p}: every changed time stamp within {TS_BOUND_US} us of the truth '
-              f'({r["ts_bad"]} changed, worst {worst} us)')
-        check(r['published'] <= r['sent'], 'never more published than sent')
+        clean = r['sent'] - r['faulted']
+        check(clean - 5 <= r['published'] - r['ts_bad'] - r['val_bad'] <= clean + r['ts_only'],
+              f'flip {p}: the intact packets are published ({r["intact"]} of {clean} sent clean), none twice')
+        bound = RESIDUAL_BOUND.get(p)
+        if bound is None:
+            fail(f'no measured residual for flip rate {p}')
+        mu = bound * r['published']
+        limit = int(mu + 4 * math.sqrt(mu) + (1 if mu > 0 else 0))
+        check(r['val_bad'] <= limit, f'flip {p}: published samples with corrupted values: {r["val_bad"]} '
+              f'(bound {limit}: the measured residual {bound:.1e} per sample + 4 sigma)')
+        check(r['order_ok'], f'flip {p}: published device times strictly increase')
+        check(not r['ts_violations'], f'flip {p}: every changed time stamp is within the checks\' resolution '
+              f'({r["ts_bad"]} changed, worst {worst} us; beyond: {r["ts_violations"][:3]})')
 print('corruption: ' + ('measured' if a.measure else 'passed'))
