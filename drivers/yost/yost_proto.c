@@ -353,8 +353,15 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
     if (r == HT_YOST_REJ_NONE && c->have_prev) {
         int64_t dt = dev_us - c->prev_dev_us;
         if (!(dt > 0 && dt <= HT_YOST_TIME_MAX_GAP_US)) {
+            /* a jump of more than 1 s either way (a clock reset, a glitch) is accepted when the next
+             * packet follows it; a smaller step back never is: the previous sample's time stamp was
+             * too late (a flip within the slack), and the stream is published again once it has
+             * passed it, so that published times always increase */
             int64_t dc = dev_us - c->cand_dev_us;
-            if (c->have_cand && dc > 0 && dc <= HT_YOST_TIME_MAX_GAP_US) {
+            if (dt > -HT_YOST_TIME_MAX_GAP_US && dt <= 0) {
+                c->have_cand = 0;
+                r = HT_YOST_REJ_TIME_ORDER;
+            } else if (c->have_cand && dc > 0 && dc <= HT_YOST_TIME_MAX_GAP_US) {
                 c->have_anchor = 0; /* the jump was real (the sensor clock was reset): start afresh */
                 dt = dc;
             } else {

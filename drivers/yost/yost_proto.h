@@ -153,8 +153,10 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
  *    no jump limit: a shock takes it from rest to full scale within a sample.
  *    A jump the next sample confirms was real: that one is accepted;
  *  - TIME_ORDER: the time stamp does not follow the previous one (backwards,
- *    equal, or more than 1 s later) and does not follow a previous such jump
- *    within 1 s either (a real clock reset is accepted on its second packet);
+ *    equal, or more than 1 s later). A jump of more than 1 s either way that
+ *    the next packet follows (within 1 s) was real (a clock reset): that one
+ *    is accepted. A smaller step back never is: published time stamps always
+ *    increase (the stream is published again once it has passed the last);
  *  - TIME_AHEAD: the time stamp is later than the host clock allows: the
  *    host-minus-device offset is below its running minimum (the fastest
  *    delivery seen) by more than 10 ms. Load on the host only delays

@@ -25,3 +25,10 @@ endforeach()
 # the framer, decoders, encoder, the emulator's encoder and parser, and the right-handed conversion.
 ht_cmocka_test(test_yost_vectors SOURCES ${PROJECT_SOURCE_DIR}/tests/test_yost_vectors.c
                LIBS ht_yost_proto ht_yost_emu LABELS unit)
+
+# Corrupted samples under bit flips and dropped bytes: every published sample against what the
+# emulator sent, at four flip rates (tests/pty/corruption_test.py --measure for the long figures).
+add_test(NAME pty_driver_corruption COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/pty/corruption_test.py 7990 --seconds 8 --hz 500)
+set_tests_properties(pty_driver_corruption PROPERTIES LABELS "pty;lcm" TIMEOUT 300
+                     ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")

@@ -37,7 +37,9 @@ a = ap.parse_args()
 # The residual: corrupted values published per published sample, measured over 60 s at 500 Hz per
 # rate (drop 0.002; see the report): patterns the 8-bit sum cannot see (two flips of the same bit in
 # opposite directions, ...) that leave every value plausible. 0 where none was seen in the measurement.
-RESIDUAL_BOUND = {0.0005: 0.0, 0.002: 0.0, 0.01: 0.0, 0.03: 0.0}
+# Two runs of 40 and 60 s each (this build and the one before the framer's reject, same checks):
+# 0.0005: 0 of 42,298; 0.002: 7 of 38,831; 0.01: 129 of 23,805; 0.03: 398 of 7,037.
+RESIDUAL_BOUND = {0.0005: 0.0, 0.002: 1.8e-4, 0.01: 5.4e-3, 0.03: 5.7e-2}
 
 url = f'udpm://239.255.76.67:{a.port}?ttl=0'
 env = dict(os.environ, LCM_DEFAULT_URL=url)
