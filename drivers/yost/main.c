@@ -67,7 +67,7 @@ int main(int argc, char **argv)
         case 'w': cfg.wait = 1; break;
         case 'T':
             if (ht_parse_double(optarg, 0.01, 3600, &cfg.stall_timeout_s)) {
-                HT_ERROR("--stall-timeout: '%s' is not a number of seconds", optarg);
+                HT_ERROR("--stall-timeout: '%s' is not a number of seconds in [0.01, 3600]", optarg);
                 return 2;
             }
             break;

@@ -108,7 +108,7 @@ int ht_yost_slot_data_len(uint8_t cmd);
 struct ht_yost_slots {
     uint8_t cmd[8];
 };
-/* The driver's slots: corrected gyro/accel/compass, tared quaternion, confidence. */
+/* The driver's slots: confidence, corrected gyro/accel/compass, tared quaternion (last: see the .c). */
 void ht_yost_slots_driver(struct ht_yost_slots *s);
 /* Total data length of the slots, or -1 if a slot is not supported. */
 int ht_yost_slots_data_len(const struct ht_yost_slots *s);
@@ -126,9 +126,99 @@ ht_yost_err ht_yost_decode_slots(const struct ht_yost_slots *s, const uint8_t *d
 /* Encode (emulator side): data for the slots. Returns bytes or 0. */
 size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_data *in, uint8_t *out, size_t cap);
 
-/* Plausibility (no NaN/Inf, magnitudes a real sensor can give, |q| ~ 1,
- * confidence in [0,1]). Returns 1 if plausible. */
+/* Plausibility of one decoded sample, and of its device time stamp against
+ * the stream so far. The Yost checksum is an 8-bit sum of the data only: two
+ * bit flips that cancel (same bit, opposite directions) pass it, and the
+ * header's time stamp is not covered at all. What a real sensor cannot send
+ * is rejected, each for one reason (the first that applies, in this order):
+ *  - NONFINITE: a NaN or infinite float;
+ *  - RANGE: a component beyond the sensor's largest full scale (2.x: gyro
+ *    2000 deg/s, accelerometer 8 g, compass 8.1 G; 0x7D/0x79/0x7E) with 20 %
+ *    for the calibration's scale, i.e. 41.9 rad/s, 9.6 g, 9.72 G;
+ *  - TINY: a non-zero gyro, accelerometer or compass component below 1e-9
+ *    (rad/s, g, gauss): far below what the sensor resolves (FIUMARGDB's
+ *    smallest non-zero values: 1.2e-3 rad/s, 2.4e-4 g, 1.2e-6 G); a bit
+ *    flip in a high exponent bit makes such values;
+ *  - QUAT: | |q| - 1 | > 1e-5 (the sensor normalises in float: in the
+ *    FIUMARGDB recordings <= 4e-7 in 99.9 % of the rows, 4.2e-6 at worst);
+ *  - CONFIDENCE: the confidence factor outside [0, 1];
+ *  - JUMP: a change from the previous accepted sample that the physics do
+ *    not allow in the device time between them (at least one configured
+ *    sample interval: time stamps closer than that are jitter, the samples
+ *    are one interval apart on the sensor): a gyro component faster than
+ *    5000 rad/s^2 (12x the largest step in FIUMARGDB, 3.5 rad/s in one 8.3 ms
+ *    row), or the magnetic field's magnitude by more than 100 uT per 10 ms
+ *    (at least 100 uT: a rotation leaves it unchanged; moving over FIUMARGDB's
+ *    steel bars changed it by at most 37 uT in one row). The accelerometer has
+ *    no jump limit: a shock takes it from rest to full scale within a sample.
+ *    A jump the next sample confirms was real: that one is accepted;
+ *  - TIME_ORDER: the time stamp does not follow the previous one (backwards,
+ *    equal, or more than 1 s later). A jump of more than 1 s either way that
+ *    the next packet follows (within 1 s) was real (a clock reset): that one
+ *    is accepted. A smaller step back never is: published time stamps always
+ *    increase (the stream is published again once it has passed the last);
+ *  - TIME_AHEAD: the time stamp is later than the host clock allows: the
+ *    host-minus-device offset is below its running minimum (the fastest
+ *    delivery seen) by more than 10 ms. Load on the host only delays
+ *    reception; a device clock that runs fast is followed (each accepted
+ *    sample lowers the minimum); a minimum not reached yet (every sample so
+ *    far late by more than 10 ms) is confirmed by the next sample, which is
+ *    then accepted.
+ * A flip in a low bit of the time stamp (below the sample interval, or below
+ * the 10 ms slack upwards) cannot be told from jitter and is not caught. */
+enum ht_yost_reject {
+    HT_YOST_REJ_NONE = 0,
+    HT_YOST_REJ_DECODE,     /* (the driver's: data does not decode for the slots) */
+    HT_YOST_REJ_NONFINITE,
+    HT_YOST_REJ_RANGE,
+    HT_YOST_REJ_TINY,
+    HT_YOST_REJ_QUAT,
+    HT_YOST_REJ_CONFIDENCE,
+    HT_YOST_REJ_JUMP,
+    HT_YOST_REJ_TIME_ORDER,
+    HT_YOST_REJ_TIME_AHEAD,
+    HT_YOST_REJ_N
+};
+const char *ht_yost_reject_name(int reason);
+
+#define HT_YOST_GYRO_MAX_RAD_S (2000.0 * 3.14159265358979323846 / 180.0 * 1.2)
+#define HT_YOST_ACCEL_MAX_G (8.0 * 1.2)
+#define HT_YOST_COMPASS_MAX_GAUSS (8.1 * 1.2)
+#define HT_YOST_TINY 1e-9
+#define HT_YOST_QUAT_NORM_TOL 1e-5
+#define HT_YOST_GYRO_MAX_RAD_S2 5000.0
+#define HT_YOST_MAG_MAX_STEP_UT 100.0
+#define HT_YOST_TIME_MAX_GAP_US 1000000
+#define HT_YOST_TIME_AHEAD_SLACK_US 10000
+
+/* The value checks alone (NONFINITE, RANGE, TINY, QUAT, CONFIDENCE); no state. */
+int ht_yost_data_check(const struct ht_yost_data *d);
+/* 1 when ht_yost_data_check() finds nothing. */
 int ht_yost_data_plausible(const struct ht_yost_data *d);
+
+struct ht_yost_check {
+    int64_t interval_us;      /* the configured sample interval: the shortest time a jump is given */
+    int have_prev;
+    struct ht_yost_data prev; /* the last accepted sample */
+    int64_t prev_dev_us;
+    int have_cand;
+    int64_t cand_dev_us; /* a jumped time stamp waiting for confirmation */
+    int have_jcand;
+    struct ht_yost_data jcand; /* a jumped sample waiting for confirmation */
+    int64_t jcand_dev_us;
+    int have_anchor;
+    int64_t anchor_us;   /* min over accepted samples of host - device time */
+    int have_acand;
+    int64_t acand_off_us; /* host - device time of a sample rejected as ahead */
+    uint64_t rejected[HT_YOST_REJ_N];
+};
+/* A new stream at rate_hz (the configured rate): forget the history, keep the counts. */
+void ht_yost_check_init(struct ht_yost_check *c, double rate_hz);
+/* dev_us: the unwrapped device time stamp; host_us: a monotonic host clock
+ * read after the bytes arrived. Returns HT_YOST_REJ_NONE when the sample is
+ * to be published (it becomes the reference for the next), else the reason
+ * (counted in c->rejected). */
+int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us, int64_t host_us);
 
 /* Natural left-handed axes (X right, Y up, Z forward) -> handtrack's
  * right-handed sensor frame (X right, Y up, Z backward): vectors (x, y, -z),
@@ -171,6 +261,12 @@ size_t ht_yost_framer_feed(struct ht_yost_framer *f, const uint8_t *p, size_t n)
 /* 1 and *out when a valid frame is available, 0 when more bytes are needed. */
 int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out);
 void ht_yost_framer_reset(struct ht_yost_framer *f);
+/* The frame returned last passed the checksum but its content was rejected
+ * (ht_yost_check_sample): it was no frame. The next call resumes one byte
+ * after its start instead of after its end (counted as a resync), so that a
+ * packet whose first bytes it took (a byte dropped inside it, completed by
+ * the next packet's) is still found. */
+void ht_yost_framer_reject(struct ht_yost_framer *f);
 
 #ifdef __cplusplus
 }

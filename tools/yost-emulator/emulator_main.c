@@ -196,7 +196,9 @@ static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
     }
 }
 
-static void send_packet(struct emu_run *r, int64_t now_mono)
+/* now_mono: when it goes out; due_mono: when the sample was due (its time stamp, as a sensor stamps
+ * the sample's time, not the transmission's; --clock mono stamps the transmission, for latency) */
+static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
 {
     struct ht_yost_data d;
     ht_ground_truth_t g = {0};
@@ -206,7 +208,7 @@ static void send_packet(struct emu_run *r, int64_t now_mono)
         ht_stop_requested = 1;
         return;
     }
-    uint32_t ts = sensor_clock(r, now_mono);
+    uint32_t ts = sensor_clock(r, r->o.clock_mono ? now_mono : due_mono);
     uint8_t pkt[512];
     size_t n = ht_yost_emu_packet(&r->emu, &d, ts, pkt, sizeof pkt);
     if (!n)
@@ -292,9 +294,8 @@ static void usage(FILE *f)
 int main(int argc, char **argv)
 {
     ht_log_init(argv[0]);
-    struct emu_run *r = calloc(1, sizeof *r);
-    if (!r)
-        return 1;
+    static struct emu_run run; /* static: the early exits (bad options) leave nothing allocated */
+    struct emu_run *r = &run;
     r->o.sensor = "HAND";
     r->o.source = "sim";
     r->o.serial = 0x12345678u;
@@ -318,18 +319,37 @@ int main(int argc, char **argv)
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
         {"sent-csv", required_argument, 0, 'W'},
         {0, 0, 0, 0}};
+    /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
+    static const struct {
+        int c;
+        double lo, hi;
+        int integer;
+        const char *what;
+    } num[] = {
+        {'e', 0, 9007199254740992.0, 1, "an integer seed >= 0"},
+        {'P', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'d', 0, 1, 0, "a probability in [0, 1]"},
+        {'f', 0, 1, 0, "a probability in [0, 1]"},
+        {'g', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'G', 0, 256, 1, "a byte count in 0..256"},
+        {'t', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'T', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'c', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'C', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'D', 0, 86400, 0, "seconds in [0, 86400]"},
+    };
     int c;
     while ((c = getopt_long(argc, argv, "L:s:vqh", lo, NULL)) != -1) {
-        char *end = NULL;
         double v = 0;
-        if (strchr("ePdfgGtTcCDn", c)) {
-            v = strtod(optarg, &end);
-            if (end == optarg || *end || v < 0) {
+        for (size_t i = 0; i < sizeof num / sizeof num[0]; i++) {
+            if (num[i].c != c)
+                continue;
+            if (ht_parse_double(optarg, num[i].lo, num[i].hi, &v) != 0 || (num[i].integer && v != floor(v))) {
                 const char *name = "?";
                 for (const struct option *o = lo; o->name; o++)
                     if (o->val == c)
                         name = o->name;
-                HT_ERROR("option --%s: '%s' is not a non-negative number", name, optarg);
+                HT_ERROR("option --%s: '%s' is not %s", name, optarg, num[i].what);
                 return 2;
             }
         }
@@ -337,7 +357,17 @@ int main(int argc, char **argv)
         case 'L': r->o.link = optarg; break;
         case 's': r->o.sensor = optarg; break;
         case 'S': r->o.source = optarg; break;
-        case 'n': r->o.serial = (uint32_t)strtoul(optarg, NULL, 0); break;
+        case 'n': {
+            char *end = NULL;
+            errno = 0;
+            unsigned long long n = strtoull(optarg, &end, 0);
+            if (!*optarg || *end || errno || n > 0xFFFFFFFFull || optarg[0] == '-') {
+                HT_ERROR("option --serial: '%s' is not a 32-bit serial number (decimal or 0x hex)", optarg);
+                return 2;
+            }
+            r->o.serial = (uint32_t)n;
+            break;
+        }
         case 'e': r->o.seed = (uint64_t)v; break;
         case 'P': phase = v; break;
         case 'd': r->o.drop_p = v; break;
@@ -366,14 +396,16 @@ int main(int argc, char **argv)
         default: usage(stderr); return 2;
         }
     }
-    if (!r->o.link || optind < argc || r->o.drop_p > 1 || r->o.flip_p > 1) {
-        HT_ERROR("need --link PATH; probabilities in [0,1] (try --help)");
+    if (optind < argc) {
+        HT_ERROR("unexpected argument '%s' (try --help)", argv[optind]);
         return 2;
     }
-    if (ht_lcm_url_usage(r->o.lcm_url, "--lcm-url")) {
-        free(r);
+    if (!r->o.link) {
+        HT_ERROR("need --link PATH (try --help)");
         return 2;
     }
+    if (ht_lcm_url_usage(r->o.lcm_url, "--lcm-url"))
+        return 2;
     if (strncmp(r->o.source, "fiumargdb:", 10) == 0) {
         char msg[512];
         if (ht_dataset_load(r->o.source + 10, HT_DATASET_FIUMARGDB, &r->rows, &r->n_rows, msg, sizeof msg) !=
@@ -448,6 +480,11 @@ int main(int argc, char **argv)
                 write_out(r, out, m);
             }
         }
+        if (r->emu.streaming && !was_streaming) { /* just started: the first sample is due now (+ delay) */
+            r->stream_start_mono = now;
+            r->next_due = now + r->emu.delay_us;
+            was_streaming = 1;
+        }
         if (r->emu.streaming && r->master >= 0 && now >= r->next_due) {
             int stalled = r->o.stall_at >= 0 && since >= r->o.stall_at && since < r->o.stall_at + r->o.stall_for;
             if (stalled && !stall_counted) {
@@ -456,7 +493,7 @@ int main(int argc, char **argv)
                 HT_INFO("fault: stalling for %.1f s", r->o.stall_for);
             }
             if (!stalled)
-                send_packet(r, now);
+                send_packet(r, now, r->next_due);
             double period = r->rows ? 1e6 / 120.0 : (double)r->emu.interval_us;
             r->next_due += (int64_t)llround(period);
             if (now - r->next_due > 100000)
@@ -495,6 +532,5 @@ int main(int argc, char **argv)
         fclose(r->sent);
     HT_INFO("sent %llu packets (%llu with injected faults)", (unsigned long long)r->st.packets_sent,
             (unsigned long long)r->st.packets_faulted);
-    free(r);
     return 0;
 }
