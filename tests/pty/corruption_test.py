@@ -96,6 +96,7 @@ def run(p):
     ts, vals, faulted = load_sent(sent_csv)
     by_ts = {t: i for i, t in enumerate(ts)}
     intact = ts_bad = val_bad = 0
+    intact_ts = []
     ts_err = []
     bad = []
     ts_violations = []  # time stamp errors beyond what the checks guarantee
@@ -109,6 +110,7 @@ def run(p):
         true_t = None
         if i is not None and equal(got, vals[i]):
             intact += 1
+            intact_ts.append(t)
             true_t = t
         else:
             k = bisect.bisect_left(ts, t)
@@ -135,7 +137,14 @@ def run(p):
             j = i
         diff = [(NAMES[c], got[c], vals[j][c]) for c in range(len(got)) if not equal([got[c]], [vals[j][c]])]
         bad.append((t, diff[:3]))
-    return dict(p=p, order_ok=order_ok, ts_violations=ts_violations, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
+    # the packets sent while the driver was reading: between the first and the last intact one it
+    # published (the emulator's stats file is written once a second and the emulator goes on after
+    # the driver stops, so its totals are not the driver's window)
+    lo, hi = (min(intact_ts), max(intact_ts)) if intact_ts else (1, 0)
+    window = [k for k, t in enumerate(ts) if lo <= t <= hi]
+    clean_in_window = sum(1 for k in window if not faulted[k])
+    return dict(p=p, order_ok=order_ok, clean_in_window=clean_in_window, sent_in_window=len(window),
+                intact_unique=len(set(intact_ts)) == len(intact_ts), ts_violations=ts_violations, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
                 flipped=s['bits_flipped'], dropped=s['bytes_dropped'], published=len(imus), intact=intact,
                 ts_bad=ts_bad, val_bad=val_bad, ts_err=ts_err, bad=bad, rejected=st.n_rejected,
                 checksum=st.n_checksum_errors, resyncs=st.n_resyncs, log=drv.output())
@@ -156,9 +165,11 @@ for p in [float(x) for x in a.rates.split(',')]:
     if rej:
         print('   ' + rej[-1].split(': ', 1)[-1])
     if not a.measure:
-        clean = r['sent'] - r['faulted']
-        check(clean - 5 <= r['published'] - r['ts_bad'] - r['val_bad'] <= clean + r['ts_only'],
-              f'flip {p}: the intact packets are published ({r["intact"]} of {clean} sent clean), none twice')
+        clean = r['clean_in_window']
+        allowance = max(5, clean // 100)  # a clean packet the framer skipped while resynchronising
+        check(clean - allowance <= r['intact'] <= r['sent_in_window'] and r['intact_unique'],
+              f'flip {p}: the intact packets are published ({r["intact"]} of the {clean} sent clean while the '
+              f'driver read, at most {allowance} missing), none twice')
         bound = RESIDUAL_BOUND.get(p)
         if bound is None:
             fail(f'no measured residual for flip rate {p}')
