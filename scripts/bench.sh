@@ -8,12 +8,27 @@
 #   logger     50k msg/s for 60 s into ht-logger; the tail a SIGKILL loses
 #   replay     one hour of two sensors at 1 kHz replayed in-process
 # Default: all. Multi-process ones run in a private network namespace when possible.
+# --quick (or HT_BENCH_QUICK=1): each one cut to a few seconds of work (same code paths,
+# numbers not comparable; a check that every benchmark still runs: the smoke tests).
+# Files: out/accuracy (accuracy's tables and plots), out/bench (replay's cached source log).
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+quick=${HT_BENCH_QUICK:-0}
+names=()
+for a in "$@"; do
+  case "$a" in
+    -h|--help) ht_help "$0"; exit 0 ;;
+    --quick) quick=1 ;;
+    speed|accuracy|driver|pipeline|logger|replay) names+=("$a") ;;
+    -*) echo "bench: error: unknown option '$a' (usage: ./ht bench --help)" >&2; exit 2 ;;
+    *) echo "bench: error: unknown benchmark '$a' (speed, accuracy, driver, pipeline, logger, replay)" >&2; exit 2 ;;
+  esac
+done
+[ ${#names[@]} -eq 0 ] && names=(speed accuracy driver pipeline logger replay)
 bash "$root/scripts/deps.sh"
 ht_build release >/dev/null
 ht_env release
-names=("$@"); [ ${#names[@]} -eq 0 ] && names=(speed accuracy driver pipeline logger replay)
+data=${HT_DATA_DIR:-$root/../shared/data}
 netns() { # run a command in a private network namespace with multicast on lo, if we can
   if [ "${HT_TEST_NETNS:-}" != 1 ] && unshare -n true 2>/dev/null; then
     unshare -n env HT_TEST_NETNS=1 bash -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec "$@"' _ "$@"
@@ -21,16 +36,29 @@ netns() { # run a command in a private network namespace with multicast on lo, i
 }
 for n in "${names[@]}"; do
   echo "== bench $n"
+  if [ "$quick" = 1 ]; then
+    case "$n" in
+      speed) HT_SPEED_ROUNDS=1 python "$root/bench/filter_speed.py" "$data/fiumargdb/rec11.csv" ;;
+      accuracy) python "$root/bench/accuracy.py" --data "$data" --out "$root/out/accuracy" --only fiumargdb \
+                  --modes robust,gmv --no-peers ;;
+      driver) netns bash "$root/bench/driver_latency.sh" 1000 ;;
+      pipeline) netns bash "$root/bench/pipeline_sensors.sh" 2 1000 2
+                netns bash "$root/bench/filter_cpu.sh" 4000 4 1 ;;
+      logger) netns bash "$root/bench/logger_throughput.sh" 5000 2
+              netns bash "$root/bench/logger_sigkill.sh" 1000 1 100 ;;
+      replay) mkdir -p "$root/out/bench"; HT_BENCH_TMP="$root/out/bench" bash "$root/bench/replay_speed.sh" 20 ;;
+    esac
+    continue
+  fi
   case "$n" in
     speed) python "$root/bench/filter_speed.py" ;;
-    accuracy) python "$root/bench/accuracy.py" --data "${HT_DATA_DIR:-$root/../shared/data}" --out "$root/out/accuracy" ;;
+    accuracy) python "$root/bench/accuracy.py" --data "$data" --out "$root/out/accuracy" ;;
     driver) netns bash "$root/bench/driver_latency.sh" 10000 ;;
     pipeline) netns bash "$root/bench/pipeline_sensors.sh" 2 1000 20
               netns bash "$root/bench/pipeline_sensors.sh" 16 1000 30
               netns bash "$root/bench/filter_cpu.sh" 16000 16 10 ;;
     logger) netns bash "$root/bench/logger_throughput.sh" 50000 60
             netns bash "$root/bench/logger_sigkill.sh" 1000 5 100 ;;
-    replay) HT_BENCH_TMP="$root/out" bash "$root/bench/replay_speed.sh" 3600 ;;
-    *) echo "bench: error: unknown benchmark '$n'" >&2; exit 2 ;;
+    replay) mkdir -p "$root/out/bench"; HT_BENCH_TMP="$root/out/bench" bash "$root/bench/replay_speed.sh" 3600 ;;
   esac
 done

@@ -17,3 +17,21 @@ ht_env() { # the environment for tools: python types, venv
   export PYTHONPATH="$dir/lcmtypes/gen/python:$root/tools${PYTHONPATH:+:$PYTHONPATH}"
   export HT_BUILD_DIR="$dir"
 }
+
+ht_help() { # ht_help SCRIPT: print SCRIPT's header comment (its usage)
+  sed -n '2,/^set /{/^#/p}' "$1" | sed 's/^# \{0,1\}//'
+}
+
+ht_check_args() { # ht_check_args SCRIPT NAME ALLOWED_OPTIONS -- ARGS...: before any install or build,
+  # -h/--help prints the usage and exits 0; an option not in ALLOWED_OPTIONS (space-separated)
+  # exits 2 with a message. Arguments after a lone -- are not looked at.
+  local script=$1 name=$2 allowed=" $3 " a; shift 3; [ "${1:-}" = -- ] && shift
+  for a in "$@"; do
+    case "$a" in
+      -h|--help) ht_help "$script"; exit 0 ;;
+      --) return 0 ;;
+      -*) case "$allowed" in *" ${a%%=*} "*) ;; *)
+            echo "$name: error: unknown option '$a' (usage: ./ht $name --help)" >&2; exit 2 ;; esac ;;
+    esac
+  done
+}

@@ -65,7 +65,9 @@ if [ "$want_py" = 1 ]; then
 fi
 if [ "$want_viewer" = 1 ]; then
   vdir="$here/tools/viewer"
-  if [ ! -f "$vdir/node_modules/.ht-stamp" ] || [ "$vdir/package-lock.json" -nt "$vdir/node_modules/.ht-stamp" ]; then
+  if [ -L "$vdir/node_modules" ] && [ -d "$vdir/node_modules/three" ]; then
+    : # a shared install (a symlink, e.g. a git worktree's): npm ci would empty its target and replace the link
+  elif [ ! -f "$vdir/node_modules/.ht-stamp" ] || [ "$vdir/package-lock.json" -nt "$vdir/node_modules/.ht-stamp" ]; then
     echo "deps.sh: installing the 3D view's npm packages (tools/viewer)" >&2
     (cd "$vdir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
       echo "deps.sh: error: npm ci in tools/viewer failed" >&2; exit 1; }

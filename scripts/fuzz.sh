@@ -5,6 +5,7 @@
 # Prints executions and coverage at the end of each.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+ht_check_args "$0" fuzz "" -- "$@"
 secs=${1:-60}
 case "$secs" in ''|*[!0-9]*) echo "fuzz: error: SECONDS must be an integer" >&2; exit 2 ;; esac
 bash "$root/scripts/deps.sh" --with-fuzz --no-java

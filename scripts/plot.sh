@@ -3,6 +3,7 @@
 # error vs truth, bias / alpha / mu over time).
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+ht_check_args "$0" plot "--out --sensor" -- "$@"
 [ $# -ge 1 ] || { echo "usage: ./ht plot LOG [--out DIR] [--sensor NAME]" >&2; exit 2; }
 bash "$root/scripts/deps.sh" --no-viewer
 ht_build release >/dev/null

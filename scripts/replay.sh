@@ -4,6 +4,8 @@
 # writes LOG.replay.lcm and compares with the estimates recorded in LOG.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+case "${1:-}" in -h|--help) ht_help "$0"; exit 0 ;;
+  -*) echo "replay: error: unknown option '$1' before LOG (usage: ./ht replay --help)" >&2; exit 2 ;; esac
 [ $# -ge 1 ] || { echo "usage: ./ht replay LOG [ht-filter-offline options]" >&2; exit 2; }
 log=$1; shift
 [ -f "$log" ] || { echo "replay: error: $log: no such file" >&2; exit 2; }

@@ -2,6 +2,7 @@
 # ./ht run CONFIG: a session on the real glove (see README "Configuration").
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+ht_check_args "$0" run "" -- "$@"
 [ $# -ge 1 ] || { echo "usage: ./ht run CONFIG" >&2; exit 2; }
 bash "$root/scripts/deps.sh"
 ht_build release >/dev/null

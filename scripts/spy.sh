@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# ./ht spy [lcm-spy args]: lcm-spy with handtrack's type jar (Java 17 fix applied).
+# ./ht spy [-l URL | --lcm-url URL]: lcm-spy with handtrack's type jar (Java 17 fix applied);
+# default URL: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+ht_check_args "$0" spy "-l --lcm-url" -- "$@"
 bash "$root/scripts/deps.sh" --no-python
 ht_build release >/dev/null
 jar="$root/build/release/ht_types.jar"

@@ -5,6 +5,8 @@
 # one; otherwise on the host's own network, and the script says so.
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
+ht_check_args "$0" test "" -- "$@"
+[ $# -eq 0 ] || { echo "test: error: no arguments expected, got '$1'" >&2; exit 2; }
 bash "$root/scripts/deps.sh" --with-browser
 ht_build release
 ht_build asan
