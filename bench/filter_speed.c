@@ -5,12 +5,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ht_args.h"
 #include "ht_dataset.h"
 #include "ht_filter.h"
 #include "ht_time.h"
 
 int main(int argc, char **argv)
 {
+    ht_args_positional(argc, argv, "DATASET.csv [REPEATS [MODE]]");
     if (argc < 2) {
         fprintf(stderr, "usage: %s DATASET.csv [REPEATS [MODE]]\n", argv[0]);
         return 2;

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ht_args.h"
 #include "ht_imu_t.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
@@ -46,6 +47,7 @@ static int cmp(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     ht_log_init(argv[0]);
+    ht_args_positional(argc, argv, "CHANNEL imu|orient COUNT [URL]");
     if (argc < 4) {
         fprintf(stderr, "usage: %s CHANNEL imu|orient COUNT [URL]\n", argv[0]);
         return 2;

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "ht_args.h"
 #include "ht_imu_t.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
@@ -14,6 +15,7 @@
 int main(int argc, char **argv)
 {
     ht_log_init(argv[0]);
+    ht_args_positional(argc, argv, "RATE_HZ SECONDS CHANNELS [URL]");
     if (argc < 4) {
         fprintf(stderr, "usage: %s RATE_HZ SECONDS CHANNELS [URL]\n", argv[0]);
         return 2;

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "ht_args.h"
 #include "ht_udpm.h"
 
 static volatile sig_atomic_t g_stop;
@@ -30,6 +31,7 @@ static void on_dgram(const char *channel, const uint8_t *data, uint32_t len, int
 
 int main(int argc, char **argv)
 {
+    ht_args_positional(argc, argv, "URL OUT_PORT BATCH_US   (runs until SIGTERM)");
     if (argc != 4) {
         fprintf(stderr, "usage: %s URL OUT_PORT BATCH_US\n", argv[0]);
         return 2;

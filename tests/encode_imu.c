@@ -2,10 +2,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "ht_args.h"
 #include "ht_imu_t.h"
 
-int main(void)
+int main(int argc, char **argv)
 {
+    ht_args_positional(argc, argv, "(no arguments: writes one encoded ht_imu_t to stdout)");
+    if (argc > 1) {
+        fprintf(stderr, "%s: error: no arguments expected\n", argv[0]);
+        return 2;
+    }
     ht_imu_t m = {0};
     m.sensor = "PYTEST";
     m.seq = 42;

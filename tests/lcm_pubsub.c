@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ht_args.h"
 #include "ht_imu_t.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
@@ -26,6 +27,7 @@ static void on_imu(const lcm_recv_buf_t *rbuf, const char *ch, const ht_imu_t *m
 int main(int argc, char **argv)
 {
     ht_log_init(argv[0]);
+    ht_args_positional(argc, argv, "pub|sub URL N [READYFILE]");
     if (argc < 4) {
         fprintf(stderr, "usage: %s pub|sub URL N [READYFILE]\n", argv[0]);
         return 2;

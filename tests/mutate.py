@@ -223,8 +223,12 @@ class Slot:
             if rc is None:
                 return {'status': 'KILLED', 'why': 'suite timed out (hang)', 'seconds': round(time.time() - t0, 1)}
             if rc != 0:
-                return {'status': 'KILLED', 'why': ', '.join(failed) or 'ctest failed',
-                        'seconds': round(time.time() - t0, 1)}
+                why = ', '.join(failed) or 'ctest failed'
+                if failed:  # once more, to tell a kill from a flaky test
+                    rc2, _, _ = self.ctest(['-R', '^(' + '|'.join(re.escape(t) for t in failed) + ')$'])
+                    if rc2 == 0:
+                        why += ' (passed when re-run: flaky, or a timing-dependent kill)'
+                return {'status': 'KILLED', 'why': why, 'seconds': round(time.time() - t0, 1)}
             return {'status': 'SURVIVED', 'why': 'every test passed', 'seconds': round(time.time() - t0, 1)}
         finally:
             self.restore(m, original)
@@ -318,6 +322,10 @@ def main():
         if not a.no_baseline:
             t0 = time.time()
             rc, out, failed = slot.ctest()
+            if rc != 0 and failed and not stop.is_set():  # a flaky test passes when re-run
+                print(f'mutate: slot {slot.i}: the unmutated suite failed {", ".join(failed)}: re-running those',
+                      flush=True)
+                rc, out, failed = slot.ctest(['-R', '^(' + '|'.join(re.escape(t) for t in failed) + ')$'])
             if rc != 0 and not stop.is_set():
                 errors.append(f'slot {slot.i}: the unmutated suite fails ({", ".join(failed) or "ctest rc " + str(rc)}; '
                               f'see {slot.log}): fix it or leave those tests out with -E')
@@ -325,7 +333,7 @@ def main():
             print(f'mutate: slot {slot.i}: unmutated suite passed in {time.time() - t0:.0f} s', flush=True)
         while not stop.is_set():
             with LOCK:
-                if not queue or errors:
+                if not queue:
                     return
                 m = queue.pop(0)
             r = slot.try_mutant(m)
