@@ -222,13 +222,19 @@ class Slot:
             rc, out, failed = self.ctest(['--stop-on-failure'])
             if rc is None:
                 return {'status': 'KILLED', 'why': 'suite timed out (hang)', 'seconds': round(time.time() - t0, 1)}
+            if rc != 0 and failed:  # once more, to tell a kill from a flaky test
+                rc2, _, _ = self.ctest(['-R', '^(' + '|'.join(re.escape(t) for t in failed) + ')$'])
+                if rc2 == 0:  # not reproduced: the whole suite decides, once more
+                    flaky = failed
+                    rc, out, failed = self.ctest(['--stop-on-failure'])
+                    if rc == 0:
+                        return {'status': 'SURVIVED', 'why': f'every test passed (once more: {", ".join(flaky)} '
+                                f'failed once and passed when re-run: flaky?)', 'seconds': round(time.time() - t0, 1)}
+            if rc is None:
+                return {'status': 'KILLED', 'why': 'suite timed out (hang)', 'seconds': round(time.time() - t0, 1)}
             if rc != 0:
-                why = ', '.join(failed) or 'ctest failed'
-                if failed:  # once more, to tell a kill from a flaky test
-                    rc2, _, _ = self.ctest(['-R', '^(' + '|'.join(re.escape(t) for t in failed) + ')$'])
-                    if rc2 == 0:
-                        why += ' (passed when re-run: flaky, or a timing-dependent kill)'
-                return {'status': 'KILLED', 'why': why, 'seconds': round(time.time() - t0, 1)}
+                return {'status': 'KILLED', 'why': ', '.join(failed) or 'ctest failed',
+                        'seconds': round(time.time() - t0, 1)}
             return {'status': 'SURVIVED', 'why': 'every test passed', 'seconds': round(time.time() - t0, 1)}
         finally:
             self.restore(m, original)
@@ -238,7 +244,7 @@ NETNS = False
 
 
 def main():
-    global NETNS
+    global NETNS, WORK
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('-k', '--only', metavar='REGEX', help='run the mutants whose name matches REGEX (re.search)')
     ap.add_argument('-j', '--slots', type=int, default=2, help='mutants run in parallel (default 2)')
@@ -255,7 +261,9 @@ def main():
                     help='check that every selected mutant applies to the working tree (no build), and exit')
     ap.add_argument('--json', help='write the results here too (default build/mutate/results.json)')
     ap.add_argument('--file', default=LIST, help='the mutant list (default tests/mutants.txt)')
+    ap.add_argument('--work', default=WORK, help='where the slots live (default build/mutate)')
     a = ap.parse_args()
+    WORK = os.path.abspath(a.work)
     if a.slots < 1 or a.build_jobs < 1:
         print('mutate: error: -j and --build-jobs must be >= 1', file=sys.stderr)
         return 2
@@ -275,30 +283,33 @@ def main():
             print(f'{m.name:34} {m.path:40} {m.desc}')
         print(f'{len(mutants)} mutants')
         return 0
+    stale = {}
+    for m in mutants:  # against the working tree, which the slots copy
+        p = os.path.join(ROOT, m.path)
+        text = open(p).read() if os.path.isfile(p) else None
+        why = f'{m.path}: no such file' if text is None else apply_text(text, m)[1]
+        if why:
+            stale[m.name] = {'status': 'STALE', 'why': why, 'name': m.name, 'file': m.path, 'desc': m.desc}
     if a.check:
-        bad = 0
-        for m in mutants:
-            p = os.path.join(ROOT, m.path)
-            text = open(p).read() if os.path.isfile(p) else None
-            why = f'{m.path}: no such file' if text is None else apply_text(text, m)[1]
-            if why:
-                bad += 1
-                print(f'STALE     {m.name}: {why}')
-        print(f'mutate: {len(mutants) - bad} of {len(mutants)} mutants apply')
-        return 1 if bad else 0
+        for r in stale.values():
+            print(f"STALE     {r['name']}: {r['why']}")
+        print(f'mutate: {len(mutants) - len(stale)} of {len(mutants)} mutants apply')
+        return 1 if stale else 0
 
     NETNS = os.environ.get('HT_TEST_NETNS') != '1' and subprocess.run(
         ['unshare', '-n', 'true'], capture_output=True).returncode == 0
     if not NETNS:
         print('mutate: WARNING: no private network namespace here: multicast tests use this host\'s network (ttl=0)')
     os.makedirs(WORK, exist_ok=True)
-    slots = [Slot(i, a) for i in range(min(a.slots, len(mutants)))]
+    slots = [Slot(i, a) for i in range(min(a.slots, len(mutants) - len(stale)))]  # none when all are stale
     t_start = time.time()
     print(f'mutate: {len(mutants)} mutants, {len(slots)} slot(s) in {os.path.relpath(WORK, ROOT)}; '
           f"ctest {'-L ' + a.label + ' ' if a.label else ''}{'-LE ' + a.exclude_label if a.exclude_label else ''}",
           flush=True)
 
-    results, queue = {}, list(mutants)
+    results, queue = dict(stale), [m for m in mutants if m.name not in stale]
+    for i, r in enumerate(stale.values(), 1):
+        print(f"[{i}/{len(mutants)}] STALE     {r['name']:34}      0 s  {r['why']}", flush=True)
     stop = threading.Event()
 
     def on_signal(sig, frame):
