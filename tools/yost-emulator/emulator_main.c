@@ -292,9 +292,8 @@ static void usage(FILE *f)
 int main(int argc, char **argv)
 {
     ht_log_init(argv[0]);
-    struct emu_run *r = calloc(1, sizeof *r);
-    if (!r)
-        return 1;
+    static struct emu_run run; /* static, not on the heap: none of the early exits (--help, a bad option) leaks it */
+    struct emu_run *r = &run;
     r->o.sensor = "HAND";
     r->o.source = "sim";
     r->o.serial = 0x12345678u;
@@ -491,6 +490,5 @@ int main(int argc, char **argv)
         fclose(r->sent);
     HT_INFO("sent %llu packets (%llu with injected faults)", (unsigned long long)r->st.packets_sent,
             (unsigned long long)r->st.packets_faulted);
-    free(r);
     return 0;
 }
