@@ -187,8 +187,8 @@ class Slot:
             cmd += ['-L', a.label]
         if a.exclude_label:
             cmd += ['-LE', a.exclude_label]
-        if a.exclude:
-            cmd += ['-E', a.exclude]
+        # mutants_apply checks that the list applies to the tree: a planted mutant always fails it
+        cmd += ['-E', '^mutants_apply$' + ('|' + a.exclude if a.exclude else '')]
         cmd += list(extra)
         if NETNS:
             cmd = ['unshare', '-n', 'bash', '-c',

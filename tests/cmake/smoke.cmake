@@ -19,3 +19,11 @@ foreach(case IN LISTS _smoke_cases)
   math(EXPR _smoke_port "${_smoke_port} + 1")
   math(EXPR _smoke_http "${_smoke_http} + 2")
 endforeach()
+
+# Every mutant of tests/mutants.txt still applies (its original text is in its file exactly once):
+# code that moves makes its mutant stale, and this says which to update (./ht mutate --check).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME mutants_apply COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/mutate.py --check)
+  set_tests_properties(mutants_apply PROPERTIES LABELS unit TIMEOUT 60)
+endif()
