@@ -194,9 +194,31 @@ class Slot:
             cmd = ['unshare', '-n', 'bash', '-c',
                    'ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec "$@"', '_'] + cmd
         rc, out = run(cmd, self.log, a.mutant_timeout)
+        self.reap()
         failed = re.findall(r'Test\s+#\d+:\s+(\S+)\s+\.*\s*\*+\s*(?:Failed|Timeout|Exception|Not Run)', out)
         failed += [t for t in re.findall(r'^\s*\d+ - (\S+) \(', out, re.M) if t not in failed]
         return rc, out, failed
+
+    def reap(self):
+        """Ends what a test of this slot left running (a test killed by its timeout, or one whose
+        clean-up a mutant broke, can leave its emulators and drivers behind in their own sessions):
+        the processes whose program or arguments lie in this slot's tree, by pid."""
+        me, prefix = os.getpid(), self.dir + os.sep
+        for d in os.listdir('/proc'):
+            if not d.isdigit() or int(d) == me:
+                continue
+            try:
+                exe = os.readlink(f'/proc/{d}/exe')
+                args = open(f'/proc/{d}/cmdline', 'rb').read().split(b'\0')
+            except OSError:
+                continue
+            if exe.startswith(prefix) or any(x.startswith(prefix.encode()) for x in args):
+                try:
+                    os.kill(int(d), signal.SIGKILL)
+                    with open(self.log, 'a') as f:
+                        f.write(f'mutate: ended pid {d} left running by a test: {b" ".join(args)[:200]!r}\n')
+                except OSError:
+                    pass
 
     def restore(self, m, original):
         if original is not None:
