@@ -1,14 +1,22 @@
 #!/usr/bin/env python3
 """ht-viewer: the glove in 3D in a browser, live from LCM or replaying a log.
 
-usage: ht-viewer [--port 8642] [--host 127.0.0.1] [--lcm-url URL] [--log FILE [--speed S] [--loop]]
+usage: ht-viewer [--port 8642] [--host 127.0.0.1] [--lcm-url URL] [--stale-s 1.0]
+                 [--allow-origin ORIGIN ...] [--log FILE [--speed S] [--loop] [--max-gap-s 5]]
 
 Serves http://HOST:PORT/ (the page, three.js from the local npm install) and a
 WebSocket at /ws that streams the state ~30 times a second: per sensor the
 primary ORIENT_* quaternion and flags, FILTER_DIAG_* (stillness, alpha, mu),
-DRIVER_STATUS_* (rate, state), and HAND_POSE. GET /state returns the same JSON.
+DRIVER_STATUS_* (rate, state), HAND_POSE, the age of each sensor's last
+estimate (stale past --stale-s) and the messages it could not use (counted,
+by channel). GET /state returns the same JSON.
+
+The WebSocket and the HTTP server answer only the viewer's own origin
+(http://127.0.0.1:PORT, http://localhost:PORT, http://HOST:PORT, and with a
+wildcard HOST any IP address it is reached on): another web page open in the
+same browser cannot read the stream. --allow-origin adds others ('*': any).
 """
-import argparse, asyncio, json, mimetypes, os, sys, threading, time
+import argparse, asyncio, ipaddress, json, math, mimetypes, os, socket, sys, threading, time, urllib.parse
 
 import lcm
 from ht import driver_status_t, filter_diag_t, hand_pose_t, orient_t
@@ -18,85 +26,378 @@ STATIC = os.path.join(HERE, 'static')
 THREE_DIR = os.path.join(HERE, 'node_modules', 'three', 'build')
 THREE = os.path.join(THREE_DIR, 'three.module.js')
 STATE_NAMES = {0: 'starting', 1: 'configuring', 2: 'streaming', 3: 'disconnected', 4: 'stalled', 5: 'stopped', 6: 'error'}
+CHANNELS = 'ORIENT_.*|FILTER_DIAG_.*|DRIVER_STATUS_.*|HAND_POSE'
+MAX_SENSORS = 64      # a flood of made-up sensor names cannot grow the state without bound
+REORDER_WINDOW = 1000  # an ORIENT this many seqs behind the last shown is a restarted filter, not a late one
+
+
+class BadMessage(Exception):
+    pass
+
+
+def finite(*v):
+    return all(isinstance(x, (int, float)) and math.isfinite(x) for x in v)
 
 
 class State:
-    def __init__(self):
+    def __init__(self, stale_s=1.0):
         self.lock = threading.Lock()
         self.sensors = {}
+        self.last_rx = {}  # sensor -> time.monotonic() of its last estimate shown
         self.pose = None
         self.source = 'live'
+        self.replay = None  # replay progress (--log)
+        self.stale_s = stale_s
         self.t0 = time.time()
+        self.received = 0    # messages handed to the viewer on its channels
+        self.bad = 0         # of those, not usable: undecodable, wrong type, non-finite values (skipped)
+        self.bad_by_channel = {}
+        self.last_bad = ''
+        self.late = 0        # estimates older than the one shown (out of order): skipped
+        self.receiver = {'running': False, 'errors': 0, 'restarts': 0, 'last_error': ''}
+        self.child = None
 
     def sensor(self, name):
+        if name not in self.sensors and len(self.sensors) >= MAX_SENSORS:
+            raise BadMessage(f'more than {MAX_SENSORS} sensors')
         return self.sensors.setdefault(name, {'q': [1, 0, 0, 0], 'flags': 0, 'mode': '', 'seq': -1, 'n': 0,
                                               'rate_hz': 0.0, 'driver': 'unknown', 'static': False,
                                               'alpha': None, 'mu': None, 'mag_disturbed': False})
 
-    def handle(self, channel, data):
+    def reset_order(self):
+        """A new pass over a log: its seqs start again."""
         with self.lock:
-            if channel.startswith('ORIENT_'):
-                o = orient_t.decode(data)
-                if channel != 'ORIENT_' + o.sensor.upper():
-                    return  # a secondary mode (ORIENT_<SENSOR>_<MODE>): the view follows the primary one
-                s = self.sensor(o.sensor)
-                s.update(q=list(o.q_wxyz), flags=o.flags, mode=o.mode, seq=o.seq, n=s['n'] + 1,
-                         mag_disturbed=bool(o.flags & orient_t.FLAG_MAG_DISTURBED), static=bool(o.flags & orient_t.FLAG_STATIC))
-            elif channel.startswith('FILTER_DIAG_'):
-                d = filter_diag_t.decode(data)
-                if channel == 'FILTER_DIAG_' + d.sensor.upper():
-                    self.sensor(d.sensor).update(alpha=d.alpha, mu=d.mu)
-            elif channel.startswith('DRIVER_STATUS_'):
-                d = driver_status_t.decode(data)
-                self.sensor(d.sensor).update(rate_hz=d.measured_rate_hz, driver=STATE_NAMES.get(d.state, str(d.state)),
-                                             serial=d.serial_number, errors=d.n_checksum_errors + d.n_rejected,
-                                             reconnects=d.n_reconnects)
-            elif channel == 'HAND_POSE':
-                p = hand_pose_t.decode(data)
-                self.pose = {'flexion_deg': p.flexion_rad * 57.29577951308232, 'valid': bool(p.valid)}
+            for s in self.sensors.values():
+                s['seq'] = -1
+                s.pop('diag_seq', None)
+
+    def handle(self, channel, data):
+        """One message from LCM or a log. Never raises: what cannot be used is counted and skipped."""
+        try:
+            with self.lock:
+                self.received += 1
+                self._handle(channel, data)
+        except Exception as e:  # noqa: BLE001 - whatever a hostile datagram makes a decoder raise
+            with self.lock:
+                self.bad += 1
+                ch = channel if isinstance(channel, str) else repr(channel)
+                ch = ch[:64]
+                if ch in self.bad_by_channel or len(self.bad_by_channel) < MAX_SENSORS:
+                    self.bad_by_channel[ch] = self.bad_by_channel.get(ch, 0) + 1
+                self.last_bad = f'{ch}: {type(e).__name__}: {str(e)[:120]}'
+
+    def _handle(self, channel, data):
+        if channel.startswith('ORIENT_'):
+            o = orient_t.decode(data)
+            if channel != 'ORIENT_' + o.sensor.upper():
+                return  # a secondary mode (ORIENT_<SENSOR>_<MODE>): the view follows the primary one
+            q = list(o.q_wxyz)
+            n2 = sum(x * x for x in q) if finite(*q) else float('nan')
+            if not (0.5 < n2 < 2.0):
+                raise BadMessage(f'quaternion {q} is not a unit quaternion')
+            s = self.sensor(o.sensor)
+            if s['seq'] - REORDER_WINDOW < o.seq <= s['seq']:
+                self.late += 1  # an older estimate after a newer one (a multicast log need not be in order)
+                return
+            s.update(q=q, flags=o.flags, mode=o.mode, seq=o.seq, n=s['n'] + 1,
+                     mag_disturbed=bool(o.flags & orient_t.FLAG_MAG_DISTURBED), static=bool(o.flags & orient_t.FLAG_STATIC))
+            self.last_rx[o.sensor] = time.monotonic()
+        elif channel.startswith('FILTER_DIAG_'):
+            d = filter_diag_t.decode(data)
+            if channel == 'FILTER_DIAG_' + d.sensor.upper():
+                if not finite(d.alpha, d.mu):
+                    raise BadMessage('alpha/mu not finite')
+                s = self.sensor(d.sensor)
+                if s.get('diag_seq', -1) - REORDER_WINDOW < d.seq <= s.get('diag_seq', -1):
+                    self.late += 1
+                    return
+                s.update(alpha=d.alpha, mu=d.mu, diag_seq=d.seq)
+        elif channel.startswith('DRIVER_STATUS_'):
+            d = driver_status_t.decode(data)
+            if not finite(d.measured_rate_hz):
+                raise BadMessage('measured_rate_hz not finite')
+            self.sensor(d.sensor).update(rate_hz=d.measured_rate_hz, driver=STATE_NAMES.get(d.state, str(d.state)),
+                                         serial=d.serial_number, errors=d.n_checksum_errors + d.n_rejected,
+                                         reconnects=d.n_reconnects)
+        elif channel == 'HAND_POSE':
+            p = hand_pose_t.decode(data)
+            if not finite(p.flexion_rad):
+                raise BadMessage('flexion not finite')
+            self.pose = {'flexion_deg': p.flexion_rad * 57.29577951308232, 'valid': bool(p.valid)}
 
     def snapshot(self):
         with self.lock:
-            return {'t': time.time() - self.t0, 'source': self.source, 'sensors': json.loads(json.dumps(self.sensors)),
-                    'pose': self.pose}
+            now = time.monotonic()
+            sensors = json.loads(json.dumps(self.sensors))
+            for name, s in sensors.items():
+                t = self.last_rx.get(name)
+                s['age_s'] = None if t is None else round(now - t, 3)
+                s['stale'] = t is None or now - t > self.stale_s
+            return {'t': time.time() - self.t0, 'source': self.source, 'sensors': sensors, 'pose': self.pose,
+                    'stale_s': self.stale_s, 'received': self.received, 'bad': self.bad,
+                    'bad_by_channel': dict(self.bad_by_channel), 'last_bad': self.last_bad, 'late': self.late,
+                    'receiver': dict(self.receiver), 'replay': dict(self.replay) if self.replay else None}
+
+    def export(self):
+        """The receiver child's state for the viewer process (one JSON line)."""
+        with self.lock:
+            return {'sensors': self.sensors, 'last_rx': self.last_rx, 'pose': self.pose, 'received': self.received,
+                    'bad': self.bad, 'bad_by_channel': self.bad_by_channel, 'last_bad': self.last_bad,
+                    'late': self.late, 'receiver': self.receiver}
+
+    def merge(self, child, base):
+        """Takes the receiver child's state; base: the counters of the children that died before it."""
+        with self.lock:
+            for name, s in child['sensors'].items():
+                if name in self.sensors or len(self.sensors) < MAX_SENSORS:
+                    s['n'] += base.get('n', {}).get(name, 0)  # estimates shown, over every receiver
+                    self.sensors[name] = s
+            self.last_rx.update(child['last_rx'])
+            if child['pose'] is not None:
+                self.pose = child['pose']
+            for k in ('received', 'bad', 'late'):
+                setattr(self, k, base.get(k, 0) + child[k])
+            for ch, n in child['bad_by_channel'].items():
+                self.bad_by_channel[ch] = base.get('bad_by_channel', {}).get(ch, 0) + n
+            if child['last_bad']:
+                self.last_bad = child['last_bad']
+            self.receiver['running'] = child['receiver']['running']
+            if child['receiver']['last_error']:
+                self.receiver['last_error'] = child['receiver']['last_error']
+            self.receiver['errors'] = base.get('errors', 0) + child['receiver']['errors']
+
+    def receiver_error(self, what):
+        with self.lock:
+            self.receiver['errors'] += 1
+            self.receiver['last_error'] = what[:200]
+        print(f'ht-viewer: warning: {what}', file=sys.stderr, flush=True)
 
 
-def live(state, url, stop):
-    lc = lcm.LCM(url) if url else lcm.LCM()
-    lc.subscribe('ORIENT_.*|FILTER_DIAG_.*|DRIVER_STATUS_.*|HAND_POSE', state.handle)
+def receive_child(url, stale_s):
+    """The receiver process (ht-viewer --receiver-child): liblcm's receive path and the decoding, with
+    the state on stdout 30 times a second. A process, not a thread, because a datagram can crash
+    liblcm itself (1.3-1.5: an LC02 datagram whose channel has no NUL makes it hand the handler a
+    payload of -1 bytes; the Python binding then dies of SIGSEGV): the viewer restarts it."""
+    state = State(stale_s)
+    stop = threading.Event()
+    th = threading.Thread(target=live_loop, args=(state, url, stop), daemon=True)
+    th.start()
+    try:
+        while th.is_alive():
+            time.sleep(1 / 30)
+            sys.stdout.write(json.dumps(state.export()) + '\n')
+            sys.stdout.flush()
+    except (BrokenPipeError, KeyboardInterrupt):
+        pass
+    stop.set()
+
+
+def live_loop(state, url, stop):
+    """The LCM receive loop: survives anything Python can catch (a failed set-up is retried, a failed
+    read counted)."""
     while not stop.is_set():
-        lc.handle_timeout(100)
+        try:
+            lc = lcm.LCM(url) if url else lcm.LCM()
+            lc.subscribe(CHANNELS, state.handle)
+        except Exception as e:  # noqa: BLE001
+            state.receiver_error(f'cannot listen on {url or "the default LCM URL"}: {e}; retrying in 1 s')
+            stop.wait(1.0)
+            continue
+        with state.lock:
+            state.receiver['running'] = True
+        while not stop.is_set():
+            try:
+                lc.handle_timeout(100)
+            except Exception as e:  # noqa: BLE001 - e.g. a channel name that is not UTF-8
+                state.receiver_error(f'LCM receive: {type(e).__name__}: {e}')
+                with state.lock:
+                    state.bad += 1
+                    state.last_bad = f'(receive) {type(e).__name__}: {str(e)[:120]}'
+        with state.lock:
+            state.receiver['running'] = False
 
 
-def replay(state, path, speed, loop, stop):
+def live(state, url, stale_s, stop):
+    """Runs the receiver child and restarts it when it dies (backoff 0.2 s doubling to 5 s); what the
+    dead ones counted is kept, the restarts and their cause are counted."""
+    import signal as sig
+    import subprocess
+    base = {}
+    backoff = 0.2
+    me = os.path.abspath(__file__)
     while not stop.is_set():
-        t_log0 = t_wall0 = None
-        for ev in lcm.EventLog(path, 'r'):
-            if stop.is_set():
-                return
-            if t_log0 is None:
-                t_log0, t_wall0 = ev.timestamp, time.time()
-            wait = (ev.timestamp - t_log0) * 1e-6 / speed - (time.time() - t_wall0)
-            if wait > 0:
-                time.sleep(wait)
-            state.handle(ev.channel, ev.data)
-        if not loop:
+        t_start = time.monotonic()
+        child = subprocess.Popen([sys.executable, me, '--receiver-child', '--lcm-url', url, '--stale-s', str(stale_s)],
+                                 stdout=subprocess.PIPE, text=True)
+        with state.lock:
+            state.child = child
+        last = None
+        for line in child.stdout:
+            try:
+                last = json.loads(line)
+            except ValueError:
+                continue
+            state.merge(last, base)
+        rc = child.wait()
+        if stop.is_set():
             return
+        if last:
+            for k in ('received', 'bad', 'late'):
+                base[k] = base.get(k, 0) + last[k]
+            base['errors'] = base.get('errors', 0) + last['receiver']['errors']
+            bn = base.setdefault('n', {})
+            for name, sn in last['sensors'].items():
+                bn[name] = bn.get(name, 0) + sn['n']
+            bb = base.setdefault('bad_by_channel', {})
+            for ch, n in last['bad_by_channel'].items():
+                bb[ch] = bb.get(ch, 0) + n
+        why = f'signal {sig.Signals(-rc).name}' if rc < 0 else f'exit code {rc}'
+        if time.monotonic() - t_start > 10:
+            backoff = 0.2
+        with state.lock:
+            state.receiver['running'] = False
+            state.receiver['restarts'] = state.receiver.get('restarts', 0) + 1
+            state.receiver['last_error'] = f'the LCM receiver died ({why}; a datagram liblcm cannot take?): restarted'
+        print(f'ht-viewer: warning: the LCM receiver died ({why}); restarting in {backoff:.1f} s', file=sys.stderr, flush=True)
+        stop.wait(backoff)
+        backoff = min(backoff * 2, 5.0)
 
 
-async def serve(state, host, port):
+def replay(state, path, speed, loop, stop, max_gap_s=5.0):
+    """Plays a log at its recorded pace. The log need not be in time order (a multicast log is not:
+    an estimate can be logged before its sample): late events are played at once (and the view keeps
+    the newest estimate per sensor, by seq); a jump of the time stamps by more than max_gap_s either
+    way is not waited for (counted in replay.jumps)."""
+    prog = {'events': 0, 'passes': 0, 'jumps': 0, 'late_events': 0, 'done': False, 'error': ''}
+    with state.lock:
+        state.replay = prog
+    while not stop.is_set():
+        ref_ts = ref_wall = hi = None
+        try:
+            for ev in lcm.EventLog(path, 'r'):
+                if stop.is_set():
+                    return
+                ts = ev.timestamp
+                if hi is None or abs(ts - hi) > max_gap_s * 1e6:
+                    if hi is not None:
+                        with state.lock:
+                            prog['jumps'] += 1
+                    ref_ts, ref_wall, hi = ts, time.monotonic(), ts
+                elif ts > hi:
+                    hi = ts
+                    wait = ref_wall + (hi - ref_ts) * 1e-6 / speed - time.monotonic()
+                    if wait > 0:
+                        stop.wait(wait)
+                else:
+                    with state.lock:
+                        prog['late_events'] += ts < hi
+                state.handle(ev.channel, ev.data)
+                with state.lock:
+                    prog['events'] += 1
+        except Exception as e:  # noqa: BLE001 - a damaged log: say so, keep what was shown
+            with state.lock:
+                prog['error'] = f'{type(e).__name__}: {e}'[:200]
+            print(f'ht-viewer: warning: {path}: {e}', file=sys.stderr, flush=True)
+        with state.lock:
+            prog['passes'] += 1
+        if not loop or prog['error']:
+            break
+        state.reset_order()
+    with state.lock:
+        prog['done'] = True
+
+
+def own_hosts(host, allow):
+    hosts = {'127.0.0.1', 'localhost', '[::1]'}
+    if host not in ('', '0.0.0.0', '::'):
+        hosts.add(f'[{host}]' if ':' in host else host.lower())
+    for h in (socket.gethostname(), socket.getfqdn()):
+        if h:
+            hosts.add(h.lower())
+    for o in allow:
+        if o != '*':
+            h = urllib.parse.urlsplit(o).hostname
+            if h:
+                hosts.add(f'[{h}]' if ':' in h else h)
+    return hosts
+
+
+def is_ip_literal(h):
+    try:
+        ipaddress.ip_address(h.strip('[]'))
+        return True
+    except ValueError:
+        return False
+
+
+def split_hostport(hp):
+    """'host:port' or '[v6]:port' -> (host, port or None), lower-cased host."""
+    hp = hp.strip().lower()
+    if hp.startswith('['):
+        h, _, rest = hp.partition(']')
+        return h + ']', rest[1:] if rest.startswith(':') else None
+    h, sep, p = hp.rpartition(':')
+    return (h, p) if sep else (hp, None)
+
+
+class Access:
+    """Which Host headers and Origins the server answers (DNS rebinding, cross-site WebSocket reads)."""
+
+    def __init__(self, host, port, allow):
+        self.port = str(port)
+        self.any_origin = '*' in allow
+        self.wildcard = host in ('', '0.0.0.0', '::')
+        self.hosts = own_hosts(host, allow)
+        self.origins = {f'http://{h}:{port}' for h in self.hosts} | {o.rstrip('/').lower() for o in allow if o != '*'}
+        self.refused = 0
+
+    def host_ok(self, host_header):
+        if host_header is None:
+            return True  # HTTP/1.0 clients; browsers always send Host
+        h, _ = split_hostport(host_header)
+        return self.any_origin or h in self.hosts or (self.wildcard and is_ip_literal(h))
+
+    def origin_ok(self, origin, host_header):
+        if origin is None:
+            return True  # not a browser (browsers always send Origin on a WebSocket)
+        o = origin.rstrip('/').lower()
+        if self.any_origin or o in self.origins:
+            return True
+        # reached on an address of a wildcard listener: that address is its own origin (an IP literal
+        # cannot be rebound to another site)
+        if self.wildcard and host_header and o == f'http://{host_header.strip().lower()}':
+            h, _ = split_hostport(host_header)
+            return is_ip_literal(h)
+        return False
+
+
+async def serve(state, host, port, access):
     import websockets
     from websockets.http11 import Response
     from websockets.datastructures import Headers
 
-    clients = set()
+    clients = {}  # ws -> flow state
+
+    def refuse(why):
+        access.refused += 1
+        print(f'ht-viewer: refused a request: {why}', file=sys.stderr, flush=True)
+        return Response(403, 'Forbidden', Headers([('Content-Type', 'text/plain')]), (why + '\n').encode())
 
     def http(connection, request):
         path = request.path.split('?')[0]
+        host_h = request.headers.get('Host')
+        if not access.host_ok(host_h):
+            return refuse(f'Host {host_h!r} is not this viewer (start it with --allow-origin to add one)')
         if path == '/ws':
+            origin = request.headers.get('Origin')
+            if not access.origin_ok(origin, host_h):
+                return refuse(f'WebSocket from origin {origin!r} refused: only the viewer\'s own page may read '
+                              f'the stream (--allow-origin {origin} to allow it)')
             return None  # upgrade to WebSocket
         if path == '/state':
-            body, ctype = json.dumps(state.snapshot()).encode(), 'application/json'
+            snap = state.snapshot()
+            snap['refused_requests'] = access.refused
+            body, ctype = json.dumps(snap).encode(), 'application/json'
         else:
             if path == '/':
                 path = '/index.html'
@@ -111,24 +412,35 @@ async def serve(state, host, port):
         return Response(200, 'OK', Headers([('Content-Type', ctype), ('Content-Length', str(len(body))),
                                             ('Cache-Control', 'no-store')]), body)
 
+    # flow control: a client has at most one state in flight; the page answers each with "ack" and gets
+    # the newest state then, so a slow page (a busy machine) skips states instead of queueing them and
+    # showing an ever older pose. A client that does not answer gets one state a second.
     async def handler(ws):
-        clients.add(ws)
+        clients[ws] = {'inflight': False, 'sent': 0.0}
         try:
             async for _ in ws:
-                pass
+                clients[ws]['inflight'] = False
         finally:
-            clients.discard(ws)
+            clients.pop(ws, None)
 
     async def broadcast():
         while True:
             await asyncio.sleep(1 / 30)
-            if clients:
-                msg = json.dumps(state.snapshot())
-                for ws in list(clients):
+            now = time.monotonic()
+            ready = [ws for ws, c in list(clients.items()) if not c['inflight'] or now - c['sent'] > 1.0]
+            if ready:
+                snap = state.snapshot()
+                snap['refused_requests'] = access.refused
+                msg = json.dumps(snap)
+                for ws in ready:
+                    c = clients.get(ws)
+                    if c is None:
+                        continue
+                    c['inflight'], c['sent'] = True, now
                     try:
                         await ws.send(msg)
                     except Exception:
-                        clients.discard(ws)
+                        clients.pop(ws, None)
 
     async with websockets.serve(handler, host, port, process_request=http):
         print(f'ht-viewer: open http://{host}:{port}/', flush=True)
@@ -143,30 +455,42 @@ def main():
     ap.add_argument('--log', help='replay this LCM log instead of listening')
     ap.add_argument('--speed', type=float, default=1.0)
     ap.add_argument('--loop', action='store_true')
+    ap.add_argument('--max-gap-s', type=float, default=5.0,
+                    help='replay: a jump of the log\'s time stamps larger than this is not waited for (default 5)')
+    ap.add_argument('--stale-s', type=float, default=1.0,
+                    help='a sensor with no estimate for this long is shown as stale (default 1.0)')
+    ap.add_argument('--receiver-child', action='store_true', help=argparse.SUPPRESS)
+    ap.add_argument('--allow-origin', action='append', default=[], metavar='ORIGIN',
+                    help='also let pages of ORIGIN (e.g. http://lab-pc:8642) read the stream; "*": any page')
     a = ap.parse_args()
+    if a.receiver_child:
+        return receive_child(a.lcm_url, a.stale_s)
     if not os.path.isfile(THREE):
         sys.exit(f'ht-viewer: error: {THREE} missing: run scripts/deps.sh --with-viewer (npm install in tools/viewer)')
     if a.log and not os.path.isfile(a.log):
         sys.exit(f'ht-viewer: error: {a.log}: no such file')
-    if not (0 < a.port < 65536) or a.speed <= 0:
-        print('ht-viewer: error: --port must be 1..65535 and --speed > 0', file=sys.stderr)
+    if not (0 < a.port < 65536) or a.speed <= 0 or a.stale_s <= 0 or a.max_gap_s <= 0:
+        print('ht-viewer: error: --port must be 1..65535 and --speed, --stale-s, --max-gap-s > 0', file=sys.stderr)
         sys.exit(2)
-    state = State()
+    state = State(a.stale_s)
     stop = threading.Event()
     if a.log:
         state.source = os.path.basename(a.log)
-        th = threading.Thread(target=replay, args=(state, a.log, a.speed, a.loop, stop), daemon=True)
+        th = threading.Thread(target=replay, args=(state, a.log, a.speed, a.loop, stop, a.max_gap_s), daemon=True)
     else:
-        th = threading.Thread(target=live, args=(state, a.lcm_url, stop), daemon=True)
+        th = threading.Thread(target=live, args=(state, a.lcm_url, a.stale_s, stop), daemon=True)
     th.start()
     try:
-        asyncio.run(serve(state, a.host, a.port))
+        asyncio.run(serve(state, a.host, a.port, Access(a.host, a.port, a.allow_origin)))
     except KeyboardInterrupt:
         pass
     except OSError as e:
         sys.exit(f'ht-viewer: error: cannot listen on {a.host}:{a.port}: {e.strerror}')
     finally:
         stop.set()
+        if state.child is not None and state.child.poll() is None:
+            state.child.terminate()
+            state.child.wait(5)
 
 
 if __name__ == '__main__':

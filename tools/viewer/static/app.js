@@ -34,8 +34,9 @@ index.add(new THREE.AxesHelper(0.04));
 world.add(index);
 
 const segments = { HAND: hand, INDEX: index };
-// state the tests read back: the quaternion each segment was last rendered with
-window.htView = { frames: 0, messages: 0, sensors: {} };
+// state the tests read back: the quaternion each segment was last rendered with, the server's time of
+// the state it came from, and what the page shows about staleness and bad messages
+window.htView = { frames: 0, messages: 0, sensors: {}, server_t: null, stale: {}, bad: 0, status: '' };
 
 function apply(name, q) {
   const obj = segments[name];
@@ -45,18 +46,37 @@ function apply(name, q) {
 }
 
 function fmt(v, d = 2) { return v === null || v === undefined ? '–' : Number(v).toFixed(d); }
+// names and texts come from the network: never markup
+function esc(v) {
+  return String(v).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' })[c]);
+}
 
 function update(st) {
-  document.getElementById('source').textContent = st.source === 'live' ? '(live)' : `(replay ${st.source})`;
+  window.htView.server_t = st.t;
+  const src = st.source === 'live' ? '(live)' : `(replay ${st.source}${st.replay && st.replay.done ? ', ended' : ''})`;
+  document.getElementById('source').textContent = src;
   const rows = [];
   for (const [name, s] of Object.entries(st.sensors).sort()) {
     apply(name, s.q);
-    const drv = s.driver === 'streaming' ? 'good' : (s.driver === 'unknown' ? '' : 'bad');
-    rows.push(`<tr><td>${name}</td><td class="${drv}">${s.driver}</td><td>${fmt(s.rate_hz, 0)} Hz</td>` +
+    // the driver's state is its last DRIVER_STATUS: with no estimate for stale_s it is not believed
+    const stale = s.stale;
+    const age = s.age_s === null || s.age_s === undefined ? 'no data' : (stale ? `stale ${fmt(s.age_s, 1)} s` : `${fmt(s.age_s, 1)} s`);
+    window.htView.stale[name] = stale ? age : '';
+    const drv = stale ? 'bad' : (s.driver === 'streaming' ? 'good' : (s.driver === 'unknown' ? '' : 'bad'));
+    rows.push(`<tr><td>${esc(name)}</td><td class="${drv}">${esc(s.driver)}${stale ? ' (stale)' : ''}</td>` +
+      `<td class="${stale ? 'bad' : ''}">${esc(age)}</td><td>${fmt(s.rate_hz, 0)} Hz</td>` +
       `<td>${s.static ? 'yes' : 'no'}</td><td class="${s.mag_disturbed ? 'warn' : 'good'}">${s.mag_disturbed ? 'disturbed' : 'ok'}</td>` +
       `<td>${fmt(s.alpha)}</td><td>${fmt(s.mu)}</td></tr>`);
   }
   document.querySelector('#sensors tbody').innerHTML = rows.join('');
+  const notes = [];
+  window.htView.bad = st.bad || 0;
+  if (st.bad) notes.push(`${st.bad} bad message${st.bad === 1 ? '' : 's'} skipped (last: ${st.last_bad})`);
+  if (st.receiver && st.receiver.errors) notes.push(`receiver: ${st.receiver.errors} errors (last: ${st.receiver.last_error})`);
+  if (st.replay && st.replay.error) notes.push(`log: ${st.replay.error}`);
+  const status = document.getElementById('status');
+  status.textContent = notes.join(' · ');
+  window.htView.status = status.textContent;
   // the index hangs off the front edge of the hand
   const tip = new THREE.Vector3(0, 0.045, 0).applyQuaternion(hand.quaternion);
   index.position.copy(tip);
@@ -67,7 +87,14 @@ function connect() {
   const ws = new WebSocket(`ws://${location.host}/ws`);
   const conn = document.getElementById('conn');
   ws.onopen = () => { conn.textContent = 'connected'; };
-  ws.onmessage = (ev) => { window.htView.messages++; update(JSON.parse(ev.data)); };
+  ws.onmessage = (ev) => {
+    window.htView.messages++;
+    try {
+      update(JSON.parse(ev.data));
+    } finally {
+      ws.send('ack'); // the server sends the next state when this one is taken: a slow page never lags behind
+    }
+  };
   ws.onclose = () => { conn.textContent = 'disconnected: retrying'; setTimeout(connect, 1000); };
 }
 connect();
