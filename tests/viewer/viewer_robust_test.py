@@ -43,10 +43,12 @@ def state(port=http_port, host=None):
 def start_viewer(*args, port=http_port):
     p = subprocess.Popen([f'{BIN}/ht-viewer', '--port', str(port), '--lcm-url', URL, *args],
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    for _ in range(150):
+    for _ in range(300):
         try:
-            state(port)
-            return p
+            st = state(port)
+            if '--log' in args or st['receiver']['running']:  # live: subscribed
+                return p
+            time.sleep(0.1)
         except Exception:
             if p.poll() is not None:
                 break
@@ -154,7 +156,7 @@ def case_junk():
         check(st['sensors']['HAND']['seq'] == 119 and moved > 50,
               f"after the junk the pose moves again (seq {st['sensors']['HAND']['seq']}, {moved:.1f} deg)")
         check(not st['sensors']['HAND']['stale'], f"HAND is live (age {st['sensors']['HAND']['age_s']} s)")
-        check(st['sensors']['INDEX']['n'] == 20, 'INDEX counted its 20 estimates only')
+        check(st['sensors']['INDEX']['n'] == 20, f"INDEX counted its 20 estimates only ({st['sensors']['INDEX']['n']}, seq {st['sensors']['INDEX']['seq']})")
         # the stream stops: stale past --stale-s
         time.sleep(1.6)
         st = state()
