@@ -4,6 +4,7 @@
 
 #include <arpa/inet.h>
 #include <errno.h>
+#include <ifaddrs.h>
 #include <linux/filter.h>
 #include <netinet/in.h>
 #include <netinet/udp.h>
@@ -13,6 +14,7 @@
 #include <string.h>
 #include <sys/socket.h>
 #include <sys/time.h>
+#include <time.h>
 #include <unistd.h>
 
 #define BATCH 64          /* datagrams per recvmmsg / sendmmsg */
@@ -20,6 +22,7 @@
 #define RX_SLOT 4096      /* per datagram by default; larger ones are cut by the kernel and counted as truncated */
 #define RX_SLOT_MAX 65536 /* any UDP datagram */
 #define RX_CTRL 64        /* per datagram: SCM_TIMESTAMP (16) + SO_RXQ_OVFL (4), with cmsg headers */
+#define LOCAL_MAX 64       /* this host's IPv4 addresses we keep (ttl=0) */
 #define REASM_BYTES ((size_t)HT_UDPM_MAX_MESSAGE * 2)
 
 /* ---------------------------------------------------------------- receiver */
@@ -40,7 +43,45 @@ struct ht_udpm_rx {
     struct sockaddr_in from[BATCH];
     uint8_t *bufs; /* BATCH x opts.max_datagram */
     uint8_t *ctrl; /* BATCH x RX_CTRL (opts.timestamps) */
+    int local_only;  /* ttl=0: datagrams from other hosts are dropped */
+    uint32_t local[LOCAL_MAX]; /* this host's IPv4 addresses (network order) */
+    int n_local;
+    struct timespec local_read; /* when local[] was read (re-read at most once a second, on a miss) */
 };
+
+/* This host's IPv4 addresses, into rx->local. */
+static void read_local_addrs(struct ht_udpm_rx *rx)
+{
+    clock_gettime(CLOCK_MONOTONIC, &rx->local_read);
+    struct ifaddrs *ifs = NULL;
+    if (getifaddrs(&ifs) != 0)
+        return; /* keep what we had */
+    rx->n_local = 0;
+    for (struct ifaddrs *i = ifs; i && rx->n_local < LOCAL_MAX; i = i->ifa_next)
+        if (i->ifa_addr && i->ifa_addr->sa_family == AF_INET)
+            rx->local[rx->n_local++] = ((struct sockaddr_in *)i->ifa_addr)->sin_addr.s_addr;
+    freeifaddrs(ifs);
+}
+
+/* 1 if a datagram from src came from this host. 127/8 always; else this host's addresses, re-read
+ * (at most once a second) when src is not among them - an address added since. */
+static int from_this_host(struct ht_udpm_rx *rx, uint32_t src)
+{
+    if ((ntohl(src) >> 24) == 127)
+        return 1;
+    for (int k = 0; k < rx->n_local; k++)
+        if (rx->local[k] == src)
+            return 1;
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (now.tv_sec - rx->local_read.tv_sec < 1)
+        return 0;
+    read_local_addrs(rx);
+    for (int k = 0; k < rx->n_local; k++)
+        if (rx->local[k] == src)
+            return 1;
+    return 0;
+}
 
 static ht_udpm_err sock_fail(int fd, const char *what, char *msg, size_t msglen)
 {
@@ -110,7 +151,7 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
     /* The socket set-up of liblcm's udpm receiver: any address, the group's
      * port, shared with the other LCM processes of this host, joined to the group. */
     int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-    int one = 1;
+    int one = 1, zero = 0;
     struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons(u.port), .sin_addr.s_addr = htonl(INADDR_ANY)};
     struct ip_mreq mr;
     memcpy(&mr.imr_multiaddr, u.group, 4);
@@ -127,6 +168,8 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
     else if (setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mr, sizeof mr) != 0)
         e = sock_fail(fd, "joining the multicast group (is there a multicast route? "
                           "ip route add 224.0.0.0/4 dev lo)", msg, msglen);
+    else if (setsockopt(fd, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero) != 0)
+        e = sock_fail(fd, "IP_MULTICAST_ALL", msg, msglen);
     else if (o.timestamps && (setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one) != 0 ||
                               setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0))
         e = sock_fail(fd, "SO_TIMESTAMP/SO_RXQ_OVFL", msg, msglen);
@@ -154,6 +197,9 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
     if (getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rx->st.recv_buf_bytes, &sl) != 0)
         rx->st.recv_buf_bytes = -1;
     rx->fd = fd;
+    rx->local_only = u.ttl == 0;
+    if (rx->local_only)
+        read_local_addrs(rx);
     rx->handler = handler;
     rx->user = user;
     for (int i = 0; i < BATCH; i++) {
@@ -161,7 +207,7 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
         rx->iov[i].iov_len = o.max_datagram;
         rx->mm[i].msg_hdr.msg_iov = &rx->iov[i];
         rx->mm[i].msg_hdr.msg_iovlen = 1;
-        if (o.reassemble) /* fragments are put together per sender */
+        if (o.reassemble || rx->local_only) /* fragments are put together per sender; ttl=0 checks it */
             rx->mm[i].msg_hdr.msg_name = &rx->from[i];
         if (rx->ctrl)
             rx->mm[i].msg_hdr.msg_control = rx->ctrl + (size_t)i * RX_CTRL;
@@ -227,9 +273,9 @@ int ht_udpm_rx_drain(struct ht_udpm_rx *rx)
         return -1;
     int delivered = 0;
     for (int round = 0; round < MAX_ROUNDS; round++) {
-        for (int i = 0; (rx->ctrl || rx->reasm) && i < BATCH; i++) { /* the kernel shortens them to what it wrote */
+        for (int i = 0; (rx->ctrl || rx->reasm || rx->local_only) && i < BATCH; i++) { /* the kernel shortens them */
             rx->mm[i].msg_hdr.msg_controllen = rx->ctrl ? RX_CTRL : 0;
-            rx->mm[i].msg_hdr.msg_namelen = rx->reasm ? sizeof rx->from[i] : 0;
+            rx->mm[i].msg_hdr.msg_namelen = rx->reasm || rx->local_only ? sizeof rx->from[i] : 0;
         }
         int k = recvmmsg(rx->fd, rx->mm, BATCH, MSG_DONTWAIT, NULL);
         if (k < 0) {
@@ -248,6 +294,10 @@ int ht_udpm_rx_drain(struct ht_udpm_rx *rx)
             rx->st.datagrams++;
             const int cut = (rx->mm[i].msg_hdr.msg_flags & MSG_TRUNC) != 0;
             const int64_t t = rx->ctrl ? read_cmsgs(rx, &rx->mm[i].msg_hdr) : 0;
+            if (rx->local_only && !from_this_host(rx, rx->from[i].sin_addr.s_addr)) {
+                rx->st.foreign++; /* ttl=0: another host sending to the group */
+                continue;
+            }
             struct ht_udpm_msg m;
             ht_udpm_dgram_kind kind = ht_udpm_parse_dgram(b, len, &m);
             if (cut) { /* without the reassembler a fragment is counted as one either way */

@@ -157,13 +157,22 @@ struct ht_udpm_rx_stats {
     int64_t truncated;    /* datagrams over the receive slot, cut by the kernel */
     int64_t reads;        /* recvmmsg calls that returned data */
     int64_t kernel_dropped; /* datagrams the kernel dropped for a full socket buffer (opts.timestamps) */
+    int64_t foreign;      /* ttl=0: datagrams from another host (a source address not of this host), dropped */
     struct ht_udpm_reasm_stats reasm; /* opts.reassemble */
     int kernel_filter;    /* 1: the kernel drops the other channels (SO_ATTACH_FILTER took) */
     int recv_buf_bytes;   /* the socket buffer the kernel granted (SO_RCVBUF, read back; it caps a
                            * request at net.core.rmem_max and counts bookkeeping in it) */
 };
 
-/* Joins the URL's group and port. channel_regex is matched against the whole
+/* Joins the URL's group and port. Only the group's own datagrams are taken
+ * (IP_MULTICAST_ALL off: not those of other groups other sockets joined).
+ * With ttl=0 ("this host only") only datagrams sent from this host are
+ * taken: those whose source address is not one of this host's (another
+ * machine of the network sending to the group) are dropped and counted as
+ * foreign. (Joining on lo alone would not do: the local copy of a ttl=0
+ * datagram sent through the multicast route's interface arrives on that
+ * interface; and a datagram from outside with a forged local source address
+ * is dropped by the kernel as a martian, rp_filter or not.) channel_regex is matched against the whole
  * channel name (POSIX extended, anchored like LCM's subscriptions). A pattern
  * of the form LITERAL.* is matched by prefix, and the kernel drops the other
  * channels before they reach the socket (then "other" stays 0; stats say

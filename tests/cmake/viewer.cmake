@@ -9,3 +9,11 @@ foreach(case junk origin replay)
   math(EXPR _vport "${_vport} + 1")
   math(EXPR _hport "${_hport} + 2")
 endforeach()
+
+# ttl=0 receives from this host only (ht_udpm): two namespaces joined by a veth.
+add_executable(udpm_rx_probe ${PROJECT_SOURCE_DIR}/tests/udpm_rx_probe.c)
+target_link_libraries(udpm_rx_probe PRIVATE ht_common ht_warnings)
+add_test(NAME udpm_ttl0_local_only_netns COMMAND ${PROJECT_SOURCE_DIR}/tests/viewer/udpm_local_only_netns_test.sh
+         $<TARGET_FILE:udpm_rx_probe> ${PROJECT_SOURCE_DIR}/.venv/bin/python 8005)
+set_tests_properties(udpm_ttl0_local_only_netns PROPERTIES LABELS "lcm;e2e" TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP:"
+                     ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
