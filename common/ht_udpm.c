@@ -63,11 +63,13 @@ static void read_local_addrs(struct ht_udpm_rx *rx)
     freeifaddrs(ifs);
 }
 
-/* 1 if a datagram from src came from this host. 127/8 always; else this host's addresses, re-read
- * (at most once a second) when src is not among them - an address added since. */
+/* 1 if a datagram from src came from this host: 127/8; 0.0.0.0 (the source of a datagram sent through
+ * a multicast route on lo, which has no address of link scope; the kernel drops a zero source from
+ * outside for groups beyond 224.0.0.x); else this host's addresses, re-read (at most once a second)
+ * when src is not among them - an address added since. */
 static int from_this_host(struct ht_udpm_rx *rx, uint32_t src)
 {
-    if ((ntohl(src) >> 24) == 127)
+    if (src == 0 || (ntohl(src) >> 24) == 127)
         return 1;
     for (int k = 0; k < rx->n_local; k++)
         if (rx->local[k] == src)
