@@ -1,6 +1,8 @@
 // Java LCM (the stack lcm-spy runs on) receiving ht.orient_t: counts messages,
 // undecodable ones, and gaps in each channel's seq. Prints one JSON line.
 // usage: java -cp lcm.jar:ht_types.jar OrientSeqCheck.java URL COUNT TIMEOUT_MS
+// After the line it keeps its socket open (not reading) until stdin closes, so that the caller
+// can read the socket's kernel drop counter (/proc/net/udp6) for exactly what it received.
 import java.util.HashMap;
 import lcm.lcm.LCM;
 import lcm.lcm.LCMDataInputStream;
@@ -35,6 +37,12 @@ public class OrientSeqCheck implements LCMSubscriber {
                 c.wait(100);
             System.out.println("{\"received\": " + c.n + ", \"undecodable\": " + c.bad + ", \"seq_gaps\": " + c.gaps
                                + ", \"channels\": " + c.last.size() + "}");
+            System.out.flush();
+        }
+        try {
+            while (System.in.read() >= 0) {
+            }
+        } catch (java.io.IOException e) {
         }
         System.exit(0);
     }
