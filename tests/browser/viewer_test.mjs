@@ -1,6 +1,7 @@
-// Headless Chromium loads the live 3D view and checks that the rendered
-// orientation of each segment follows the stream (read back from the page),
-// then saves a screenshot. usage: node viewer_test.mjs URL SCREENSHOT.png
+// Headless Chromium loads the live 3D view and checks that each frame draws
+// the orientation of the state the server sent (read back from the page and
+// from the server's record of what it sent), that this state is recent, that
+// the hand moves, then saves a screenshot. usage: node viewer_test.mjs URL SCREENSHOT.png
 import { createRequire } from 'module';
 import path from 'path';
 import { fileURLToPath } from 'url';
@@ -30,30 +31,45 @@ try {
   await page.waitForFunction(() => window.htView && window.htView.messages > 5 && window.htView.sensors.HAND
                                    && window.htView.sensors.INDEX, null, { timeout: 30000 });
   const seen = [];
+  let maxLag = 0, frames0 = null;
+  const get = async (p) => (await fetch(url.replace(/\/$/, '') + p)).json();
   for (let i = 0; i < 8; i++) {
-    // the server's state just before and just after the page's rendered quaternion: the
-    // rendering must be near the stream's path between the two (on a loaded machine the reads
-    // can be far apart in time while the hand moves ~15 deg/s)
-    const state = async () => (await fetch(url.replace(/\/$/, '') + '/state')).json();
-    const st0 = await state();
+    // what the page's last frame drew, against the state the server sent it (the server keeps the
+    // states it sent, GET /sent): the same quaternions; and how old that state is on the server's
+    // clock when the page is read. (Comparing with the server's state read around the page's is not
+    // a test of the page: under load the stream itself comes in bursts - the emulated sensors and the
+    // pipeline are starved too - and moves 10-20 deg between a state the page got 60 ms ago and now.)
+    const st0 = await get('/state');
     const view = await page.evaluate(() => JSON.parse(JSON.stringify(window.htView)));
-    const st1 = await state();
-    for (const s of ['HAND', 'INDEX']) {
-      const v = view.sensors[s].q, a = st0.sensors[s].q, b = st1.sensors[s].q;
-      const offPath = angleDeg(v, a) + angleDeg(v, b) - angleDeg(a, b); // 0 on the arc from a to b
-      const lag = Math.min(angleDeg(v, a), offPath);
-      if (lag > 10) fail(`${s}: rendered orientation ${lag.toFixed(1)} deg away from the stream ` +
-                         `(server moved ${angleDeg(a, b).toFixed(1)} deg between the reads)`);
+    const sent = await get('/sent');
+    const r = view.rendered;
+    const src = sent.find((e) => e.t === r.t);
+    if (!src) {
+      fail(`the page's last frame drew a state the server did not send in the last ~10 s (t ${r.t})`);
+    } else {
+      for (const s of ['HAND', 'INDEX']) {
+        if (!r.sensors[s] || !src.q[s]) { fail(`${s}: not drawn`); continue; }
+        const d = angleDeg(r.sensors[s], src.q[s]);
+        if (d > 0.01) fail(`${s}: the page drew ${d.toFixed(2)} deg away from the state it was sent`);
+      }
+      const lag = st0.t - r.t;
+      maxLag = Math.max(maxLag, lag);
     }
-    seen.push(view.sensors.HAND.q);
-    if (view.frames < 2) fail('the page does not render');
+    for (const s of ['HAND', 'INDEX']) if (view.stale[s]) fail(`${s} shown as ${view.stale[s]} while streaming`);
+    if (view.status) fail(`the page reports: ${view.status}`);
+    if (frames0 === null) frames0 = view.frames;
+    if (r.sensors.HAND) seen.push(r.sensors.HAND);
     await sleep(600);
   }
+  const frames1 = (await page.evaluate(() => window.htView.frames));
+  if (!(frames1 > frames0)) fail('the page does not render');
   let moved = 0;
   for (const q of seen) moved = Math.max(moved, angleDeg(seen[0], q));
   if (moved < 5) fail(`the hand did not move on the page (${moved.toFixed(1)} deg)`);
-  console.log(`ok: rendered orientation follows the stream (hand moved ${moved.toFixed(1)} deg over 5 s, ` +
-              `each reading within 10 deg of the server's stream)`);
+  // the server sends the next state when the page has taken the last one: the page is never far behind
+  if (!(maxLag < 2)) fail(`the page drew a state ${maxLag.toFixed(2)} s old`);
+  console.log(`ok: the page draws the states it is sent (hand moved ${moved.toFixed(1)} deg over 5 s), ` +
+              `at most ${maxLag.toFixed(2)} s old, ${frames1 - frames0} frames`);
   await page.screenshot({ path: shot });
   console.log('ok: screenshot ' + shot);
 } catch (e) {

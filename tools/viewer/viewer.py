@@ -9,7 +9,8 @@ WebSocket at /ws that streams the state ~30 times a second: per sensor the
 primary ORIENT_* quaternion and flags, FILTER_DIAG_* (stillness, alpha, mu),
 DRIVER_STATUS_* (rate, state), HAND_POSE, the age of each sensor's last
 estimate (stale past --stale-s) and the messages it could not use (counted,
-by channel). GET /state returns the same JSON.
+by channel). GET /state returns the same JSON; GET /sent the
+time and quaternions of the states sent in the last ~10 s (for the tests).
 
 The WebSocket and the HTTP server answer only the viewer's own origin
 (http://127.0.0.1:PORT, http://localhost:PORT, http://HOST:PORT, and with a
@@ -377,6 +378,8 @@ async def serve(state, host, port, access):
     from websockets.datastructures import Headers
 
     clients = {}  # ws -> flow state
+    import collections
+    sent = collections.deque(maxlen=300)  # (t, {sensor: q}) of the states sent, ~10 s: GET /sent (the tests)
 
     def refuse(why):
         access.refused += 1
@@ -398,6 +401,8 @@ async def serve(state, host, port, access):
             snap = state.snapshot()
             snap['refused_requests'] = access.refused
             body, ctype = json.dumps(snap).encode(), 'application/json'
+        elif path == '/sent':
+            body, ctype = json.dumps([{'t': t, 'q': q} for t, q in sent]).encode(), 'application/json'
         else:
             if path == '/':
                 path = '/index.html'
@@ -432,6 +437,7 @@ async def serve(state, host, port, access):
                 snap = state.snapshot()
                 snap['refused_requests'] = access.refused
                 msg = json.dumps(snap)
+                sent.append((snap['t'], {name: s['q'] for name, s in snap['sensors'].items()}))
                 for ws in ready:
                     c = clients.get(ws)
                     if c is None:

@@ -36,7 +36,8 @@ world.add(index);
 const segments = { HAND: hand, INDEX: index };
 // state the tests read back: the quaternion each segment was last rendered with, the server's time of
 // the state it came from, and what the page shows about staleness and bad messages
-window.htView = { frames: 0, messages: 0, sensors: {}, server_t: null, stale: {}, bad: 0, status: '' };
+window.htView = { frames: 0, messages: 0, sensors: {}, server_t: null, stale: {}, bad: 0, status: '',
+                  rendered: { t: null, sensors: {} } };
 
 function apply(name, q) {
   const obj = segments[name];
@@ -106,6 +107,12 @@ window.addEventListener('resize', () => {
 });
 (function loop() {
   renderer.render(scene, camera);
+  // what this frame drew, and the server time of the state it came from
+  const r = { t: window.htView.server_t, sensors: {} };
+  for (const [name, obj] of Object.entries(segments)) {
+    if (window.htView.sensors[name]) r.sensors[name] = [obj.quaternion.w, obj.quaternion.x, obj.quaternion.y, obj.quaternion.z];
+  }
+  window.htView.rendered = r;
   window.htView.frames++;
   requestAnimationFrame(loop);
 })();
