@@ -110,7 +110,6 @@ def case_junk():
             time.sleep(0.005)
         st = wait_for(lambda s: s['sensors'].get('HAND', {}).get('seq') == 19, 10)
         check(st['sensors'].get('HAND', {}).get('seq') == 19, f"good messages arrive (HAND seq {st['sensors'].get('HAND', {}).get('seq')})")
-        bad0 = st['bad']
         # shapes liblcm itself may drop (not LCM, truncated headers, bad channels, bogus fragments):
         # the viewer must survive them whatever liblcm does
         odd = [b'', b'L', b'LC0', b'LC02', b'LC02\0\0\0\1', b'LC02\0\0\0\1ORIENT_HAND',  # no NUL
@@ -118,14 +117,34 @@ def case_junk():
                b'LC03' + struct.pack('>IIIHH', 7, 100000, 0, 0, 3) + b'ORIENT_HAND\0' + os.urandom(50),
                lc02(b'ORIENT_\xff\xfe', os.urandom(9)), lc02(b'ORIENT_' + b'X' * 300, os.urandom(9)),
                lc02(b'', os.urandom(9))]
-        for d in odd:
-            tx.sendto(d, GROUP)
-            time.sleep(0.05)
-        # liblcm 1.3-1.5 crashes on an LC02 datagram whose channel has no NUL: the viewer restarts its receiver
-        time.sleep(0.5)
-        st = wait_for(lambda s: s['receiver']['running'], 30)
-        check(st['receiver']['running'] and st['receiver']['restarts'] <= len(odd),
-              f"the receiver survives malformed datagrams or is restarted ({st['receiver']})")
+        def survive(datagrams, seq):
+            """Sends them, then a good message, repeated until a running receiver has it."""
+            for d in datagrams:
+                tx.sendto(d, GROUP)
+                time.sleep(0.02)
+            t_end = time.monotonic() + 60
+            while time.monotonic() < t_end:
+                lc.publish('ORIENT_HAND', orient('HAND', seq, 0.01 * seq))
+                time.sleep(0.2)
+                st = state()
+                if st['receiver']['running'] and st['sensors']['HAND']['seq'] == seq:
+                    break
+            return st
+        # liblcm 1.3-1.5 reads the channel of an LC02 datagram with strlen() past the datagram's end
+        # when it has no NUL (a bare 8-byte header too), into older datagrams in its ring buffer; when
+        # that finds a subscribed name it hands on a payload of a negative size and the process dies
+        # of SIGSEGV. Whether it does depends on what the ring held: the viewer restarts its receiver.
+        crashers = [odd.pop(5), odd.pop(4)]
+        st = survive(odd, 20)
+        check(st['receiver']['running'] and st['sensors']['HAND']['seq'] == 20 and st['receiver']['restarts'] == 0,
+              f"the receiver survives {len(odd)} malformed datagrams ({st['receiver']})")
+        st = survive(crashers, 21)
+        r = st['receiver']['restarts']
+        check(st['receiver']['running'] and st['sensors']['HAND']['seq'] == 21 and r <= len(crashers),
+              f"LC02 datagrams without a NUL in the channel: the receiver runs, restarted {r} times ({st['receiver']})")
+        st = survive(odd, 22)
+        check(st['receiver']['running'] and st['sensors']['HAND']['seq'] == 22 and st['receiver']['restarts'] == r,
+              f"and survives the others again ({st['receiver']})")
         bad0 = st['bad']
         # well-formed LCM datagrams on subscribed channels whose payload is not the type: every one
         # reaches the viewer's handler and must be counted as bad and skipped
@@ -140,7 +159,8 @@ def case_junk():
                    lc02(b'HAND_POSE', os.urandom(3)), lc02(b'ORIENT_HAND', os.urandom(1300))]
         for d in hostile:
             tx.sendto(d, GROUP)
-        time.sleep(0.5)
+        st = wait_for(lambda s: s['bad'] - bad0 >= len(hostile), 10)
+        time.sleep(0.3)  # and no more than those
         st = state()
         check(st['bad'] - bad0 == len(hostile),
               f"{len(hostile)} undecodable messages on subscribed channels counted ({st['bad'] - bad0} bad counted, "
@@ -148,7 +168,7 @@ def case_junk():
         check(st['bad_by_channel'].get('ORIENT_ZZZ') == 1, f"counted by channel: {st['bad_by_channel']}")
         check(st['receiver']['running'], f"the receiver thread runs ({st['receiver']})")
         q_before = st['sensors']['HAND']['q']
-        for k in range(20, 120):
+        for k in range(23, 120):
             lc.publish('ORIENT_HAND', orient('HAND', k, 0.01 * k))
             time.sleep(0.002)
         st = wait_for(lambda s: s['sensors']['HAND']['seq'] == 119, 10)
