@@ -153,7 +153,7 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
     /* The socket set-up of liblcm's udpm receiver: any address, the group's
      * port, shared with the other LCM processes of this host, joined to the group. */
     int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-    int one = 1, zero = 0;
+    int one = 1;
     struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons(u.port), .sin_addr.s_addr = htonl(INADDR_ANY)};
     struct ip_mreq mr;
     memcpy(&mr.imr_multiaddr, u.group, 4);
@@ -170,8 +170,6 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
     else if (setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mr, sizeof mr) != 0)
         e = sock_fail(fd, "joining the multicast group (is there a multicast route? "
                           "ip route add 224.0.0.0/4 dev lo)", msg, msglen);
-    else if (setsockopt(fd, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero) != 0)
-        e = sock_fail(fd, "IP_MULTICAST_ALL", msg, msglen);
     else if (o.timestamps && (setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one) != 0 ||
                               setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0))
         e = sock_fail(fd, "SO_TIMESTAMP/SO_RXQ_OVFL", msg, msglen);

@@ -164,9 +164,7 @@ struct ht_udpm_rx_stats {
                            * request at net.core.rmem_max and counts bookkeeping in it) */
 };
 
-/* Joins the URL's group and port. Only the group's own datagrams are taken
- * (IP_MULTICAST_ALL off: not those of other groups other sockets joined).
- * With ttl=0 ("this host only") only datagrams sent from this host are
+/* Joins the URL's group and port. With ttl=0 ("this host only") only datagrams sent from this host are
  * taken: those whose source address is not one of this host's (another
  * machine of the network sending to the group) are dropped and counted as
  * foreign. (Joining on lo alone would not do: the local copy of a ttl=0
