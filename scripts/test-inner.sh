@@ -2,6 +2,8 @@
 # Runs ctest for both builds (called by test.sh, possibly inside a namespace).
 set -uo pipefail
 . "$(dirname "$0")/common.sh"
+# the ./ht commands the tests run check their dependencies but never install (test.sh installed them)
+export HT_DEPS_NO_INSTALL=1
 rc=0
 echo "== ctest (release: all tests) =="
 (cd "$root/build/release" && ctest --output-on-failure -j 2 --timeout 900) || rc=1
