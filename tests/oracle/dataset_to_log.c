@@ -8,12 +8,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ht_args.h"
 #include "ht_dataset.h"
 #include "ht_evlog.h"
 #include "ht_imu_t.h"
 
 int main(int argc, char **argv)
 {
+    ht_args_positional(argc, argv, "IN.csv OUT.lcm MAX_ROWS [SENSOR]");
     if (argc < 4 || argc > 5) {
         fprintf(stderr, "usage: dataset_to_log IN.csv OUT.lcm MAX_ROWS [SENSOR]\n");
         return 2;
