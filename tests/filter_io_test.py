@@ -123,7 +123,9 @@ def out_url(bin_dir, port):
         stop = threading.Event()
 
         def listen(p):
-            lc = lcm.LCM(url(p))
+            # a receive buffer that holds every estimate of the run however late this thread runs
+            # (the default 208 KiB lost one of 1,000 under the ASan build's load)
+            lc = lcm.LCM(url(p) + '&recv_buf_size=4194304')
 
             def h(chan, data):
                 got[p] += 1
