@@ -13,9 +13,9 @@ bus is not in time order).
 """
 import argparse, os, sys
 
-import lcm
 import numpy as np
 from ht import filter_diag_t, ground_truth_t, imu_t, orient_t
+import htlog
 from session_report import tared_errors
 
 
@@ -25,22 +25,19 @@ def canon(q):
 
 def load(path):
     imu, orient, diag, truth = {}, {}, {}, {}
-    for ev in lcm.EventLog(path, 'r'):
-        c = ev.channel
+    bad = {}
+    types = {'IMU_': imu_t, 'ORIENT_': orient_t, 'FILTER_DIAG_': filter_diag_t, 'TRUTH_': ground_truth_t}
+    for c, m in htlog.events(path, types, bad):
         if c.startswith('IMU_'):
-            m = imu_t.decode(ev.data)
             if m.has_onboard_quat:
                 imu.setdefault(m.sensor, []).append((m.utime, m.device_utime, m.onboard_quat_wxyz))
         elif c.startswith('ORIENT_'):
-            o = orient_t.decode(ev.data)
-            orient.setdefault((o.sensor, o.mode), []).append((o.utime, o.device_utime, o.q_wxyz, o.flags))
+            orient.setdefault((m.sensor, m.mode), []).append((m.utime, m.device_utime, m.q_wxyz, m.flags))
         elif c.startswith('FILTER_DIAG_'):
-            d = filter_diag_t.decode(ev.data)
-            diag.setdefault((d.sensor, d.mode), []).append((d.utime, d.gyro_bias_rad_s, d.alpha, d.mu, d.is_static))
-        elif c.startswith('TRUTH_'):
-            g = ground_truth_t.decode(ev.data)
-            if g.valid:
-                truth.setdefault(g.sensor, []).append((g.utime, g.device_utime, g.q_wxyz))
+            diag.setdefault((m.sensor, m.mode), []).append((m.utime, m.gyro_bias_rad_s, m.alpha, m.mu, m.is_static))
+        elif m.valid:
+            truth.setdefault(m.sensor, []).append((m.utime, m.device_utime, m.q_wxyz))
+    htlog.report_bad('plot_log', bad)
     # a log of a multicast bus is not in time order: every series by the host time of its sample
     for d in (imu, orient, diag, truth):
         for lst in d.values():

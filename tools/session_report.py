@@ -12,9 +12,9 @@ table; writes DIR/error.png and DIR/report.json.
 """
 import argparse, json, math, os, sys
 
-import lcm
 import numpy as np
 from ht import ground_truth_t, orient_t
+import htlog
 
 FLAG_VALID, FLAG_INIT = 1, 2
 
@@ -68,14 +68,14 @@ def main():
     a = ap.parse_args()
     truth = {}
     est = {}
-    for ev in lcm.EventLog(a.log, 'r'):
-        if ev.channel.startswith('TRUTH_'):
-            g = ground_truth_t.decode(ev.data)
-            if g.valid:
-                truth[(g.sensor, g.device_utime & 0xFFFFFFFF)] = tuple(g.q_wxyz)
-        elif ev.channel.startswith('ORIENT_'):
-            o = orient_t.decode(ev.data)
-            est.setdefault((o.sensor, o.mode), []).append((o.utime, o.device_utime & 0xFFFFFFFF, tuple(o.q_wxyz), o.flags))
+    bad = {}
+    for c, m in htlog.events(a.log, {'TRUTH_': ground_truth_t, 'ORIENT_': orient_t}, bad):
+        if c.startswith('TRUTH_'):
+            if m.valid:
+                truth[(m.sensor, m.device_utime & 0xFFFFFFFF)] = tuple(m.q_wxyz)
+        else:
+            est.setdefault((m.sensor, m.mode), []).append((m.utime, m.device_utime & 0xFFFFFFFF, tuple(m.q_wxyz), m.flags))
+    htlog.report_bad('session_report', bad)
     if not truth:
         sys.exit(f'session_report: no TRUTH_* in {a.log} (not an emulated session?)')
     # a log of a multicast bus is not in time order: each sensor's estimates by the time of their sample

@@ -12,3 +12,7 @@ endif()
 add_test(NAME replay_bad_input COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
          ${PROJECT_SOURCE_DIR}/tests/replay/bad_input_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${_replay_src})
 set_tests_properties(replay_bad_input PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "${_replay_env}")
+add_test(NAME replay_tools_bad_event COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/replay/tools_bad_event_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
+set_tests_properties(replay_tools_bad_event PROPERTIES LABELS unit TIMEOUT 300
+                     ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}:${PROJECT_SOURCE_DIR}/tools")
