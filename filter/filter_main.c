@@ -318,10 +318,10 @@ int main(int argc, char **argv)
         ht_udpm_rx_stats(rx, &r);
         ht_udpm_tx_stats(tx, &t);
         HT_INFO("batched I/O: %lld datagrams in %lld reads (%lld on other channels%s, %lld fragments, %lld bad, "
-                "%lld truncated); %lld sent in %lld writes (%lld segmented sends%s), %lld refused",
+                "%lld truncated, %lld from other hosts dropped); %lld sent in %lld writes (%lld segmented sends%s), %lld refused",
                 (long long)r.datagrams, (long long)r.reads, (long long)r.other,
                 r.kernel_filter ? ", the rest dropped by the kernel" : "", (long long)r.fragments, (long long)r.bad,
-                (long long)r.truncated, (long long)t.sent, (long long)t.writes, (long long)t.gso_writes,
+                (long long)r.truncated, (long long)r.foreign, (long long)t.sent, (long long)t.writes, (long long)t.gso_writes,
                 t.gso_refused ? "; the kernel refused UDP_SEGMENT" : "", (long long)t.failed);
     }
     rc = rc == 0 ? 0 : 1;

@@ -72,6 +72,8 @@ static void account_losses(struct ht_logger *l, struct ht_rxq *q, int64_t *seen,
                 "%lld fragmented messages incomplete",
                 (long long)s.rx.bad, (long long)s.rx.truncated, (long long)s.rx.reasm.rejected,
                 (long long)s.rx.reasm.abandoned);
+    if (final && s.rx.foreign)
+        HT_WARN("%lld datagrams from other hosts dropped (ttl=0: this host's only)", (long long)s.rx.foreign);
 }
 
 static char *slurp(const char *path)
