@@ -7,6 +7,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "ht_args.h"
 #include "ht_udpm.h"
 
 static long g_local, g_foreign, g_other;
@@ -24,6 +25,7 @@ static void on_msg(const char *ch, const uint8_t *d, uint32_t len, int64_t t, vo
 
 int main(int argc, char **argv)
 {
+    ht_args_positional(argc, argv, "URL SECONDS READYFILE");
     if (argc != 4) {
         fprintf(stderr, "usage: %s URL SECONDS READYFILE\n", argv[0]);
         return 2;

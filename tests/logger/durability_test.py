@@ -18,7 +18,10 @@ from harness import BIN, Bus, Proc, check, fail, wait_file
 from ht import imu_t, logger_status_t, session_t
 
 case, port = sys.argv[1], int(sys.argv[2])
-url = f'udpm://239.255.76.67:{port}?ttl=0'
+# a receive buffer that holds seconds of the publisher: on a loaded machine the logger's receive thread
+# can be kept off the CPU for longer than the default 208 KiB lasts at 1 kHz, and those datagrams
+# would be (counted) kernel drops, not what these tests are about
+url = f'udpm://239.255.76.67:{port}?ttl=0&recv_buf_size=4194304'
 env = dict(os.environ, LCM_DEFAULT_URL=url)
 tmp = tempfile.mkdtemp(prefix=f'ht-logger-{case}-')
 LOGGER = os.path.join(BIN, 'ht-logger')

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "ht_args.h"
 #include "ht_imu_t.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
@@ -16,6 +17,7 @@
 int main(int argc, char **argv)
 {
     ht_log_init(argv[0]);
+    ht_args_positional(argc, argv, "URL RATE COUNT RECORD [GAP_EVERY [CHANNEL]]");
     if (argc < 5) {
         fprintf(stderr, "usage: %s URL RATE COUNT RECORD [GAP_EVERY [CHANNEL]]\n", argv[0]);
         return 2;

@@ -63,7 +63,7 @@ options)
   for p in "$build"/bin/*; do
     [ -f "$p" ] && [ -x "$p" ] || continue
     b=$(basename "$p")
-    case "$b" in test_*) continue ;; esac
+    case "$b" in test_*|*.so) continue ;; esac  # cmocka suites; preload shims are no programs
     n=$((n + 1))
     timeout 60 "$p" --help > "$work/prog-$b-help.out" 2>&1 < /dev/null; rc=$?
     if [ $rc != 0 ] || [ ! -s "$work/prog-$b-help.out" ]; then bad "$b --help: exit $rc (expected 0 and a usage)"; fi
