@@ -162,8 +162,9 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
         e = sock_fail(fd, "socket", msg, msglen);
     else if (setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0)
         e = sock_fail(fd, "SO_REUSEADDR", msg, msglen);
-    else if (u.recv_buf_size > 0 &&
-             setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &u.recv_buf_size, sizeof u.recv_buf_size) != 0)
+    else if ((u.recv_buf_size > 0 || o.default_recv_buf > 0) &&
+             setsockopt(fd, SOL_SOCKET, SO_RCVBUF, u.recv_buf_size > 0 ? &u.recv_buf_size : &o.default_recv_buf,
+                        sizeof u.recv_buf_size) != 0)
         e = sock_fail(fd, "SO_RCVBUF", msg, msglen);
     else if (bind(fd, (struct sockaddr *)&a, sizeof a) != 0)
         e = sock_fail(fd, "bind", msg, msglen);

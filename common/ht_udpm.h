@@ -146,6 +146,8 @@ struct ht_udpm_rx_opts {
     uint32_t max_datagram; /* receive slot, bytes: 4096 (default) .. 65536 */
     int reassemble;        /* put LC03 fragments together (else counted as fragments) */
     int timestamps;        /* SO_TIMESTAMP for recv_utime, and SO_RXQ_OVFL for kernel_dropped */
+    int default_recv_buf;  /* SO_RCVBUF request, bytes, when the URL has no recv_buf_size (0: the system
+                            * default); the kernel caps it at net.core.rmem_max without a warning */
 };
 
 struct ht_udpm_rx_stats {

@@ -160,6 +160,52 @@ static void test_stop_drains_the_socket(void **st)
     lcm_destroy(lcm);
 }
 
+/* The logger's socket asks for 4 MiB when its URL names no recv_buf_size: the kernel grants that
+ * (doubled, as SO_RCVBUF reads back) or net.core.rmem_max, whichever is less, and never less than
+ * its default; a URL's own recv_buf_size wins. */
+static long read_sysctl(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    long v = -1;
+    if (f) {
+        if (fscanf(f, "%ld", &v) != 1)
+            v = -1;
+        fclose(f);
+    }
+    return v;
+}
+
+static void test_default_receive_buffer(void **st)
+{
+    (void)st;
+    long rmem_max = read_sysctl("/proc/sys/net/core/rmem_max"), rmem_default = read_sysctl("/proc/sys/net/core/rmem_default");
+    assert_true(rmem_max > 0 && rmem_default > 0);
+    long want = (4L << 20) < rmem_max ? (4L << 20) : rmem_max;
+    struct ht_rxq *q;
+    char msg[256];
+    struct ht_rxq_stats rs;
+    char plain[160]; /* g_url without its recv_buf_size option */
+    snprintf(plain, sizeof plain, "%s", g_url);
+    char *opt = strstr(plain, "&recv_buf_size=");
+    assert_non_null(opt);
+    *opt = 0;
+    const struct ht_rxq_cfg c = {.url = plain, .channels = "Q_.*"};
+    assert_int_equal(ht_rxq_start(&q, &c, msg, sizeof msg), HT_UDPM_OK);
+    ht_rxq_stats(q, &rs);
+    print_message("rmem_default %ld, rmem_max %ld: granted %d bytes\n", rmem_default, rmem_max, rs.rx.recv_buf_bytes);
+    assert_int_equal(rs.rx.recv_buf_bytes, 2 * want);
+    ht_rxq_stop(q);
+    ht_rxq_free(q);
+    char url[300];
+    snprintf(url, sizeof url, "%s&recv_buf_size=65536", plain);
+    const struct ht_rxq_cfg c2 = {.url = url, .channels = "Q_.*"};
+    assert_int_equal(ht_rxq_start(&q, &c2, msg, sizeof msg), HT_UDPM_OK);
+    ht_rxq_stats(q, &rs);
+    assert_int_equal(rs.rx.recv_buf_bytes, 2 * 65536);
+    ht_rxq_stop(q);
+    ht_rxq_free(q);
+}
+
 static void test_start_errors(void **st)
 {
     (void)st;
@@ -188,6 +234,7 @@ int main(void)
         cmocka_unit_test(test_full_queue_counted),
         cmocka_unit_test(test_stop_drains_the_socket),
         cmocka_unit_test(test_start_errors),
+        cmocka_unit_test(test_default_receive_buffer),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
