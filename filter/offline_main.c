@@ -13,6 +13,7 @@
 
 
 #include "ht_dataset.h"
+#include "ht_dataset_imu.h"
 #include "ht_filter.h"
 #include "ht_filter_sample_conv.h"
 #include "ht_channels.h"
@@ -435,17 +436,8 @@ static int run_csv(struct run *r, const char *path, const char *sensor)
     char name[64];
     snprintf(name, sizeof name, "%s", sensor);
     for (int64_t i = 0; i < n; i++) {
-        ht_imu_t m = {0};
-        m.utime = rows[i].t_us;
-        m.device_utime = rows[i].t_us;
-        m.seq = rows[i].index;
-        m.sensor = name;
-        memcpy(m.gyro_rad_s, rows[i].gyro_rad_s, sizeof m.gyro_rad_s);
-        memcpy(m.accel_m_s2, rows[i].accel_m_s2, sizeof m.accel_m_s2);
-        memcpy(m.mag_ut, rows[i].mag_ut, sizeof m.mag_ut);
-        m.has_mag = 1;
-        m.has_confidence = (int8_t)rows[i].has_confidence;
-        m.confidence = (float)rows[i].confidence;
+        ht_imu_t m;
+        ht_dataset_row_to_imu(&rows[i], name, &m);
         process(r, &m, rows[i].t_us);
         if ((i & 1023) == 0 || i == n - 1)
             progress(r, (double)(i + 1) / (double)n);

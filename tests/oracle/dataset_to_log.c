@@ -10,6 +10,7 @@
 
 #include "ht_args.h"
 #include "ht_dataset.h"
+#include "ht_dataset_imu.h"
 #include "ht_evlog.h"
 #include "ht_imu_t.h"
 
@@ -45,17 +46,8 @@ int main(int argc, char **argv)
     snprintf(chan, sizeof chan, "IMU_%s", sensor);
     int rc = 0;
     for (int64_t i = 0; i < n && i < max_rows; i++) {
-        ht_imu_t m = {0}; /* as filter/offline_main.c run_csv() */
-        m.utime = rows[i].t_us;
-        m.device_utime = rows[i].t_us;
-        m.seq = rows[i].index;
-        m.sensor = sensor;
-        memcpy(m.gyro_rad_s, rows[i].gyro_rad_s, sizeof m.gyro_rad_s);
-        memcpy(m.accel_m_s2, rows[i].accel_m_s2, sizeof m.accel_m_s2);
-        memcpy(m.mag_ut, rows[i].mag_ut, sizeof m.mag_ut);
-        m.has_mag = 1;
-        m.has_confidence = (int8_t)rows[i].has_confidence;
-        m.confidence = (float)rows[i].confidence;
+        ht_imu_t m; /* as ht-filter-offline builds it */
+        ht_dataset_row_to_imu(&rows[i], sensor, &m);
         uint8_t buf[1024];
         int len = ht_imu_t_encode(buf, 0, sizeof buf, &m);
         if (len <= 0 || ht_evlog_write(log, rows[i].t_us, chan, buf, len) != 0) {
