@@ -136,13 +136,21 @@ static void test_hostile_sample_leaves_state(void **st)
                 bad = s;
                 bad.accel_m_s2[0] = 1e9;
                 assert_int_equal(ht_filter_step(a, &bad, &oa, &da), HT_FILTER_REJECTED);
+                bad = s; /* the magnetometer is range-checked as well (NaN, absurd field) */
+                bad.has_mag = 1;
+                bad.mag_ut[1] = NAN;
+                assert_int_equal(ht_filter_step(a, &bad, &oa, &da), HT_FILTER_REJECTED);
+                bad = s;
+                bad.has_mag = 1;
+                bad.mag_ut[2] = 1e7;
+                assert_int_equal(ht_filter_step(a, &bad, &oa, &da), HT_FILTER_REJECTED);
             }
             ht_filter_step(a, &s, &oa, &da);
             ht_filter_step(b, &s, &ob, NULL);
             assert_memory_equal(oa.q_wxyz, ob.q_wxyz, sizeof oa.q_wxyz);
         }
-        assert_int_equal(da.n_rejected_nonfinite, 14);
-        assert_int_equal(da.n_rejected_range, 14);
+        assert_int_equal(da.n_rejected_nonfinite, 28);
+        assert_int_equal(da.n_rejected_range, 28);
         ht_filter_destroy(a);
         ht_filter_destroy(b);
     }
@@ -174,6 +182,7 @@ static void test_time_faults_counted(void **st)
     s.t_us = t;
     ht_filter_step(f, &s, &o, &d);
     assert_true(o.flags & HT_FILTER_FLAG_DT_FAULT);
+    assert_near(d.dt_s, 0.01, 1e-12); /* the gap is not integrated: the last good dt is */
     t += 3600LL * 1000000; /* jump 1 h */
     s.t_us = t;
     ht_filter_step(f, &s, &o, &d);
