@@ -1,10 +1,15 @@
 #!/usr/bin/env python3
 """Accuracy on real recordings with optical ground truth: every handtrack mode and the public peers.
 
-usage: accuracy.py [--data DIR] [--out DIR] [--only broad|fiumargdb] [--modes LIST] [--no-peers]
+usage: accuracy.py [--data DIR] [--out DIR] [--only NAME[,NAME...]] [--modes LIST] [--no-peers]
+                   [--jobs N] [--mag-scale S] [--cv K --param-grid KEY=v1,v2,...]
 
 DIR holds broad/*.csv and fiumargdb/rec*.csv in the layouts of ../shared/data (default
-../shared/data). Writes OUT/accuracy.md, OUT/accuracy.json and error plots; prints the tables.
+../shared/data), and any number of further subfolders of CSVs in the common layout (below), each
+scored as a dataset of its own, named after its folder (e.g. inria). Writes OUT/accuracy.md,
+OUT/accuracy.json and error plots; prints the tables. Recordings are scored in parallel (--jobs,
+default the CPU count); the peers' estimates are cached (OUT/../accuracy-cache, keyed by the
+file's content hash, the peer's package version and its settings), so a rerun redoes handtrack only.
 
 BROAD: the official metric (broad_utils.calculateRMSE: total, heading and inclination RMSE over
 the movement phase, estimate compared directly with the OMC truth in ENU / magnetic north).
@@ -17,8 +22,20 @@ fed as they are), right-handed conversion, mounting fitted from gyro vs truth (K
 (1.5-0.25 s before the first motion), RMS over tracked rows from the tare window on; before / at /
 after the distorted location B (pos_x < 0.03 m). The onboard Kalman quaternion is scored the
 same way, and also as the authors compare it (no alignment, every row).
+
+Common layout (a header t_s,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z,q_w,q_x,q_y,q_z;
+s, rad/s, m/s^2, any magnetometer unit, reference quaternion sensor -> world scalar-first, NaN where
+it is missing): every filter gets the same samples with their real dt (handtrack: a BROAD-layout
+copy, which ht-filter-offline reads with its timestamps; Fusion, Madgwick, Mahony: dt per sample;
+VQF's API takes one fixed sampling time: the median dt). The world frame is aligned once per
+recording and filter: the constant rotation W = mean(q_ref (x) q_est*) (chordal quaternion mean)
+over the valid-reference rows in the first ALIGN_S seconds from t_a = max(SETTLE_S, first valid
+reference time); the score is the RMS of the total angle (and its heading / inclination parts about
+the world z axis) of W (x) q_est against q_ref over every valid-reference row from t_a on. No other fit to
+the reference (no mounting, no bias, no per-recording tuning); the same code for every filter.
+Files whose name contains _Dist_ or disturbed (not undisturbed) form the disturbed group.
 """
-import argparse, json, os, subprocess, sys, time
+import argparse, hashlib, itertools, json, multiprocessing, os, re, subprocess, sys, tempfile, time
 import numpy as np
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -88,8 +105,8 @@ def quat_mean(qs):
 PARAMS = []  # --param KEY=VALUE overrides (for exploring; the results in the README use none)
 
 
-def run_handtrack(csv_path, modes):
-    extra = [a for kv in PARAMS for a in ('--param', kv)]
+def run_handtrack(csv_path, modes, params=None):
+    extra = [a for kv in (PARAMS if params is None else params) for a in ('--param', kv)]
     out = subprocess.run([os.path.join(BUILD, 'bin', 'ht-filter-offline'), '--no-progress', '-q', '-m', ','.join(modes),
                           *extra, '-o', '-', csv_path], check=True, capture_output=True, text=True).stdout
     rows = [l.split(',') for l in out.splitlines()[1:]]
@@ -100,7 +117,8 @@ def run_handtrack(csv_path, modes):
     return res
 
 
-def run_peers(gyr, acc, mag, ts, which):
+def run_peers(gyr, acc, mag, ts, which, dt=None):
+    """dt: per-sample time steps (dt[i] = t[i] - t[i-1], dt[0] = ts) for the peers whose API takes them."""
     res = {}
     if 'vqf-9d' in which or 'vqf-6d' in which:
         from vqf import VQF
@@ -122,12 +140,29 @@ def run_peers(gyr, acc, mag, ts, which):
         q = np.empty((len(gyr), 4))
         gd, ag = np.degrees(gyr), acc / G
         for i in range(len(gyr)):
-            a.update(gd[i], ag[i], mag[i])
+            if dt is None:
+                a.update(gd[i], ag[i], mag[i])
+            else:
+                a.set_sample_period(float(dt[i]))  # imufusion 1.3: the step of the next update
+                a.update(gd[i], ag[i], mag[i])
             qq = a.get_quaternion()
             q[i] = qq.wxyz if hasattr(qq, 'wxyz') else qq
         res['fusion'] = q
     if 'madgwick' in which or 'mahony' in which:
         from ahrs.filters import Madgwick, Mahony
+        if dt is not None:  # the batch form takes one rate: the same loop as its _compute_all, with dt
+            import ahrs.filters.madgwick as amw, ahrs.filters.mahony as amh
+            for name in ('madgwick', 'mahony'):
+                if name not in which:
+                    continue
+                f = Madgwick(frequency=1 / ts, gain=0.041) if name == 'madgwick' else Mahony(frequency=1 / ts)
+                q = np.zeros((len(gyr), 4))
+                q[0] = amw.ecompass(acc[0], mag[0], frame='NED', representation='quaternion') if name == 'madgwick' \
+                    else amh.am2q(acc[0], mag[0])
+                for i in range(1, len(gyr)):
+                    q[i] = f.updateMARG(q[i - 1], gyr[i], acc[i], mag[i], dt=float(dt[i]))
+                res[name] = q
+            return res
         if 'madgwick' in which:
             res['madgwick'] = Madgwick(gyr=gyr, acc=acc, mag=mag, frequency=1 / ts, gain=0.041).Q
         if 'mahony' in which:
@@ -144,6 +179,74 @@ def map_rest_enu(q, acc, mag, i0, i1):
     q_enu = enu_from_acc_mag(acc[i0:i1].mean(axis=0), mag[i0:i1].mean(axis=0))
     r = qmul(q_enu, qconj(quat_mean(q[i0:i1])))
     return qnorm(qmul(r, q))
+
+
+# ---------- peer cache, magnetometer scale ----------
+PEER_PKG = {'vqf-9d': 'vqf', 'vqf-6d': 'vqf', 'fusion': 'imufusion', 'madgwick': 'ahrs', 'mahony': 'ahrs'}
+
+
+def file_sha256(path):
+    h = hashlib.sha256()
+    with open(path, 'rb') as f:
+        for blk in iter(lambda: f.read(1 << 20), b''):
+            h.update(blk)
+    return h.hexdigest()
+
+
+def cached_peers(path, cfg, gyr, acc, mag, ts, which, dt=None):
+    """run_peers, with each peer's result cached under the file's content hash, the peer's package
+    version, the code of run_peers and how its input was made (dataset protocol, magnetometer scale)."""
+    cache = cfg.get('cache')
+    if not which:
+        return {}
+    if not cache:
+        return run_peers(gyr, acc, mag, ts, which, dt)
+    import inspect
+    from importlib.metadata import version
+    code = hashlib.sha256(inspect.getsource(run_peers).encode()).hexdigest()[:16]
+    sha = file_sha256(path)
+    keys = {}
+    for pname in which:
+        k = json.dumps([sha, pname, version(PEER_PKG[pname]), code, cfg['kind'], cfg['mag_scale'], dt is not None])
+        keys[pname] = os.path.join(cache, sha[:2], hashlib.sha256(k.encode()).hexdigest()[:32] + '.npy')
+    res, todo = {}, []
+    for pname, f in keys.items():
+        if os.path.exists(f):
+            res[pname] = np.load(f)
+        else:
+            todo.append(pname)
+    if todo:
+        new = run_peers(gyr, acc, mag, ts, todo, dt)
+        for pname in todo:
+            res[pname] = new[pname]
+            os.makedirs(os.path.dirname(keys[pname]), exist_ok=True)
+            tmp = keys[pname] + f'.{os.getpid()}.tmp.npy'
+            np.save(tmp, new[pname])
+            os.replace(tmp, keys[pname])
+    return res
+
+
+def scaled_copy(path, scale, tmpdir, common=False):
+    """A copy of the CSV with mag_x/y/z times scale; common layout: also in the BROAD layout
+    (t_s -> t, a movement column of 1) that ht-filter-offline reads with its real timestamps."""
+    with open(path) as f:
+        header = [h.strip() for h in f.readline().strip().split(',')]
+    d = np.loadtxt(path, delimiter=',', skiprows=1, ndmin=2)
+    for c in ('mag_x', 'mag_y', 'mag_z'):
+        d[:, header.index(c)] *= scale
+    if common:
+        header = ['t' if h == 't_s' else h for h in header] + ['movement']
+        d = np.column_stack([d, np.ones(len(d))])
+    out = os.path.join(tmpdir, os.path.basename(path))
+    np.savetxt(out, d, fmt='%.10g', delimiter=',', header=','.join(header), comments='')
+    return out
+
+
+def handtrack_input(path, cfg, tmpdir, common=False):
+    return scaled_copy(path, cfg['mag_scale'], tmpdir, common) if common or cfg['mag_scale'] != 1 else path
+
+
+PLOT_KEYS = ('robust', 'gmv', 'vqf-9d', 'onboard-kf')
 
 
 # ---------- BROAD ----------
@@ -169,28 +272,26 @@ def fiumargdb_imu(d):
     return gyr, acc, mag
 
 
-def run_broad(data_dir, modes, peers, out_dir):
-    files = sorted(f for f in os.listdir(data_dir) if f.endswith('.csv'))
-    results, curves = {}, {}
-    for f in files:
-        name = f[:-4]
-        d = np.genfromtxt(os.path.join(data_dir, f), delimiter=',', names=True)
-        gyr, acc, mag = broad_imu(d)
-        ref = np.column_stack([d['q_w'], d['q_x'], d['q_y'], d['q_z']])
-        mov = d['movement'].astype(bool)
-        ts = float(np.median(np.diff(d['t'])))
-        ests = run_handtrack(os.path.join(data_dir, f), modes)
-        ests.update(run_peers(gyr, acc, mag, ts, peers))
-        i0, i1 = int(1 / ts), int(5 / ts)
-        r = {}
-        for k, q in ests.items():
-            if k in NEEDS_REST_MAP:
-                q = map_rest_enu(q, acc, mag, i0, i1)
-            r[k], tot = broad_metric(q, ref, mov)
-            curves.setdefault(name, {})[k] = (d['t'], tot)
-        results[name] = {'disturbed': name.split('_')[1] == 'disturbed', 'rmse': r}
-        print(f"  {name}: " + ', '.join(f"{k} {v['total']:.2f}" for k, v in r.items()), flush=True)
-    return results, curves
+def broad_one(path, cfg):
+    name = os.path.basename(path)[:-4]
+    d = np.genfromtxt(path, delimiter=',', names=True)
+    gyr, acc, mag = broad_imu(d)
+    mag = mag * cfg['mag_scale']
+    ref = np.column_stack([d['q_w'], d['q_x'], d['q_y'], d['q_z']])
+    mov = d['movement'].astype(bool)
+    ts = float(np.median(np.diff(d['t'])))
+    with tempfile.TemporaryDirectory() as tmp:
+        ests = run_handtrack(handtrack_input(path, cfg, tmp), cfg['modes'], cfg['params'])
+    ests.update(cached_peers(path, cfg, gyr, acc, mag, ts, cfg['peers']))
+    i0, i1 = int(1 / ts), int(5 / ts)
+    r, curves = {}, {}
+    for k, q in ests.items():
+        if k in NEEDS_REST_MAP:
+            q = map_rest_enu(q, acc, mag, i0, i1)
+        r[k], tot = broad_metric(q, ref, mov)
+        if k in PLOT_KEYS:
+            curves[k] = (d['t'], tot)
+    return name, {'disturbed': name.split('_')[1] == 'disturbed', 'rmse': r}, curves
 
 
 # ---------- FIUMARGDB ----------
@@ -219,37 +320,220 @@ def fiu_protocol(q_est, q_trio, tracked, gyr, pos_x, t, q_m, skip):
     return {'all': rms(sel), 'before_B': rms(sel & ~seen), 'at_B': rms(sel & at_b), 'after_B': rms(sel & seen & ~at_b)}, err
 
 
-def run_fiumargdb(data_dir, modes, peers, out_dir):
-    files = sorted(f for f in os.listdir(data_dir) if f.startswith('rec') and f.endswith('.csv'))
-    results, curves = {}, {}
-    for f in files:
-        name = f[:-4]
-        d = np.genfromtxt(os.path.join(data_dir, f), delimiter=',', names=True, autostrip=True)
-        skip = 2 if name == 'rec13' else 0  # two stale rows from another pose (README)
-        gyr, acc, mag = fiumargdb_imu(d)
-        cam = np.column_stack([d['cam_qw'], -d['cam_qx'], -d['cam_qy'], d['cam_qz']])
-        kf = np.column_stack([d['ss_qw'], -d['ss_qx'], -d['ss_qy'], d['ss_qz']])
-        tracked = d['isTracked'].astype(bool)
-        pos_x = d['pos_x']
-        t = np.arange(len(d)) / 120.0
-        ts = 1 / 120.0
-        # mounting from gyro vs the Trio body rate (tracked rows, both neighbours tracked)
-        dq = qmul(qconj(cam[:-2]), cam[2:])
-        w_trio = 2 * dq[:, 1:] / (2 * ts) * np.sign(dq[:, :1])
-        ok = tracked[:-2] & tracked[2:] & tracked[1:-1]
-        r_m = kabsch(gyr[1:-1][ok], w_trio[ok])
-        q_m = quat_from_matrix(r_m)
-        ests = run_handtrack(os.path.join(data_dir, f), modes)
-        ests.update(run_peers(gyr, acc, mag, ts, peers))
-        ests['onboard-kf'] = kf
-        r = {}
-        for k, q in ests.items():
-            r[k], err = fiu_protocol(q, cam, tracked, gyr, pos_x, t, q_m, skip)
-            curves.setdefault(name, {})[k] = (t, err)
+def fiumargdb_one(path, cfg):
+    name = os.path.basename(path)[:-4]
+    d = np.genfromtxt(path, delimiter=',', names=True, autostrip=True)
+    skip = 2 if name == 'rec13' else 0  # two stale rows from another pose (README)
+    gyr, acc, mag = fiumargdb_imu(d)
+    mag = mag * cfg['mag_scale']
+    cam = np.column_stack([d['cam_qw'], -d['cam_qx'], -d['cam_qy'], d['cam_qz']])
+    kf = np.column_stack([d['ss_qw'], -d['ss_qx'], -d['ss_qy'], d['ss_qz']])
+    tracked = d['isTracked'].astype(bool)
+    pos_x = d['pos_x']
+    t = np.arange(len(d)) / 120.0
+    ts = 1 / 120.0
+    # mounting from gyro vs the Trio body rate (tracked rows, both neighbours tracked)
+    dq = qmul(qconj(cam[:-2]), cam[2:])
+    w_trio = 2 * dq[:, 1:] / (2 * ts) * np.sign(dq[:, :1])
+    ok = tracked[:-2] & tracked[2:] & tracked[1:-1]
+    r_m = kabsch(gyr[1:-1][ok], w_trio[ok])
+    q_m = quat_from_matrix(r_m)
+    with tempfile.TemporaryDirectory() as tmp:
+        ests = run_handtrack(handtrack_input(path, cfg, tmp), cfg['modes'], cfg['params'])
+    ests.update(cached_peers(path, cfg, gyr, acc, mag, ts, cfg['peers']))
+    ests['onboard-kf'] = kf
+    r, curves = {}, {}
+    for k, q in ests.items():
+        r[k], err = fiu_protocol(q, cam, tracked, gyr, pos_x, t, q_m, skip)
+        if k in PLOT_KEYS:
+            curves[k] = (t, err)
+    if True:
         r['onboard-kf (authors: direct, all rows)'] = {'all': float(np.sqrt(np.mean(qangle_deg(cam[skip:], kf[skip:])**2)))}
-        results[name] = {'rmse': r}
-        print(f"  {name}: " + ', '.join(f"{k} {v['all']:.1f}" for k, v in r.items()), flush=True)
+    return name, {'rmse': r}, curves
+
+
+# ---------- common layout ----------
+COMMON_COLS = ['t_s', 'gyr_x', 'gyr_y', 'gyr_z', 'acc_x', 'acc_y', 'acc_z', 'mag_x', 'mag_y', 'mag_z',
+               'q_w', 'q_x', 'q_y', 'q_z']
+SETTLE_S = 2.0  # the filters' start-up transient left out of the alignment and the score
+ALIGN_S = 5.0   # the world alignment window (valid-reference rows), s
+OWN_PROTOCOL = ('broad', 'fiumargdb')
+
+
+def is_common_csv(path):
+    try:
+        with open(path) as f:
+            return [h.strip() for h in f.readline().strip().split(',')] == COMMON_COLS
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
+def common_files(folder):
+    return sorted(os.path.join(folder, f) for f in os.listdir(folder)
+                  if f.endswith('.csv') and is_common_csv(os.path.join(folder, f)))
+
+
+def common_datasets(data_dir):
+    """{name: folder} for every subfolder of data_dir (but broad/, fiumargdb/) holding common-layout CSVs."""
+    out = {}
+    if not os.path.isdir(data_dir):
+        return out
+    for n in sorted(os.listdir(data_dir)):
+        p = os.path.join(data_dir, n)
+        if n not in OWN_PROTOCOL and os.path.isdir(p) and common_files(p):
+            out[n] = p
+    return out
+
+
+def is_disturbed(name):
+    return bool(re.search(r'_Dist_|(?<![Uu]n)disturbed', name))
+
+
+def read_common(path):
+    """A common-layout CSV: dict of t (s), gyr (rad/s), acc (m/s^2), mag (as recorded), ref (w,x,y,z;
+    NaN where missing), valid (reference present). ValueError for a file in another layout."""
+    if not is_common_csv(path):
+        raise ValueError(f'{path}: header is not the common layout ({",".join(COMMON_COLS)})')
+    d = np.loadtxt(path, delimiter=',', skiprows=1, ndmin=2)
+    if d.shape[1] != len(COMMON_COLS):
+        raise ValueError(f'{path}: {d.shape[1]} columns, expected {len(COMMON_COLS)}')
+    ref = d[:, 10:14]
+    valid = np.all(np.isfinite(ref), axis=1)
+    return {'t': d[:, 0], 'gyr': d[:, 1:4], 'acc': d[:, 4:7], 'mag': d[:, 7:10], 'ref': ref, 'valid': valid}
+
+
+def common_protocol(q_est, ref, valid, t):
+    """World alignment from the first ALIGN_S s of valid reference after SETTLE_S, then RMS of the
+    total / heading / inclination angle over the valid rows from there on. Returns (rmse dict, err deg)."""
+    if not valid.any():
+        raise ValueError('no row with a reference')
+    t_a = max(SETTLE_S, float(t[valid][0]))
+    sel = valid & (t >= t_a)
+    if not sel.any():
+        t_a = float(t[valid][0]); sel = valid & (t >= t_a)
+    win = sel & (t < t_a + ALIGN_S)
+    q_est = qnorm(np.asarray(q_est, float))
+    w = quat_mean(qmul(ref[win], qconj(q_est[win])))
+    aligned = qmul(w, q_est)
+    refn = np.where(valid[:, None], ref, [1.0, 0, 0, 0])
+    r, tot = broad_metric(aligned, qnorm(refn), sel)
+    tot = np.where(valid, tot, np.nan)
+    return r, tot
+
+
+def common_one(path, cfg):
+    name = os.path.basename(path)[:-4]
+    c = read_common(path)
+    t, gyr, acc, mag = c['t'], c['gyr'], c['acc'], c['mag'] * cfg['mag_scale']
+    dt = np.diff(t, prepend=t[0])
+    ts = float(np.median(np.diff(t)))
+    dt[0] = ts
+    with tempfile.TemporaryDirectory() as tmp:
+        ests = run_handtrack(handtrack_input(path, cfg, tmp, common=True), cfg['modes'], cfg['params'])
+    for k, q in ests.items():
+        if len(q) != len(t):
+            raise RuntimeError(f'{name}: {k}: {len(q)} estimates for {len(t)} samples')
+    ests.update(cached_peers(path, cfg, gyr, acc, mag, ts, cfg['peers'], dt))
+    r, curves = {}, {}
+    for k, q in ests.items():
+        r[k], tot = common_protocol(q, c['ref'], c['valid'], t)
+        if k in PLOT_KEYS:
+            curves[k] = (t, tot)
+    return name, {'disturbed': is_disturbed(name), 'rmse': r}, curves
+
+
+# ---------- running a dataset ----------
+def _job(args):
+    fn, path, cfg = args
+    return fn(path, cfg)
+
+
+def run_dataset(kind, files, cfg, jobs):
+    """Scores every file (in parallel over recordings); prints a line per recording, in file order."""
+    fn = {'broad': broad_one, 'fiumargdb': fiumargdb_one}.get(kind, common_one)
+    cfg = dict(cfg, kind=kind if kind in OWN_PROTOCOL else 'common')
+    tasks = [(fn, f, cfg) for f in files]
+    results, curves = {}, {}
+    fmt = '.1f' if kind == 'fiumargdb' else '.2f'
+    key = 'all' if kind == 'fiumargdb' else 'total'
+    if jobs > 1 and len(tasks) > 1:
+        with multiprocessing.get_context('fork').Pool(min(jobs, len(tasks))) as pool:
+            it = pool.imap(_job, tasks)
+            outs = list(_printing(it, fmt, key, cfg.get('quiet')))
+    else:
+        outs = list(_printing(map(_job, tasks), fmt, key, cfg.get('quiet')))
+    for name, res, cv in outs:
+        results[name], curves[name] = res, cv
     return results, curves
+
+
+def _printing(it, fmt, key, quiet):
+    for name, res, cv in it:
+        if not quiet:
+            print(f"  {name}: " + ', '.join(f"{k} {v[key]:{fmt}}" for k, v in res['rmse'].items() if key in v), flush=True)
+        yield name, res, cv
+
+
+def group_means(res, keys):
+    groups = {'all': list(res), 'undisturbed': [k for k in res if not res[k]['disturbed']],
+              'disturbed': [k for k in res if res[k]['disturbed']]}
+    nan = float('nan')
+    means = {k: {g: {m: (float(np.mean([res[t]['rmse'][k][m] for t in ts])) if ts else nan)
+                     for m in ('total', 'heading', 'inclination')} for g, ts in groups.items()} for k in keys}
+    return groups, means
+
+
+def common_tables(ds, res, peers):
+    keys = list(next(iter(res.values()))['rmse'].keys())
+    groups, means = group_means(res, keys)
+    md = [f'### {ds} (common layout, {len(res)} recordings: {len(groups["undisturbed"])} undisturbed, '
+          f'{len(groups["disturbed"])} disturbed): mean of per-recording RMSE (deg), total / heading / inclination\n']
+    present = [p for p in peers if p in means]
+    best = {g: min(present, key=lambda p: means[p][g]['total']) for g in groups if groups[g]} if present else {}
+    md.append('| filter | all | undisturbed | disturbed | ratio to the best peer (all / undist. / dist.) |')
+    md.append('|---|---|---|---|---|')
+    fmt = lambda v: '{total:.2f} / {heading:.2f} / {inclination:.2f}'.format(**v)
+    for k in keys:
+        ratio = ' / '.join(f"{means[k][g]['total'] / means[best[g]][g]['total']:.2f}" if g in best else '-' for g in groups) if best else ''
+        md.append(f'| {k} | ' + ' | '.join(fmt(means[k][g]) if groups[g] else '' for g in groups) + f' | {ratio} |')
+    if best:
+        md.append('\nBest peer: ' + ', '.join(f'{g} {best[g]}' for g in best) + '.')
+    md.append('')
+    md.append('Per recording (total RMSE, deg):\n')
+    md.append('| recording | dist. | ' + ' | '.join(keys) + ' |')
+    md.append('|---|---|' + '---:|' * len(keys))
+    for t in sorted(res):
+        md.append(f'| {t} | {"yes" if res[t]["disturbed"] else ""} | ' +
+                  ' | '.join(f"{res[t]['rmse'][k]['total']:.2f}" for k in keys) + ' |')
+    md.append('')
+    return md, means, best
+
+
+# ---------- k-fold cross-validation by recording ----------
+def parse_grid(items):
+    grid = []
+    for it in items:
+        k, _, vs = it.partition('=')
+        if not k or not vs:
+            raise SystemExit(f'accuracy: --param-grid {it!r}: expected KEY=v1,v2,...')
+        grid.append([f'{k}={v}' for v in vs.split(',')])
+    return [list(p) for p in itertools.product(*grid)]
+
+
+def cross_validate(errs, names, k):
+    """errs: {point: {recording: error}}. Folds: recordings in sorted order, i mod k. For each fold the
+    point with the lowest mean error on the other folds is scored on the held-out fold. Returns
+    (cv mean over all recordings, [(fold, chosen point, held-out mean)], in-sample best point, its mean)."""
+    names = sorted(names)
+    folds = [[n for i, n in enumerate(names) if i % k == f] for f in range(k)]
+    held, per_fold = [], []
+    for f, test in enumerate(folds):
+        train = [n for n in names if n not in test]
+        best = min(errs, key=lambda p: np.mean([errs[p][n] for n in train]))
+        per_fold.append((f, best, float(np.mean([errs[best][n] for n in test]))))
+        held += [errs[best][n] for n in test]
+    ins = min(errs, key=lambda p: np.mean([errs[p][n] for n in names]))
+    return float(np.mean(held)), per_fold, ins, float(np.mean([errs[ins][n] for n in names]))
 
 
 def plot(curves, path, title, keys):
@@ -280,38 +564,63 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--data', default=os.path.join(root, '..', 'shared', 'data'))
     ap.add_argument('--out', default=os.path.join(root, 'out', 'accuracy'))
-    ap.add_argument('--only', choices=['broad', 'fiumargdb'])
+    ap.add_argument('--only', help='comma-separated dataset names: broad, fiumargdb, or a common-layout subfolder of --data')
     ap.add_argument('--modes', default=','.join(HT_MODES))
     ap.add_argument('--no-peers', action='store_true')
     ap.add_argument('--param', action='append', default=[], help='KEY=VALUE filter parameter override (exploration)')
+    ap.add_argument('--jobs', type=int, default=os.cpu_count() or 1, help='worker processes (default: the CPU count)')
+    ap.add_argument('--cache', help="peers' results cache (default OUT/../accuracy-cache)")
+    ap.add_argument('--no-cache', action='store_true')
+    ap.add_argument('--mag-scale', type=float, default=1.0,
+                    help='multiply every magnetometer sample by this, for every filter (unit independence test)')
+    ap.add_argument('--limit', type=int, default=0, help='only the first N recordings of each dataset (development)')
+    ap.add_argument('--cv', type=int, default=0, metavar='K',
+                    help='k-fold cross-validation by recording over --param-grid, for the first of --modes (no peers)')
+    ap.add_argument('--param-grid', action='append', default=[], metavar='KEY=v1,v2,...')
     ap.add_argument('--check', action='append', default=[], metavar='DATASET:MODE:MAX',
-                    help='exit 1 if MODE\'s mean total error on DATASET (broad, fiumargdb) exceeds MAX deg (a test)')
+                    help='exit 1 if MODE\'s mean total error on DATASET (broad, fiumargdb, a common-layout folder) exceeds MAX deg (a test)')
     a = ap.parse_args()
     PARAMS.extend(a.param)
     modes = a.modes.split(',')
     peers = [] if a.no_peers else ['vqf-9d', 'vqf-6d', 'fusion', 'madgwick', 'mahony']
+    if a.mag_scale <= 0:
+        ap.error('--mag-scale must be > 0')
     os.makedirs(a.out, exist_ok=True)
-    report = {'modes': modes, 'peers': peers}
+    cache = None if a.no_cache else (a.cache or os.path.join(os.path.dirname(os.path.abspath(a.out)), 'accuracy-cache'))
+    commons = common_datasets(a.data)
+    known = list(OWN_PROTOCOL) + list(commons)
+    only = a.only.split(',') if a.only else None
+    if only:
+        for n in only:
+            if n not in known and not (n in OWN_PROTOCOL):
+                ap.error(f"--only: no dataset '{n}' under {a.data} (known: {', '.join(known)})")
+    want = lambda n: only is None or n in only
+    for c in a.check:
+        if len(c.split(':')) != 3:
+            ap.error(f'--check {c}: expected DATASET:MODE:MAX')
+    cfg = {'modes': modes, 'peers': peers, 'params': list(a.param), 'mag_scale': a.mag_scale, 'cache': cache}
+    report = {'modes': modes, 'peers': peers, 'mag_scale': a.mag_scale, 'params': list(a.param)}
     md = []
+    if a.mag_scale != 1:
+        md.append(f'(magnetometer scaled by {a.mag_scale:g} for every filter)\n')
     t0 = time.time()
+    lim = lambda fs: fs[:a.limit] if a.limit > 0 else fs
     bdir, fdir = os.path.join(a.data, 'broad'), os.path.join(a.data, 'fiumargdb')
-    if a.only != 'fiumargdb':
+    if a.cv:
+        return main_cv(a, modes[0], commons, want, lim, cfg)
+    if want('broad'):
         if not os.path.isdir(bdir) or not any(f.endswith('.csv') for f in os.listdir(bdir)):
             print(f'accuracy: SKIP BROAD: no trials in {bdir}')
         else:
             print('BROAD:')
-            res, curves = run_broad(bdir, modes, peers, a.out)
+            files = lim(sorted(os.path.join(bdir, f) for f in os.listdir(bdir) if f.endswith('.csv')))
+            res, curves = run_dataset('broad', files, cfg, a.jobs)
             report['broad'] = res
             keys = list(next(iter(res.values()))['rmse'].keys())
             md.append('### BROAD: mean of per-trial RMSE (deg), total / heading / inclination\n')
             md.append('| filter | all | undisturbed | disturbed | ratio to VQF 9D (all / undist. / dist.) |')
             md.append('|---|---|---|---|---|')
-            groups = {'all': list(res), 'undisturbed': [k for k in res if not res[k]['disturbed']],
-                      'disturbed': [k for k in res if res[k]['disturbed']]}
-            means = {}
-            for k in keys:
-                means[k] = {g: {m: float(np.mean([res[t]['rmse'][k][m] for t in ts])) for m in ('total', 'heading', 'inclination')}
-                            for g, ts in groups.items()}
+            groups, means = group_means(res, keys)
             report['broad_means'] = means
             for k in keys:
                 cell = lambda g: '{total:.2f} / {heading:.2f} / {inclination:.2f}'.format(**means[k][g])
@@ -326,12 +635,13 @@ def main():
             md.append('')
             plot(curves, os.path.join(a.out, 'broad_error.png'), 'BROAD: total error over time',
                  [k for k in ('robust', 'gmv', 'vqf-9d') if k in keys])
-    if a.only != 'broad':
+    if want('fiumargdb'):
         if not os.path.isdir(fdir) or not any(f.startswith('rec') and f.endswith('.csv') for f in os.listdir(fdir)):
             print(f'accuracy: SKIP FIUMARGDB: no records in {fdir}')
         else:
             print('FIUMARGDB:')
-            res, curves = run_fiumargdb(fdir, modes, peers, a.out)
+            files = lim(sorted(os.path.join(fdir, f) for f in os.listdir(fdir) if f.startswith('rec') and f.endswith('.csv')))
+            res, curves = run_dataset('fiumargdb', files, cfg, a.jobs)
             report['fiumargdb'] = res
             keys = list(next(iter(res.values()))['rmse'].keys())
             md.append('### FIUMARGDB (rec11-13): mean of per-record RMS error (deg)\n')
@@ -350,7 +660,24 @@ def main():
             md.append('')
             plot(curves, os.path.join(a.out, 'fiumargdb_error.png'), 'FIUMARGDB: error over time (aligned at H)',
                  [k for k in ('robust', 'gmv', 'vqf-9d', 'onboard-kf') if k in keys])
-    md.append(f'({time.time() - t0:.0f} s; regenerate: `./ht bench accuracy`)')
+    for ds, folder in commons.items():
+        if not want(ds):
+            continue
+        print(f'{ds} (common layout):')
+        res, curves = run_dataset(ds, lim(common_files(folder)), cfg, a.jobs)
+        report[ds] = res
+        tab, means, best = common_tables(ds, res, peers)
+        report[f'{ds}_means'], report[f'{ds}_best_peer'] = means, best
+        md += tab
+        keys = list(next(iter(res.values()))['rmse'].keys())
+        plot(dict(sorted(curves.items())[:24]), os.path.join(a.out, f'{ds}_error.png'),
+             f'{ds}: total error over time (first 24 recordings)', [k for k in ('robust', 'gmv', 'vqf-9d') if k in keys])
+    for ds in only or []:
+        if ds not in OWN_PROTOCOL and ds not in commons:
+            print(f'accuracy: SKIP {ds}: no common-layout CSVs in {os.path.join(a.data, ds)}')
+    elapsed = time.time() - t0
+    report['elapsed_s'], report['jobs'] = elapsed, a.jobs
+    md.append(f'({elapsed:.0f} s, {a.jobs} worker processes; regenerate: `./ht bench accuracy`)')
     text = '\n'.join(md)
     open(os.path.join(a.out, 'accuracy.md'), 'w').write(text + '\n')
     json.dump(report, open(os.path.join(a.out, 'accuracy.json'), 'w'), indent=1)
@@ -359,12 +686,12 @@ def main():
     bad, skipped = False, []
     for c in a.check:
         ds, mode, mx = c.split(':')
-        key = 'broad_means' if ds == 'broad' else 'fiumargdb_means'
+        key = f'{ds}_means'
         if key not in report:
             print(f'check {c}: SKIP (no {ds} data)')
             skipped.append(c)
             continue
-        v = report[key][mode]['all']['total'] if ds == 'broad' else report[key][mode]['all']
+        v = report[key][mode]['all'] if ds == 'fiumargdb' else report[key][mode]['all']['total']
         ok = v <= float(mx)
         bad |= not ok
         print(f"check {ds} {mode}: {v:.2f} deg {'<=' if ok else '>'} {mx}: {'ok' if ok else 'FAIL'}")
@@ -373,6 +700,53 @@ def main():
     if skipped:  # a check that could not run is a skip, not a pass (ctest: SKIP_RETURN_CODE 77)
         print(f"SKIP: {', '.join(skipped)}: dataset folder missing or empty under {a.data}")
         sys.exit(77)
+
+
+def main_cv(a, mode, commons, want, lim, cfg):
+    """--cv K: every --param-grid point on every selected dataset (mode only, no peers), then k-fold by recording."""
+    if not a.param_grid:
+        raise SystemExit('accuracy: --cv needs at least one --param-grid KEY=v1,v2,...')
+    points = parse_grid(a.param_grid)
+    t0 = time.time()
+    sets = {}
+    bdir, fdir = os.path.join(a.data, 'broad'), os.path.join(a.data, 'fiumargdb')
+    if want('broad') and os.path.isdir(bdir):
+        sets['broad'] = sorted(os.path.join(bdir, f) for f in os.listdir(bdir) if f.endswith('.csv'))
+    if want('fiumargdb') and os.path.isdir(fdir):
+        sets['fiumargdb'] = sorted(os.path.join(fdir, f) for f in os.listdir(fdir) if f.startswith('rec') and f.endswith('.csv'))
+    for ds, folder in commons.items():
+        if want(ds):
+            sets[ds] = common_files(folder)
+    md = [f'### {a.cv}-fold cross-validation by recording: {mode}, grid ' + ', '.join(a.param_grid) + '\n',
+          '| dataset | n | in-sample best point | its mean (deg) | cross-validated mean (deg) | defaults (deg) | chosen per fold |',
+          '|---|---:|---|---:|---:|---:|---|']
+    report = {'mode': mode, 'grid': a.param_grid, 'k': a.cv, 'datasets': {}}
+    for ds, files in sets.items():
+        files = lim(files)
+        if len(files) < a.cv:
+            print(f'accuracy: SKIP cv {ds}: {len(files)} recordings < K={a.cv}')
+            continue
+        errs = {}
+        for pt in [()] + [tuple(p) for p in points]:
+            c = dict(cfg, modes=[mode], peers=[], params=list(cfg['params']) + list(pt), quiet=True)
+            res, _ = run_dataset(ds, files, c, a.jobs)
+            key = 'all' if ds == 'fiumargdb' else 'total'
+            errs[pt] = {n: res[n]['rmse'][mode][key] for n in res}
+            print(f"  {ds} {' '.join(pt) or 'defaults'}: mean {np.mean(list(errs[pt].values())):.3f}", flush=True)
+        default = float(np.mean(list(errs[()].values())))
+        grid_errs = {pt: v for pt, v in errs.items() if pt}
+        cvm, per_fold, ins, insm = cross_validate(grid_errs, list(errs[()]), a.cv)
+        md.append(f"| {ds} | {len(files)} | {' '.join(ins)} | {insm:.2f} | {cvm:.2f} | {default:.2f} | " +
+                  '; '.join(f"{f}: {' '.join(p)} ({m:.2f})" for f, p, m in per_fold) + ' |')
+        report['datasets'][ds] = {'errors': {' '.join(p) or 'defaults': v for p, v in errs.items()}, 'cv_mean': cvm,
+                                  'in_sample_best': ' '.join(ins), 'in_sample_mean': insm, 'defaults_mean': default,
+                                  'folds': [{'fold': f, 'chosen': ' '.join(p), 'held_out_mean': m} for f, p, m in per_fold]}
+    md.append(f'\n({time.time() - t0:.0f} s, {a.jobs} worker processes)')
+    text = '\n'.join(md)
+    open(os.path.join(a.out, 'accuracy_cv.md'), 'w').write(text + '\n')
+    json.dump(report, open(os.path.join(a.out, 'accuracy_cv.json'), 'w'), indent=1)
+    print()
+    print(text)
 
 
 if __name__ == '__main__':
