@@ -105,7 +105,8 @@ def quat_mean(qs):
 PARAMS = []  # --param KEY=VALUE overrides (for exploring; the results in the README use none)
 
 
-def run_handtrack(csv_path, modes, params=None):
+def run_handtrack(csv_path, modes, params=None, faults=None):
+    """{mode: estimates (n x 4)}; faults (a dict), if given, gets {mode: {'sample_rejected': n, 'dt_fault': n}}."""
     extra = [a for kv in (PARAMS if params is None else params) for a in ('--param', kv)]
     out = subprocess.run([os.path.join(BUILD, 'bin', 'ht-filter-offline'), '--no-progress', '-q', '-m', ','.join(modes),
                           *extra, '-o', '-', csv_path], check=True, capture_output=True, text=True).stdout
@@ -114,6 +115,9 @@ def run_handtrack(csv_path, modes, params=None):
     for m in modes:
         r = [x for x in rows if x[1] == m]
         res[m] = np.array([[float(x[4]), float(x[5]), float(x[6]), float(x[7])] for x in r])
+        if faults is not None:
+            fl = np.array([int(x[8]) for x in r], dtype=np.int64)
+            faults[m] = {'sample_rejected': int(np.count_nonzero(fl & 32)), 'dt_fault': int(np.count_nonzero(fl & 64))}
     return res
 
 
@@ -246,6 +250,7 @@ def handtrack_input(path, cfg, tmpdir, common=False):
     return scaled_copy(path, cfg['mag_scale'], tmpdir, common) if common or cfg['mag_scale'] != 1 else path
 
 
+FAULTS = {}  # {dataset: {mode: {'sample_rejected': n, 'dt_fault': n}}}: handtrack's output flags, summed
 PLOT_KEYS = ('robust', 'gmv', 'vqf-9d', 'onboard-kf')
 
 
@@ -281,7 +286,7 @@ def broad_one(path, cfg):
     mov = d['movement'].astype(bool)
     ts = float(np.median(np.diff(d['t'])))
     with tempfile.TemporaryDirectory() as tmp:
-        ests = run_handtrack(handtrack_input(path, cfg, tmp), cfg['modes'], cfg['params'])
+        ests = run_handtrack(handtrack_input(path, cfg, tmp), cfg['modes'], cfg['params'], faults := {})
     ests.update(cached_peers(path, cfg, gyr, acc, mag, ts, cfg['peers']))
     i0, i1 = int(1 / ts), int(5 / ts)
     r, curves = {}, {}
@@ -291,7 +296,7 @@ def broad_one(path, cfg):
         r[k], tot = broad_metric(q, ref, mov)
         if k in PLOT_KEYS:
             curves[k] = (d['t'], tot)
-    return name, {'disturbed': name.split('_')[1] == 'disturbed', 'rmse': r}, curves
+    return name, {'disturbed': name.split('_')[1] == 'disturbed', 'rmse': r, 'ht_faults': faults}, curves
 
 
 # ---------- FIUMARGDB ----------
@@ -339,7 +344,7 @@ def fiumargdb_one(path, cfg):
     r_m = kabsch(gyr[1:-1][ok], w_trio[ok])
     q_m = quat_from_matrix(r_m)
     with tempfile.TemporaryDirectory() as tmp:
-        ests = run_handtrack(handtrack_input(path, cfg, tmp), cfg['modes'], cfg['params'])
+        ests = run_handtrack(handtrack_input(path, cfg, tmp), cfg['modes'], cfg['params'], faults := {})
     ests.update(cached_peers(path, cfg, gyr, acc, mag, ts, cfg['peers']))
     ests['onboard-kf'] = kf
     r, curves = {}, {}
@@ -349,7 +354,7 @@ def fiumargdb_one(path, cfg):
             curves[k] = (t, err)
     if True:
         r['onboard-kf (authors: direct, all rows)'] = {'all': float(np.sqrt(np.mean(qangle_deg(cam[skip:], kf[skip:])**2)))}
-    return name, {'rmse': r}, curves
+    return name, {'rmse': r, 'ht_faults': faults}, curves
 
 
 # ---------- common layout ----------
@@ -429,7 +434,7 @@ def common_one(path, cfg):
     ts = float(np.median(np.diff(t)))
     dt[0] = ts
     with tempfile.TemporaryDirectory() as tmp:
-        ests = run_handtrack(handtrack_input(path, cfg, tmp, common=True), cfg['modes'], cfg['params'])
+        ests = run_handtrack(handtrack_input(path, cfg, tmp, common=True), cfg['modes'], cfg['params'], faults := {})
     for k, q in ests.items():
         if len(q) != len(t):
             raise RuntimeError(f'{name}: {k}: {len(q)} estimates for {len(t)} samples')
@@ -439,7 +444,7 @@ def common_one(path, cfg):
         r[k], tot = common_protocol(q, c['ref'], c['valid'], t)
         if k in PLOT_KEYS:
             curves[k] = (t, tot)
-    return name, {'disturbed': is_disturbed(name), 'rmse': r}, curves
+    return name, {'disturbed': is_disturbed(name), 'rmse': r, 'ht_faults': faults}, curves
 
 
 # ---------- running a dataset ----------
@@ -464,6 +469,17 @@ def run_dataset(kind, files, cfg, jobs):
         outs = list(_printing(map(_job, tasks), fmt, key, cfg.get('quiet')))
     for name, res, cv in outs:
         results[name], curves[name] = res, cv
+    tot = {}
+    for res in results.values():
+        for m, f in res.get('ht_faults', {}).items():
+            for k, v in f.items():
+                tot.setdefault(m, {}).setdefault(k, 0)
+                tot[m][k] += v
+    bad = {m: f for m, f in tot.items() if any(f.values())}
+    if bad:  # e.g. a magnetometer unit whose |m| exceeds max_mag_ut: every sample rejected
+        print(f'  WARNING {kind}: handtrack samples rejected / dt faults: ' +
+              ', '.join(f"{m} {f['sample_rejected']} / {f['dt_fault']}" for m, f in bad.items()), flush=True)
+    FAULTS[kind] = tot
     return results, curves
 
 
@@ -590,10 +606,10 @@ def main():
     commons = common_datasets(a.data)
     known = list(OWN_PROTOCOL) + list(commons)
     only = a.only.split(',') if a.only else None
-    if only:
-        for n in only:
-            if n not in known and not (n in OWN_PROTOCOL):
-                ap.error(f"--only: no dataset '{n}' under {a.data} (known: {', '.join(known)})")
+    for n in only or []:
+        if n not in known:  # a missing folder is a skip (exit 77 below if nothing is scored), with the names known
+            print(f"accuracy: SKIP {n}: no such dataset under {a.data} (broad, fiumargdb, or a subfolder of "
+                  f"common-layout CSVs; found: {', '.join(commons) or 'none'})")
     want = lambda n: only is None or n in only
     for c in a.check:
         if len(c.split(':')) != 3:
@@ -672,11 +688,13 @@ def main():
         keys = list(next(iter(res.values()))['rmse'].keys())
         plot(dict(sorted(curves.items())[:24]), os.path.join(a.out, f'{ds}_error.png'),
              f'{ds}: total error over time (first 24 recordings)', [k for k in ('robust', 'gmv', 'vqf-9d') if k in keys])
-    for ds in only or []:
-        if ds not in OWN_PROTOCOL and ds not in commons:
-            print(f'accuracy: SKIP {ds}: no common-layout CSVs in {os.path.join(a.data, ds)}')
     elapsed = time.time() - t0
-    report['elapsed_s'], report['jobs'] = elapsed, a.jobs
+    report['elapsed_s'], report['jobs'], report['ht_faults'] = elapsed, a.jobs, FAULTS
+    for ds, tot in FAULTS.items():
+        bad = {m: f for m, f in tot.items() if any(f.values())}
+        if bad:
+            md.append(f'**{ds}: handtrack flagged samples rejected / dt faults:** ' +
+                      ', '.join(f"{m} {f['sample_rejected']} / {f['dt_fault']}" for m, f in bad.items()) + '\n')
     md.append(f'({elapsed:.0f} s, {a.jobs} worker processes; regenerate: `./ht bench accuracy`)')
     text = '\n'.join(md)
     open(os.path.join(a.out, 'accuracy.md'), 'w').write(text + '\n')
@@ -697,6 +715,10 @@ def main():
         print(f"check {ds} {mode}: {v:.2f} deg {'<=' if ok else '>'} {mx}: {'ok' if ok else 'FAIL'}")
     if bad:
         sys.exit(1)
+    scored = [k for k in report if k.endswith('_means')]
+    if not scored:
+        print(f'SKIP: no dataset scored under {a.data}')
+        sys.exit(77)
     if skipped:  # a check that could not run is a skip, not a pass (ctest: SKIP_RETURN_CODE 77)
         print(f"SKIP: {', '.join(skipped)}: dataset folder missing or empty under {a.data}")
         sys.exit(77)
