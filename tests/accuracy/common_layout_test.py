@@ -3,7 +3,7 @@
 synthetic cases with a known answer.
 
 usage: common_layout_test.py synthetic | inria DATA_DIR
-  synthetic    truth = W (x) estimate for a constant world rotation W -> RMSE ~ 0; a constant body-side
+  synthetic    the k-fold selection on a known case; truth = W (x) estimate for a constant world rotation W -> RMSE ~ 0; a constant body-side
                offset is NOT fitted away; a heading drift after the alignment window shows as heading only.
   inria        the reader on DATA_DIR/inria (exit 77, 'SKIP: <why>', when the folder is missing): row count,
                time base, units (|acc| ~ 9.81 at rest, gyro in rad/s against the reference's own rate),
@@ -62,6 +62,13 @@ def synthetic():
     print(f'  heading drift: {r3}, expected total = heading = {expect:.3f}')
     check(abs(r3['total'] - expect) < 1e-3 and abs(r3['heading'] - expect) < 1e-3 and r3['inclination'] < 1e-3,
           'world-z drift after the window: total = heading = RMS drift, inclination 0')
+    # k-fold by recording: folds are i mod k of the sorted names; a known case where CV and in-sample differ
+    names = [f'r{i}' for i in range(6)]
+    errs = {('p1',): dict(zip(names, [1, 1, 1, 1, 10, 10])), ('p2',): dict(zip(names, [3.5] * 6))}
+    cvm, folds, ins, insm = A.cross_validate(errs, names, 3)
+    check(abs(cvm - 29 / 6) < 1e-12 and [f[1] for f in folds] == [('p2',), ('p1',), ('p1',)] and ins == ('p2',)
+          and insm == 3.5, f'cross-validation: cv {cvm:.4f} (expected {29 / 6:.4f}), folds {folds}, in-sample {ins} {insm}')
+    check(A.parse_grid(['a=1,2', 'b=x']) == [['a=1', 'b=x'], ['a=2', 'b=x']], 'parameter grid: the cartesian product')
     check(A.is_disturbed('Jakob_iPhone5_Dist_AR') and not A.is_disturbed('Jakob_iPhone5_NoDist_AR')
           and A.is_disturbed('24_disturbed_tapping_A') and not A.is_disturbed('01_undisturbed_slow_rotation_A'),
           'disturbed group by name (_Dist_, disturbed; not _NoDist_, undisturbed)')
