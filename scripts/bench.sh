@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ./ht bench [NAME...]: benchmarks print numbers (no pass/fail). Names:
 #   speed      filter cost per sample, every mode vs VQF (same samples, same run)
-#   accuracy   BROAD + FIUMARGDB accuracy vs VQF, Fusion, Madgwick, Mahony (bench/accuracy.py)
+#   accuracy   BROAD, FIUMARGDB and common-layout (e.g. inria) accuracy vs VQF, Fusion, Madgwick, Mahony
+#              (bench/accuracy.py; peers cached in out/accuracy-cache, --jobs = CPU count)
 #   driver     emulator frame -> IMU_* latency at 1 kHz
 #   pipeline   2 sensors at 1 kHz: frame -> ORIENT_* latency; 16 sensors at 1 kHz: drops, filter CPU;
 #              16 x 1 kHz from one publisher: filter CPU vs liblcm and a bare batched loop
