@@ -763,6 +763,19 @@ def main_cv(a, mode, commons, want, lim, cfg):
         report['datasets'][ds] = {'errors': {' '.join(p) or 'defaults': v for p, v in errs.items()}, 'cv_mean': cvm,
                                   'in_sample_best': ' '.join(ins), 'in_sample_mean': insm, 'defaults_mean': default,
                                   'folds': [{'fold': f, 'chosen': ' '.join(p), 'held_out_mean': m} for f, p, m in per_fold]}
+    done = report['datasets']
+    if len(done) > 1:  # leave one dataset out: choose on the others (mean ratio to their defaults), score on it
+        md += ['', 'Leave one dataset out (the point with the lowest mean, over the other datasets, of its mean error '
+               'divided by their defaults\' mean; scored on the held-out dataset):\n',
+               '| held-out dataset | chosen on the others | its mean (deg) | defaults (deg) | in-sample best (deg) |',
+               '|---|---|---:|---:|---:|']
+        pts = [p for p in done[next(iter(done))]['errors'] if p != 'defaults']
+        mean_of = lambda ds, p: float(np.mean(list(done[ds]['errors'][p].values())))
+        for ds in done:
+            others = [o for o in done if o != ds]
+            ch = min(pts, key=lambda p: np.mean([mean_of(o, p) / done[o]['defaults_mean'] for o in others]))
+            done[ds]['lodo'] = {'chosen': ch, 'mean': mean_of(ds, ch)}
+            md.append(f"| {ds} | {ch} | {mean_of(ds, ch):.2f} | {done[ds]['defaults_mean']:.2f} | {done[ds]['in_sample_mean']:.2f} |")
     md.append(f'\n({time.time() - t0:.0f} s, {a.jobs} worker processes)')
     text = '\n'.join(md)
     open(os.path.join(a.out, 'accuracy_cv.md'), 'w').write(text + '\n')
