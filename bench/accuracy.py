@@ -450,7 +450,14 @@ def common_one(path, cfg):
 # ---------- running a dataset ----------
 def _job(args):
     fn, path, cfg = args
-    return fn(path, cfg)
+    try:
+        return fn(path, cfg)
+    except (ValueError, RuntimeError, OSError, subprocess.CalledProcessError) as e:  # one bad file: counted, skipped
+        detail = (e.stderr or '').strip().splitlines()[-1:] if isinstance(e, subprocess.CalledProcessError) else []
+        return os.path.basename(path)[:-4], None, ' '.join([str(e)] + detail)
+
+
+ERRORS = []  # (dataset, recording, message): recordings that could not be scored (left out of the means)
 
 
 def run_dataset(kind, files, cfg, jobs):
@@ -464,11 +471,13 @@ def run_dataset(kind, files, cfg, jobs):
     if jobs > 1 and len(tasks) > 1:
         with multiprocessing.get_context('fork').Pool(min(jobs, len(tasks))) as pool:
             it = pool.imap(_job, tasks)
-            outs = list(_printing(it, fmt, key, cfg.get('quiet')))
+            outs = list(_printing(it, fmt, key, cfg.get('quiet'), kind))
     else:
-        outs = list(_printing(map(_job, tasks), fmt, key, cfg.get('quiet')))
+        outs = list(_printing(map(_job, tasks), fmt, key, cfg.get('quiet'), kind))
     for name, res, cv in outs:
         results[name], curves[name] = res, cv
+    if not results:
+        raise SystemExit(f'accuracy: error: no recording of {kind} could be scored (see the errors above)')
     tot = {}
     for res in results.values():
         for m, f in res.get('ht_faults', {}).items():
@@ -483,8 +492,12 @@ def run_dataset(kind, files, cfg, jobs):
     return results, curves
 
 
-def _printing(it, fmt, key, quiet):
+def _printing(it, fmt, key, quiet, kind=''):
     for name, res, cv in it:
+        if res is None:
+            print(f'  ERROR {name}: {cv} (left out)', flush=True)
+            ERRORS.append((kind, name, cv))
+            continue
         if not quiet:
             print(f"  {name}: " + ', '.join(f"{k} {v[key]:{fmt}}" for k, v in res['rmse'].items() if key in v), flush=True)
         yield name, res, cv
@@ -690,6 +703,10 @@ def main():
              f'{ds}: total error over time (first 24 recordings)', [k for k in ('robust', 'gmv', 'vqf-9d') if k in keys])
     elapsed = time.time() - t0
     report['elapsed_s'], report['jobs'], report['ht_faults'] = elapsed, a.jobs, FAULTS
+    report['errors'] = [{'dataset': d, 'recording': n, 'message': m} for d, n, m in ERRORS]
+    if ERRORS:
+        md.append(f'**{len(ERRORS)} recording(s) could not be scored (left out of the means):** ' +
+                  '; '.join(f'{d}/{n}: {m}' for d, n, m in ERRORS) + '\n')
     for ds, tot in FAULTS.items():
         bad = {m: f for m, f in tot.items() if any(f.values())}
         if bad:
@@ -713,6 +730,9 @@ def main():
         ok = v <= float(mx)
         bad |= not ok
         print(f"check {ds} {mode}: {v:.2f} deg {'<=' if ok else '>'} {mx}: {'ok' if ok else 'FAIL'}")
+    if ERRORS:
+        print(f'accuracy: error: {len(ERRORS)} recording(s) could not be scored (see above)', file=sys.stderr)
+        bad = True
     if bad:
         sys.exit(1)
     scored = [k for k in report if k.endswith('_means')]
@@ -755,9 +775,10 @@ def main_cv(a, mode, commons, want, lim, cfg):
             key = 'all' if ds == 'fiumargdb' else 'total'
             errs[pt] = {n: res[n]['rmse'][mode][key] for n in res}
             print(f"  {ds} {' '.join(pt) or 'defaults'}: mean {np.mean(list(errs[pt].values())):.3f}", flush=True)
-        default = float(np.mean(list(errs[()].values())))
+        names = sorted(set.intersection(*[set(e) for e in errs.values()]))  # scored at every grid point
+        default = float(np.mean([errs[()][n] for n in names]))
         grid_errs = {pt: v for pt, v in errs.items() if pt}
-        cvm, per_fold, ins, insm = cross_validate(grid_errs, list(errs[()]), a.cv)
+        cvm, per_fold, ins, insm = cross_validate(grid_errs, names, a.cv)
         md.append(f"| {ds} | {len(files)} | {' '.join(ins)} | {insm:.2f} | {cvm:.2f} | {default:.2f} | " +
                   '; '.join(f"{f}: {' '.join(p)} ({m:.2f})" for f, p, m in per_fold) + ' |')
         report['datasets'][ds] = {'errors': {' '.join(p) or 'defaults': v for p, v in errs.items()}, 'cv_mean': cvm,
