@@ -136,7 +136,9 @@ def out_url(bin_dir, port):
         for t in ths:
             t.start()
         time.sleep(0.5)
-        f = Filter(bin_dir, '--lcm-url', url(port), '--out-url', url(port + 1), '--io', io, '-m', 'gmv',
+        # the filter's input with a receive buffer that holds the whole run too (--io lcm: liblcm's
+        # socket, whose default 208 KiB lost a sample under load)
+        f = Filter(bin_dir, '--lcm-url', url(port) + '&recv_buf_size=4194304', '--out-url', url(port + 1), '--io', io, '-m', 'gmv',
                    '--diag-every', '0')
         sent = blast(bin_dir, 500, 2, port)['sent']
         deadline = time.time() + 10
