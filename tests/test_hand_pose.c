@@ -2,9 +2,11 @@
  * ht_filter_ref_to_enu against a frame built independently.
  *
  * The simulator is the emulator's motion and sensor model (TRUTH_<SENSOR> is
- * its q_true): both sensors start at identity in one world frame whose axes
+ * its q_true): both segments start at identity in one world frame whose axes
  * are ENU (gravity along +z, field (0, 22, -42) uT: north +y), the index
- * 0.37 s out of step with the hand, as ht-sim-log and the demo run them. The
+ * 0.37 s out of step with the hand, as ht-sim-log and the demo run them; each
+ * sensor is mounted turned on its segment (mount()), so that neither starts in
+ * the ENU frame and ref_to_enu is not the identity. The
  * node is fed encoded IMU_HAND / IMU_INDEX messages (ht_filter_node_feed) and
  * publishes on an in-process LCM (memq://): no network.
  * Truth: q_hand = q_true_hand, q_index = q_true_index (the ENU frame),
@@ -72,6 +74,19 @@ static void on_pose(const lcm_recv_buf_t *rb, const char *chan, const ht_hand_po
     c->n++;
 }
 
+/* The sensor mounted turned by q_mount on its segment: it measures the segment's vectors in its own
+ * frame, q_mount* v q_mount, and its true orientation is q_true (x) q_mount. A start orientation that
+ * is not the ENU frame: the reference frame (the sensor at start) is not ENU, and ref_to_enu matters. */
+static void mount(struct ht_sim_sample *s, const double q_mount[4])
+{
+    double q[4];
+    ht_qrotate_inv(q_mount, s->gyro_rad_s, s->gyro_rad_s);
+    ht_qrotate_inv(q_mount, s->accel_m_s2, s->accel_m_s2);
+    ht_qrotate_inv(q_mount, s->mag_ut, s->mag_ut);
+    ht_qmul(s->q_true_wxyz, q_mount, q);
+    memcpy(s->q_true_wxyz, q, sizeof q);
+}
+
 static void feed(struct ht_filter_node *node, const char *sensor, int64_t seq, const struct ht_sim_sample *s)
 {
     ht_imu_t m = {0};
@@ -117,10 +132,16 @@ static void test_hand_pose_against_truth(void **st)
     pi.phase_offset_s = 0.37;
     ht_sim_init(&sh, &ph);
     ht_sim_init(&si, &pi);
+    /* 40 deg about (1, 2, 3) and 25 deg about (-2, 1, 0.5): unit quaternions (cos(a/2), sin(a/2) axis) */
+    const double ch = cos(20.0 / DEG), sh_ = sin(20.0 / DEG) / sqrt(14.0), ci = cos(12.5 / DEG),
+                 si_ = sin(12.5 / DEG) / sqrt(5.25);
+    const double mount_h[4] = {ch, sh_, 2 * sh_, 3 * sh_}, mount_i[4] = {ci, -2 * si_, si_, 0.5 * si_};
     for (int k = 0; k < N_STEPS; k++) {
         struct ht_sim_sample a, b;
         ht_sim_next(&sh, &a);
         ht_sim_next(&si, &b);
+        mount(&a, mount_h);
+        mount(&b, mount_i);
         memcpy(tr.qh[k], a.q_true_wxyz, sizeof tr.qh[k]);
         memcpy(tr.qi[k], b.q_true_wxyz, sizeof tr.qi[k]);
         feed(node, "HAND", k, &a);
@@ -135,8 +156,8 @@ static void test_hand_pose_against_truth(void **st)
                   "%.2f deg off), flexion %.2f deg\n",
                   c.n, c.n_invalid, rh, ri, rr, c.max_rel, rs, rf);
     assert_true(c.n >= N_STEPS - 50); /* one pose per index sample once both are initialised */
-    /* measured: hand 1.20, index 1.20, relative 0.42 (max 1.27), flexion 0.37 deg; the other product
-     * order is 9.7 deg rms off the truth, ENU and start frame swapped (r q vs q r) more */
+    /* measured: hand 1.14, index 1.18, relative 0.44 (max 1.44), flexion 0.40 deg; the other product
+     * order is 61 deg rms off the truth; ENU and start frame swapped (q r instead of r q): hand 41 deg */
     assert_true(rh < 2.5 && ri < 2.5);
     assert_true(rr < 2.0 && c.max_rel < 4.0);
     assert_true(rf < 1.5);
