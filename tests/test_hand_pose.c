@@ -167,6 +167,36 @@ static void test_hand_pose_against_truth(void **st)
     lcm_destroy(lcm);
 }
 
+/* A discontinuity of an input's seq (messages lost on the way, a driver restarted) is counted once
+ * per discontinuity in n_seq_gaps; consecutive messages are not. */
+static void test_node_counts_seq_gaps(void **st)
+{
+    (void)st;
+    lcm_t *lcm = lcm_create("memq://");
+    assert_non_null(lcm);
+    struct ht_filter_node_cfg cfg;
+    ht_filter_node_cfg_default(&cfg);
+    cfg.diag_every = 0;
+    struct ht_filter_node *node = ht_filter_node_create(&cfg, lcm, NULL);
+    assert_non_null(node);
+    struct ht_sim sim;
+    struct ht_sim_params p;
+    ht_sim_params_default(&p);
+    ht_sim_init(&sim, &p);
+    const int64_t seqs[] = {0, 1, 2, 3, 9, 10, 11, 0, 1, 2}; /* 4 -> 9 lost, then a restart at 0 */
+    for (size_t k = 0; k < sizeof seqs / sizeof seqs[0]; k++) {
+        struct ht_sim_sample s;
+        ht_sim_next(&sim, &s);
+        feed(node, "HAND", seqs[k], &s);
+    }
+    struct ht_filter_node_stats ns;
+    ht_filter_node_get_stats(node, &ns);
+    assert_int_equal(ns.n_in, 10);
+    assert_int_equal(ns.n_seq_gaps, 2);
+    ht_filter_node_destroy(node);
+    lcm_destroy(lcm);
+}
+
 /* A sensor held still in a known orientation q_s (sensor -> ENU), built from
  * an axis and an angle: the filter's reference frame is the sensor frame at
  * start, so the rotation from it to ENU is q_s itself. Without a field only
@@ -226,6 +256,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hand_pose_against_truth),
+        cmocka_unit_test(test_node_counts_seq_gaps),
         cmocka_unit_test(test_ref_to_enu_known_frame),
     };
     return cmocka_run_group_tests_name("hand_pose", tests, NULL, NULL);
