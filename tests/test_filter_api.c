@@ -193,6 +193,40 @@ static void test_time_faults_counted(void **st)
     ht_filter_destroy(f);
 }
 
+/* The reference gravity is the mean of the first ref_init_samples specific forces: its magnitude is
+ * what robust's shock gate compares |a| with. Held still at exactly 1 g, with a tight gate (0.2 m/s^2),
+ * no sample is a shock; 1 m/s^2 more is. */
+static void test_reference_gravity_magnitude(void **st)
+{
+    (void)st;
+    ht_filter_params p;
+    ht_filter_params_default(&p, HT_MODE_ROBUST);
+    p.acc_reject_m_s2 = 0.2;
+    ht_filter_err err;
+    char msg[200];
+    ht_filter *f = ht_filter_create(&p, &err, msg, sizeof msg);
+    assert_non_null(f);
+    ht_filter_sample s = {0};
+    ht_filter_output o;
+    s.accel_m_s2[2] = 9.80665;
+    s.mag_ut[1] = 22;
+    s.mag_ut[2] = -42;
+    s.has_mag = 1;
+    for (int i = 0; i < p.ref_init_samples + 50; i++) {
+        s.t_us = (int64_t)(i + 1) * 10000;
+        assert_int_equal(ht_filter_step(f, &s, &o, NULL), HT_FILTER_OK);
+        if (i >= p.ref_init_samples) {
+            assert_true(o.flags & HT_FILTER_FLAG_VALID);
+            assert_false(o.flags & HT_FILTER_FLAG_ACC_REJECTED);
+        }
+    }
+    s.t_us += 10000;
+    s.accel_m_s2[2] = 9.80665 + 1.0;
+    ht_filter_step(f, &s, &o, NULL);
+    assert_true(o.flags & HT_FILTER_FLAG_ACC_REJECTED);
+    ht_filter_destroy(f);
+}
+
 /* 10^6 random samples, some hostile: the output is always finite and unit norm. */
 static void test_random_never_nan(void **st)
 {
@@ -478,6 +512,7 @@ int main(void)
         cmocka_unit_test(test_static_bias_recovered_no_drift),
         cmocka_unit_test(test_hostile_sample_leaves_state),
         cmocka_unit_test(test_time_faults_counted),
+        cmocka_unit_test(test_reference_gravity_magnitude),
         cmocka_unit_test(test_random_never_nan),
         cmocka_unit_test(test_split_run_bit_identical),
         cmocka_unit_test(test_modes_track_truth),
