@@ -52,6 +52,13 @@ static void test_commands(void **st)
             print_error("%s: the emulator refuses the API's checksum\n", yv_commands[i].what);
         assert_int_equal(e.n_bad_checksum, 0);
         assert_int_equal(e.n_commands, wl ? 0 : 1); /* wireless packets are for a dongle: ignored */
+        /* the same packet with a wrong checksum: ignored, as the sensor does, and counted */
+        ht_yost_emu_init(&e, 0x12345678u);
+        v[n - 1] ^= 0x5A;
+        size_t nr = ht_yost_emu_input(&e, v, n, 0, reply, sizeof reply);
+        assert_true(e.n_bad_checksum >= 1);
+        assert_int_equal(e.n_commands, 0);
+        assert_int_equal(nr, 0);
     }
 }
 

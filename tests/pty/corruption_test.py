@@ -170,6 +170,9 @@ for p in [float(x) for x in a.rates.split(',')]:
         check(clean - allowance <= r['intact'] <= r['sent_in_window'] and r['intact_unique'],
               f'flip {p}: the intact packets are published ({r["intact"]} of the {clean} sent clean while the '
               f'driver read, at most {allowance} missing), none twice')
+        check(r['flipped'] > 0 and (a.drop == 0 or r['dropped'] > 0) and r['faulted'] <= r['flipped'] + r['dropped'],
+              f'flip {p}: the emulator counts what it did: {r["faulted"]} packets faulted by {r["flipped"]} flipped bits '
+              f'and {r["dropped"]} dropped bytes')
         bound = RESIDUAL_BOUND.get(p)
         if bound is None:
             fail(f'no measured residual for flip rate {p}')

@@ -92,6 +92,9 @@ try:
         check(err < 1e-6, f'values equal the emulator\'s within float precision (worst rel. {err:.2e})')
         truth = bus.get('TRUTH_HAND')
         check(len(truth) == s['packets_sent'], f'emulator truth published for every sample ({len(truth)})')
+        dev_by_seq = {g.seq: g.device_utime for _, g in truth}
+        check(all(dev_by_seq.get(m.seq) == (m.device_utime & 0xFFFFFFFF) for m in imus),
+              'TRUTH seq k describes the k-th packet (its device time is that of the sample of seq k)')
         rates = [m.measured_rate_hz for _, m in bus.get('DRIVER_STATUS_HAND') if m.state == 2 and m.measured_rate_hz > 0]
         check(rates and abs(rates[-1] - RATE) / RATE < 0.05, f'measured rate {rates[-1] if rates else 0:.1f} Hz ~ {RATE}')
         st = status_last(bus)
