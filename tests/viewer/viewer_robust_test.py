@@ -11,6 +11,7 @@ usage: viewer_robust_test.py CASE UDP_PORT HTTP_PORT    (HT_BIN, PYTHONPATH set 
           an undecodable event): played to the end at the log's pace, the newest estimate shown
 """
 import asyncio, json, math, os, socket, struct, subprocess, sys, tempfile, time, urllib.request, urllib.error
+import http.client
 
 import lcm
 from ht import orient_t, driver_status_t
@@ -188,6 +189,20 @@ def case_junk():
         lc.publish('ORIENT_HAND', orient('HAND', 120, 1.3))
         st = wait_for(lambda s: s['sensors']['HAND']['seq'] == 120, 10)
         check(not st['sensors']['HAND']['stale'], 'fresh again when the stream resumes')
+        # a secondary mode (ORIENT_<SENSOR>_<MODE>) does not move the pose, even one ahead of the primary
+        # (the primary's datagram of that seq lost or late): the primary is shown, and its next estimate
+        lc.publish('ORIENT_HAND_GMV', orient('HAND', 121, 2.5))
+        lc.publish('ORIENT_INDEX', orient('INDEX', 20, 0.0))  # a marker: sent after it, on the same socket
+        st = wait_for(lambda s: s['sensors']['INDEX']['seq'] == 20, 10)
+        h = st['sensors']['HAND']
+        shown = angle_deg(h['q'], orient_t.decode(orient('HAND', 120, 1.3)).q_wxyz)
+        check(st['sensors']['INDEX']['seq'] == 20 and h['seq'] == 120 and shown < 0.5,
+              f"ORIENT_HAND_GMV does not replace ORIENT_HAND's pose (seq {h['seq']}, {shown:.1f} deg from the primary)")
+        lc.publish('ORIENT_HAND', orient('HAND', 121, 0.7))
+        st = wait_for(lambda s: s['sensors']['HAND']['seq'] == 121, 10)
+        shown = angle_deg(st['sensors']['HAND']['q'], orient_t.decode(orient('HAND', 121, 0.7)).q_wxyz)
+        check(st['sensors']['HAND']['seq'] == 121 and shown < 0.5,
+              f"the primary's estimate of that seq is shown ({shown:.1f} deg from it)")
         check(v.poll() is None, 'the viewer is still running')
     finally:
         v.terminate()
@@ -219,6 +234,19 @@ def case_origin():
         t0 = time.monotonic(); ws_get(None, ack=True, n=15); fast = time.monotonic() - t0
         t0 = time.monotonic(); ws_get(None, ack=False, n=3); slow = time.monotonic() - t0
         check(fast < 5 and slow > 1.5, f'flow control: 15 acknowledged states in {fast:.2f} s, 3 unacknowledged in {slow:.2f} s')
+        # the static files are served from the viewer's folder and nothing outside it
+        def http_status(path):
+            c = http.client.HTTPConnection('127.0.0.1', http_port, timeout=10)
+            try:
+                c.request('GET', path)  # sent as it is: no client-side normalisation of '..'
+                r = c.getresponse()
+                r.read()
+                return r.status
+            finally:
+                c.close()
+        got = {p: http_status(p) for p in ('/', '/../viewer.py', '/static/../../viewer.py', '/../../../../../../etc/passwd')}
+        check(got['/'] == 200 and all(s == 404 for p, s in got.items() if p != '/'),
+              f'the page is served, no file outside the static folder is: {got}')
     finally:
         v.terminate(); v.communicate(timeout=10)
     v = start_viewer('--allow-origin', 'http://lab-pc.example:9000', port=http_port + 1)
