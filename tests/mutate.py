@@ -9,8 +9,9 @@ as they are now, tracked and untracked-but-not-ignored) with its own incremental
 For each mutant, in a free slot: the exact original text is replaced (it must occur exactly once in
 the file, else the mutant is STALE: the code moved, update the list), the slot is rebuilt (a mutant
 that does not compile is INVALID), and ctest runs inside a private network namespace with multicast
-routed on lo, stopping at the first failure (KILLED, with the test that caught it) or passing whole
-(SURVIVED: no test sees this bug). The file is then restored (also on error or Ctrl-C; a slot left
+routed on lo, stopping at the first failure (KILLED, with the test that caught it, once that test
+fails again when run alone; a failure that does not reproduce sends the suite round again, at most
+three rounds) or passing whole (SURVIVED: no test sees this bug). The file is then restored (also on error or Ctrl-C; a slot left
 mutated by a killed run is restored at the next start, when the slots are synced). A hung test is
 ended by its ctest TIMEOUT. Exit status: 0 when every selected mutant was killed, 1 otherwise,
 2 on a usage or set-up error.
@@ -241,22 +242,28 @@ class Slot:
             if rc != 0:
                 err = next((l.strip() for l in out.splitlines() if 'error' in l), 'build failed')
                 return {'status': 'INVALID', 'why': err[:200], 'seconds': round(time.time() - t0, 1)}
-            rc, out, failed = self.ctest(['--stop-on-failure'])
-            if rc is None:
-                return {'status': 'KILLED', 'why': 'suite timed out (hang)', 'seconds': round(time.time() - t0, 1)}
-            if rc != 0 and failed:  # once more, to tell a kill from a flaky test
+            # a kill counts only when the failing test fails again when run alone; a failure that does
+            # not reproduce (a test hurt by the load) sends the whole suite round once more, twice at most
+            flaky = []
+            for attempt in range(3):
+                rc, out, failed = self.ctest(['--stop-on-failure'])
+                if rc is None:
+                    return {'status': 'KILLED', 'why': 'suite timed out (hang)', 'seconds': round(time.time() - t0, 1)}
+                if rc == 0:
+                    break
+                if not failed:
+                    return {'status': 'KILLED', 'why': 'ctest failed', 'seconds': round(time.time() - t0, 1)}
                 rc2, _, _ = self.ctest(['-R', '^(' + '|'.join(re.escape(t) for t in failed) + ')$'])
-                if rc2 == 0:  # not reproduced: the whole suite decides, once more
-                    flaky = failed
-                    rc, out, failed = self.ctest(['--stop-on-failure'])
-                    if rc == 0:
-                        return {'status': 'SURVIVED', 'why': f'every test passed (once more: {", ".join(flaky)} '
-                                f'failed once and passed when re-run: flaky?)', 'seconds': round(time.time() - t0, 1)}
-            if rc is None:
-                return {'status': 'KILLED', 'why': 'suite timed out (hang)', 'seconds': round(time.time() - t0, 1)}
+                if rc2 != 0:  # reproduced (a hang of the test alone too)
+                    return {'status': 'KILLED', 'why': ', '.join(failed) + (f' (before: {", ".join(flaky)} failed '
+                            'once, passed alone)' if flaky else ''), 'seconds': round(time.time() - t0, 1)}
+                flaky += failed
             if rc != 0:
-                return {'status': 'KILLED', 'why': ', '.join(failed) or 'ctest failed',
-                        'seconds': round(time.time() - t0, 1)}
+                return {'status': 'SURVIVED', 'why': f'no failure reproduced: {", ".join(flaky)} failed in the suite '
+                        'and passed alone (flaky under load?)', 'seconds': round(time.time() - t0, 1)}
+            if flaky:
+                return {'status': 'SURVIVED', 'why': f'every test passed (once more: {", ".join(flaky)} '
+                        f'failed once and passed when re-run: flaky?)', 'seconds': round(time.time() - t0, 1)}
             return {'status': 'SURVIVED', 'why': 'every test passed', 'seconds': round(time.time() - t0, 1)}
         finally:
             self.restore(m, original)
