@@ -33,7 +33,8 @@ url="udpm://239.255.76.67:$port?ttl=1"
 echo "host A 10.213.77.1 (sensors), host B 10.213.77.2 (filter, logger); LCM $url"
 ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-logger" --dir "$tmp/log" --session-id netns -q & lg=$!
 # and a second logger on host A through liblcm's subscription: the estimates cross the veth to it
-ip netns exec $A env LCM_DEFAULT_URL="$url" "$bin/ht-logger" --io lcm --dir "$tmp/log-lcm" --session-id netns -q & lg2=$!
+# (liblcm's socket takes the URL's recv_buf_size only: seconds of traffic, for a loaded machine)
+ip netns exec $A env LCM_DEFAULT_URL="$url&recv_buf_size=4194304" "$bin/ht-logger" --io lcm --dir "$tmp/log-lcm" --session-id netns -q & lg2=$!
 # the filter reads in 50 ms batches (as it does every 1 ms above 4,000 samples/s): each sensor's estimates of a batch
 # leave as one segmented send, which the veth must deliver as separate datagrams
 ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-filter" --modes robust --batch-above-hz 1 --batch-us 50000 \
