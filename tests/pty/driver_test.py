@@ -96,7 +96,15 @@ try:
         check(all(dev_by_seq.get(m.seq) == (m.device_utime & 0xFFFFFFFF) for m in imus),
               'TRUTH seq k describes the k-th packet (its device time is that of the sample of seq k)')
         rates = [m.measured_rate_hz for _, m in bus.get('DRIVER_STATUS_HAND') if m.state == 2 and m.measured_rate_hz > 0]
-        check(rates and abs(rates[-1] - RATE) / RATE < 0.05, f'measured rate {rates[-1] if rates else 0:.1f} Hz ~ {RATE}')
+        # the rate the sensor was set to: from the device time stamps (the sensor's clock), exact; the
+        # driver's measured_rate_hz counts samples per status period on the host clock, so under load
+        # (the driver kept off the CPU, then catching up) one period can read 68 Hz at 200: the median
+        dev = sorted(m.device_utime for m in imus)
+        dev_rate = (len(dev) - 1) / ((dev[-1] - dev[0]) * 1e-6) if len(dev) > 1 and dev[-1] > dev[0] else 0
+        check(abs(dev_rate - RATE) / RATE < 0.02, f'streaming rate from the device time stamps {dev_rate:.1f} Hz ~ {RATE}')
+        med = sorted(rates)[len(rates) // 2] if rates else 0
+        check(rates and abs(med - RATE) / RATE < 0.25, f'the driver\'s measured rate, median of {len(rates)} status periods, '
+              f'{med:.1f} Hz ~ {RATE} (last {rates[-1] if rates else 0:.1f})')
         st = status_last(bus)
         check(st.state == driver_status_t.STATE_STOPPED, 'last status: STOPPED')
         check(st.serial_number == 0x12345678 and st.firmware == '25Apr2016A00', 'serial and firmware read')
