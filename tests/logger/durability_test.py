@@ -287,7 +287,9 @@ elif case == 'counters':
     skipped = eval(out)['skipped_seqs']
     time.sleep(0.2)
     p.stop()
-    st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 2000, 5)
+    # the settled status: all received and none still buffered (a status sent while the writer still
+    # held 87 events read '1913 written' with all 2,000 in the log under the stress load)
+    st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 2000 and m.n_buffered == 0, 5)
     seqs = logged_seqs(d, sid)[0]
     check(st is not None and st.n_seq_gaps == skipped == 19 and st.n_written == len(seqs) == 2000,
           f'{skipped} seqs skipped by the publisher: n_seq_gaps {st.n_seq_gaps if st else None}, '
