@@ -22,8 +22,14 @@ passed=0
 t0=$SECONDS
 for ((i = 1; i <= n; i++)); do
   t=$SECONDS
-  if "$root/ht" test >"$logdir/run-$i.log" 2>&1; then
+  "$root/ht" test >"$logdir/run-$i.log" 2>&1
+  rc=$?
+  if [ $rc = 0 ]; then
     passed=$((passed + 1)); res=PASS
+  elif [ $rc -ge 128 ]; then # the run was killed (a signal), not failed: the count would be false
+    echo "run $i/$n: killed (exit $rc) after $((SECONDS - t)) s; stopping  $logdir/run-$i.log"
+    echo "$passed of $((i - 1)) passed in $((SECONDS - t0)) s (stopped at run $i of $n)"
+    exit 1
   else
     res=FAIL
   fi
