@@ -10,21 +10,13 @@ ht-sim-log: non-finite or out-of-range numbers exit 2 with a message and write n
 """
 import os, re, struct, subprocess, sys, tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'pty'))
+from harness import check, fail  # noqa: E402
+
 bindir = sys.argv[1]
 src = sys.argv[2] if len(sys.argv) > 2 else None
 tmp = tempfile.mkdtemp(prefix='ht-badinput-')
 offline, simlog = os.path.join(bindir, 'ht-filter-offline'), os.path.join(bindir, 'ht-sim-log')
-
-
-def fail(msg):
-    print(f'FAIL: {msg}')
-    sys.exit(1)
-
-
-def check(cond, msg):
-    if not cond:
-        fail(msg)
-    print(f'ok: {msg}')
 
 
 def p(name):

@@ -16,6 +16,9 @@ once shuffled freely (one channel's events out of order too). Then:
 """
 import os, re, subprocess, sys, tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'pty'))
+from harness import check, fail  # noqa: E402
+
 import lcm
 from ht import imu_t, orient_t
 
@@ -25,17 +28,6 @@ tmp = tempfile.mkdtemp(prefix='ht-reorder-')
 py = sys.executable
 MODES = ['robust', 'gmv']
 SECONDS, RATE = 12, 100
-
-
-def fail(msg):
-    print(f'FAIL: {msg}')
-    sys.exit(1)
-
-
-def check(cond, msg):
-    if not cond:
-        fail(msg)
-    print(f'ok: {msg}')
 
 
 def run(args, **kw):
