@@ -8,6 +8,7 @@
 #include "ht_filter.h"
 #include "ht_quat.h"
 #include "ht_sim.h"
+#include "ht_test_sim.h"
 
 #define qangle ht_qangle
 
@@ -20,18 +21,6 @@ static ht_filter *make(ht_filter_mode mode)
     ht_filter *f = ht_filter_create(&p, &err, msg, sizeof msg);
     assert_non_null(f);
     return f;
-}
-
-static void sim_to_sample(const struct ht_sim_sample *s, ht_filter_sample *o)
-{
-    memset(o, 0, sizeof *o);
-    o->t_us = s->t_us;
-    memcpy(o->gyro_rad_s, s->gyro_rad_s, sizeof o->gyro_rad_s);
-    memcpy(o->accel_m_s2, s->accel_m_s2, sizeof o->accel_m_s2);
-    memcpy(o->mag_ut, s->mag_ut, sizeof o->mag_ut);
-    o->has_mag = 1;
-    o->has_confidence = 1;
-    o->confidence = s->confidence;
 }
 
 static void test_params_validation(void **st)
@@ -127,7 +116,7 @@ static void test_hostile_sample_leaves_state(void **st)
             struct ht_sim_sample ss;
             ht_sim_next(&sim, &ss);
             ht_filter_sample s;
-            sim_to_sample(&ss, &s);
+            ht_test_sim_to_sample(&ss, &s);
             if (i % 50 == 7) {
                 ht_filter_sample bad = s;
                 bad.gyro_rad_s[i % 3] = (i % 100 == 7) ? NAN : INFINITY;
@@ -285,7 +274,7 @@ static void test_split_run_bit_identical(void **st)
             struct ht_sim_sample ss;
             ht_sim_next(&sim, &ss);
             ht_filter_sample s;
-            sim_to_sample(&ss, &s);
+            ht_test_sim_to_sample(&ss, &s);
             if (i == 3000) {
                 assert_int_equal(ht_filter_get_state(first, blob, n), HT_FILTER_OK);
                 assert_int_equal(ht_filter_set_state(second, blob, n), HT_FILTER_OK);
@@ -321,7 +310,7 @@ static double run_sim_rmse_deg(ht_filter_mode mode, int disturbance)
         struct ht_sim_sample ss;
         ht_sim_next(&sim, &ss);
         ht_filter_sample s;
-        sim_to_sample(&ss, &s);
+        ht_test_sim_to_sample(&ss, &s);
         ht_filter_step(f, &s, &o, NULL);
         if (i > 100) {
             double e = qangle(o.q_wxyz, ss.q_true_wxyz) * 57.29577951308232;
@@ -439,7 +428,7 @@ static void test_golden_outputs(void **st)
             struct ht_sim_sample ss;
             ht_sim_next(&sim, &ss);
             ht_filter_sample s;
-            sim_to_sample(&ss, &s);
+            ht_test_sim_to_sample(&ss, &s);
             ht_filter_step(f, &s, &o, NULL);
             if (i % GOLDEN_EVERY != 0)
                 continue;

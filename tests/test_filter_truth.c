@@ -23,6 +23,7 @@
 #include "ht_filter.h"
 #include "ht_quat.h"
 #include "ht_sim.h"
+#include "ht_test_sim.h"
 
 #define DEG 57.29577951308232
 
@@ -33,18 +34,6 @@ static ht_filter *make(ht_filter_mode mode)
     ht_filter *f = ht_filter_create(&p, NULL, NULL, 0);
     assert_non_null(f);
     return f;
-}
-
-static void to_sample(const struct ht_sim_sample *s, ht_filter_sample *o)
-{
-    memset(o, 0, sizeof *o);
-    o->t_us = s->t_us;
-    memcpy(o->gyro_rad_s, s->gyro_rad_s, sizeof o->gyro_rad_s);
-    memcpy(o->accel_m_s2, s->accel_m_s2, sizeof o->accel_m_s2);
-    memcpy(o->mag_ut, s->mag_ut, sizeof o->mag_ut);
-    o->has_mag = 1;
-    o->has_confidence = 1;
-    o->confidence = s->confidence;
 }
 
 /* Tilt error: angle between the true and the estimated vertical (sensor frame). */
@@ -81,7 +70,7 @@ static struct score run(int mode, const struct ht_sim_params *sp, int n)
         if (f) {
             ht_filter_sample s;
             ht_filter_output o;
-            to_sample(&ss, &s);
+            ht_test_sim_to_sample(&ss, &s);
             ht_filter_step(f, &s, &o, NULL);
             memcpy(q, o.q_wxyz, sizeof q);
         } else if (i > 0) {
