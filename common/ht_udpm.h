@@ -142,6 +142,11 @@ struct ht_udpm_rx;
 typedef void (*ht_udpm_handler)(const char *channel, const uint8_t *data, uint32_t len, int64_t recv_utime,
                                 void *user);
 
+/* The receive buffer the filter and the logger ask for when the URL names none: seconds of samples at
+ * the glove's rates (~4,000 datagrams), so that a process kept off the CPU by a loaded machine loses
+ * nothing (the system's 208 KiB overflowed under a loaded suite). */
+#define HT_UDPM_PROCESS_RECV_BUF (4 << 20)
+
 struct ht_udpm_rx_opts {
     uint32_t max_datagram; /* receive slot, bytes: 4096 (default) .. 65536 */
     int reassemble;        /* put LC03 fragments together (else counted as fragments) */

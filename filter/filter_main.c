@@ -278,10 +278,8 @@ int main(int argc, char **argv)
         }
         if (!(node = ht_filter_node_create(&cfg, lcm_out, tx)))
             goto out;
-        /* a receive buffer of seconds of samples (4 MiB, capped by net.core.rmem_max; a URL's
-         * recv_buf_size wins): a filter kept off the CPU must not lose its input (the default
-         * 208 KiB overflowed under a loaded suite: seq gaps in every estimate stream) */
-        const struct ht_udpm_rx_opts ro = {.default_recv_buf = 4 << 20};
+        /* capped by net.core.rmem_max; a URL's recv_buf_size wins */
+        const struct ht_udpm_rx_opts ro = {.default_recv_buf = HT_UDPM_PROCESS_RECV_BUF};
         e = ht_udpm_rx_open_opts(&rx, in_u, HT_FILTER_NODE_CHANNELS, &ro, on_datagram, node, msg, sizeof msg);
         if (e != HT_UDPM_OK) {
             HT_ERROR("samples from %s: %s", in_u, msg);

@@ -145,11 +145,8 @@ ht_udpm_err ht_rxq_start(struct ht_rxq **out, const struct ht_rxq_cfg *cfg, char
         free(q);
         return HT_UDPM_ERR_ARG;
     }
-    /* a receive buffer of seconds at the glove's rates (4 MiB: ~4,000 datagrams of any size): a logger
-     * kept off the CPU by a loaded machine must not lose what it was sent (the default 208 KiB lost
-     * 6 of 2,000 events at 1 kHz under the suite's load) */
     const struct ht_udpm_rx_opts o = {.max_datagram = 65536, .reassemble = 1, .timestamps = 1,
-                                      .default_recv_buf = 4 << 20};
+                                      .default_recv_buf = HT_UDPM_PROCESS_RECV_BUF};
     ht_udpm_err e = ht_udpm_rx_open_opts(&q->rx, cfg->url, cfg->channels, &o, push, q, msg, msglen);
     if (e != HT_UDPM_OK) {
         free(q->ring);
