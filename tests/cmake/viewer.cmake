@@ -15,5 +15,5 @@ add_executable(udpm_rx_probe ${PROJECT_SOURCE_DIR}/tests/udpm_rx_probe.c)
 target_link_libraries(udpm_rx_probe PRIVATE ht_common ht_warnings)
 add_test(NAME udpm_ttl0_local_only_netns COMMAND ${PROJECT_SOURCE_DIR}/tests/viewer/udpm_local_only_netns_test.sh
          $<TARGET_FILE:udpm_rx_probe> ${PROJECT_SOURCE_DIR}/.venv/bin/python 8005)
-set_tests_properties(udpm_ttl0_local_only_netns PROPERTIES LABELS "lcm;e2e" TIMEOUT 60 SKIP_REGULAR_EXPRESSION "SKIP:"
+set_tests_properties(udpm_ttl0_local_only_netns PROPERTIES LABELS "lcm;e2e" TIMEOUT 60 SKIP_RETURN_CODE 77
                      ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")

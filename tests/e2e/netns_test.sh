@@ -7,28 +7,7 @@
 # Needs root (ip netns); prints SKIP and exits 77 (ctest: skipped) otherwise.
 set -u
 bin=$1; pybin=$2; port=${3:-7871}
-if [ "$(id -u)" != 0 ] || ! ip netns add ht-probe-$$ 2>/dev/null; then
-  echo "SKIP: netns test needs root and 'ip netns' (not available here)"; exit 77
-fi
-ip netns del ht-probe-$$
-A=ht-a-$$; B=ht-b-$$
-tmp=$(mktemp -d)
-cleanup() {
-  ip netns pids $A 2>/dev/null | xargs -r kill 2>/dev/null
-  ip netns pids $B 2>/dev/null | xargs -r kill 2>/dev/null
-  sleep 0.3
-  ip netns del $A 2>/dev/null; ip netns del $B 2>/dev/null
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-ip netns add $A && ip netns add $B || fail "cannot create namespaces"
-ip link add ht-va-$$ type veth peer name ht-vb-$$ || fail "cannot create the veth pair"
-ip link set ht-va-$$ netns $A; ip link set ht-vb-$$ netns $B
-ip -n $A addr add 10.213.77.1/24 dev ht-va-$$; ip -n $B addr add 10.213.77.2/24 dev ht-vb-$$
-for ns in $A $B; do ip -n $ns link set lo up; done
-ip -n $A link set ht-va-$$ up multicast on; ip -n $B link set ht-vb-$$ up multicast on
-ip -n $A route add 224.0.0.0/4 dev ht-va-$$; ip -n $B route add 224.0.0.0/4 dev ht-vb-$$
+. "$(dirname "$0")/../two_hosts.sh" ht- 10.213.77
 url="udpm://239.255.76.67:$port?ttl=1"
 echo "host A 10.213.77.1 (sensors), host B 10.213.77.2 (filter, logger); LCM $url"
 ip netns exec $B env LCM_DEFAULT_URL="$url" "$bin/ht-logger" --dir "$tmp/log" --session-id netns -q & lg=$!

@@ -4,31 +4,10 @@
 # On host A a ttl=0 receiver of the batched transport (ht_udpm) must not take
 # B's datagrams (counted as foreign) but must take A's own (sent with ttl=0 by
 # liblcm through the multicast route on the veth); a ttl=1 receiver takes both.
-# Needs root (ip netns); prints SKIP and exits 0 otherwise.
+# Needs root (ip netns); prints SKIP and exits 77 (ctest: skipped) otherwise.
 set -u
 probe=$1; pybin=$2; port=$3
-if [ "$(id -u)" != 0 ] || ! ip netns add ht-probe-$$ 2>/dev/null; then
-  echo "SKIP: netns test needs root and 'ip netns' (not available here)"; exit 0
-fi
-ip netns del ht-probe-$$
-A=ht-la-$$; B=ht-lb-$$
-tmp=$(mktemp -d)
-cleanup() {
-  ip netns pids $A 2>/dev/null | xargs -r kill 2>/dev/null
-  ip netns pids $B 2>/dev/null | xargs -r kill 2>/dev/null
-  sleep 0.2
-  ip netns del $A 2>/dev/null; ip netns del $B 2>/dev/null
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-ip netns add $A && ip netns add $B || fail "cannot create namespaces"
-ip link add ht-la-$$ type veth peer name ht-lb-$$ || fail "cannot create the veth pair"
-ip link set ht-la-$$ netns $A; ip link set ht-lb-$$ netns $B
-ip -n $A addr add 10.213.78.1/24 dev ht-la-$$; ip -n $B addr add 10.213.78.2/24 dev ht-lb-$$
-for ns in $A $B; do ip -n $ns link set lo up; done
-ip -n $A link set ht-la-$$ up multicast on; ip -n $B link set ht-lb-$$ up multicast on
-ip -n $A route add 224.0.0.0/4 dev ht-la-$$; ip -n $B route add 224.0.0.0/4 dev ht-lb-$$
+. "$(dirname "$0")/../two_hosts.sh" ht-l 10.213.78
 g=239.255.76.67
 ip netns exec $A "$probe" "udpm://$g:$port?ttl=0" 4 "$tmp/r0" > "$tmp/p0.json" & p0=$!
 ip netns exec $A "$probe" "udpm://$g:$port?ttl=1" 4 "$tmp/r1" > "$tmp/p1.json" & p1=$!
