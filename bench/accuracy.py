@@ -589,6 +589,15 @@ def plot(curves, path, title, keys):
     plt.close(fig)
 
 
+def write_report(out, name, md, report):
+    """OUT/NAME.md (the tables) and OUT/NAME.json (every figure), and the tables on stdout."""
+    text = '\n'.join(md)
+    open(os.path.join(out, name + '.md'), 'w').write(text + '\n')
+    json.dump(report, open(os.path.join(out, name + '.json'), 'w'), indent=1)
+    print()
+    print(text)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--data', default=os.path.join(root, '..', 'shared', 'data'))
@@ -713,11 +722,7 @@ def main():
             md.append(f'**{ds}: handtrack flagged samples rejected / dt faults:** ' +
                       ', '.join(f"{m} {f['sample_rejected']} / {f['dt_fault']}" for m, f in bad.items()) + '\n')
     md.append(f'({elapsed:.0f} s, {a.jobs} worker processes; regenerate: `./ht bench accuracy`)')
-    text = '\n'.join(md)
-    open(os.path.join(a.out, 'accuracy.md'), 'w').write(text + '\n')
-    json.dump(report, open(os.path.join(a.out, 'accuracy.json'), 'w'), indent=1)
-    print()
-    print(text)
+    write_report(a.out, 'accuracy', md, report)
     bad, skipped = False, []
     for c in a.check:
         ds, mode, mx = c.split(':')
@@ -798,11 +803,7 @@ def main_cv(a, mode, commons, want, lim, cfg):
             done[ds]['lodo'] = {'chosen': ch, 'mean': mean_of(ds, ch)}
             md.append(f"| {ds} | {ch} | {mean_of(ds, ch):.2f} | {done[ds]['defaults_mean']:.2f} | {done[ds]['in_sample_mean']:.2f} |")
     md.append(f'\n({time.time() - t0:.0f} s, {a.jobs} worker processes)')
-    text = '\n'.join(md)
-    open(os.path.join(a.out, 'accuracy_cv.md'), 'w').write(text + '\n')
-    json.dump(report, open(os.path.join(a.out, 'accuracy_cv.json'), 'w'), indent=1)
-    print()
-    print(text)
+    write_report(a.out, 'accuracy_cv', md, report)
 
 
 if __name__ == '__main__':
