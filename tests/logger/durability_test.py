@@ -272,9 +272,13 @@ elif case == 'rotate':
         if opt == '--rotate-mb':
             big = [f for f in files if os.path.getsize(f) > 0.05 * 1048576]
             check(not big, 'no file beyond the size')
-        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 3000, 5)
-        check(st is not None and st.n_written == 3000 and st.file_index == len(files) - 1 and rc == 0,
-              f'LOGGER_STATUS: 3000 written, file_index {st.file_index if st else None}; exit {rc}')
+        # --rotate-s keeps rotating after the last event, so an earlier 1 Hz status may name an earlier
+        # file; the one published at the end (ht_logger_finish) must name the last file.
+        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 3000
+                         and m.file_index == len(files) - 1, 5)
+        check(st is not None and st.n_written == 3000 and rc == 0,
+              f'LOGGER_STATUS at the end: 3000 written, file_index {len(files) - 1} (the last file); exit {rc}'
+              + ('' if st else f'; last status seen: {last_status(bus)}'))
     check_invariant(bus)
     bus.close()
 
