@@ -73,7 +73,7 @@ try {
   await page.screenshot({ path: shot });
   console.log('ok: screenshot ' + shot);
 } catch (e) {
-  fail(String(e));
+  fail(String(e) + (e.cause ? ` (cause: ${e.cause})` : ''));
 } finally {
   await browser.close();
 }

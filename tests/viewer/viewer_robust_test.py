@@ -244,6 +244,21 @@ def case_origin():
                 return r.status
             finally:
                 c.close()
+        # a keep-alive client (one HTTPConnection, as Node's fetch and browsers pool them) gets every
+        # answer: the server closes after each response and must say so (without "Connection: close"
+        # every second request on the connection failed: RemoteDisconnected; "fetch failed" in browser_viewer)
+        c = http.client.HTTPConnection('127.0.0.1', http_port, timeout=10)
+        answers = []
+        for _ in range(4):
+            try:
+                c.request('GET', '/state')
+                r = c.getresponse()
+                r.read()
+                answers.append(r.status)
+            except Exception as e:  # noqa: BLE001 - what the client met is the result
+                answers.append(type(e).__name__)
+        c.close()
+        check(answers == [200] * 4, f'4 requests on one keep-alive connection all answered: {answers}')
         got = {p: http_status(p) for p in ('/', '/../viewer.py', '/static/../../viewer.py', '/../../../../../../etc/passwd')}
         check(got['/'] == 200 and all(s == 404 for p, s in got.items() if p != '/'),
               f'the page is served, no file outside the static folder is: {got}')

@@ -381,10 +381,17 @@ async def serve(state, host, port, access):
     import collections
     sent = collections.deque(maxlen=300)  # (t, {sensor: q}) of the states sent, ~10 s: GET /sent (the tests)
 
+    def response(status, reason, ctype, body, *extra):
+        # websockets closes the connection after an HTTP response (it is no HTTP/1.1 server): say so, or a
+        # keep-alive client (Node's fetch, a browser) sends its next request on a connection the server is
+        # closing and gets a reset ("fetch failed": browser_viewer, seen under load)
+        return Response(status, reason, Headers([('Content-Type', ctype), ('Content-Length', str(len(body))),
+                                                 ('Connection', 'close'), *extra]), body)
+
     def refuse(why):
         access.refused += 1
         print(f'ht-viewer: refused a request: {why}', file=sys.stderr, flush=True)
-        return Response(403, 'Forbidden', Headers([('Content-Type', 'text/plain')]), (why + '\n').encode())
+        return response(403, 'Forbidden', 'text/plain', (why + '\n').encode())
 
     def http(connection, request):
         path = request.path.split('?')[0]
@@ -409,13 +416,12 @@ async def serve(state, host, port, access):
             base = THREE_DIR if path.startswith('/three.') else STATIC  # three.js from the local npm install
             f = os.path.normpath(os.path.join(base, path.lstrip('/')))
             if not f.startswith(base + os.sep) or not os.path.isfile(f):
-                return Response(404, 'Not Found', Headers([('Content-Type', 'text/plain')]), b'not found\n')
+                return response(404, 'Not Found', 'text/plain', b'not found\n')
             body = open(f, 'rb').read()
             ctype = mimetypes.guess_type(f)[0] or 'application/octet-stream'
             if f.endswith('.js'):
                 ctype = 'text/javascript'
-        return Response(200, 'OK', Headers([('Content-Type', ctype), ('Content-Length', str(len(body))),
-                                            ('Cache-Control', 'no-store')]), body)
+        return response(200, 'OK', ctype, body, ('Cache-Control', 'no-store'))
 
     # flow control: a client has at most one state in flight; the page answers each with "ack" and gets
     # the newest state then, so a slow page (a busy machine) skips states instead of queueing them and
