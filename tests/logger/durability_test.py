@@ -274,7 +274,7 @@ elif case == 'rotate':
             check(not big, 'no file beyond the size')
         # --rotate-s keeps rotating after the last event, so an earlier 1 Hz status may name an earlier
         # file; the one published at the end (ht_logger_finish) must name the last file.
-        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 3000
+        st = wait_status(bus, lambda m: m.session_id == sid and m.n_received == 3000 and m.n_buffered == 0
                          and m.file_index == len(files) - 1, 5)
         check(st is not None and st.n_written == 3000 and rc == 0,
               f'LOGGER_STATUS at the end: 3000 written, file_index {len(files) - 1} (the last file); exit {rc}'
