@@ -169,7 +169,10 @@ try:
                                 d['ss_qw'], -d['ss_qx'], -d['ss_qy'], d['ss_qz'], d['stillness']])
         emu = emulator('--source', f'fiumargdb:{data}')
         drv = driver()
-        time.sleep(3.0)
+        # 3 s of the recording (a fixed sleep gave fewer under load: the driver's start takes longer then)
+        end = time.monotonic() + 60
+        while len(bus.get('IMU_HAND')) < 360 and time.monotonic() < end and drv.p.poll() is None:
+            time.sleep(0.05)
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
         imus = [m for _, m in bus.get('IMU_HAND')]
