@@ -102,6 +102,19 @@ def feed_good(sensor, first, n):
         send('IMU_' + sensor, imu(sensor, i))
 
 
+def wait_filter_up(bus, sensor, first_seq, timeout=30):
+    """Feeds samples of sensor (seq first_seq, first_seq + 1, ...) until the filter answers one: it is
+    subscribed then (a fixed sleep was not enough on a loaded machine: what it sent before was lost)."""
+    end = time.monotonic() + timeout
+    seq = first_seq
+    while time.monotonic() < end:
+        feed_good(sensor, seq, 1)
+        seq += 1
+        if bus.wait_for('ORIENT_' + sensor, lambda o: o.seq >= first_seq, 0.2):
+            return True
+    fail(f'ht-filter did not answer IMU_{sensor} within {timeout} s')
+
+
 if case.startswith('filter-'):
     io = case.split('-')[1]
     bus = Bus(url, {'ORIENT_HAND': orient_t})
@@ -134,7 +147,10 @@ elif case.startswith('logger-'):
     p = Proc([os.path.join(BIN, 'ht-logger'), '--dir', d, '--session-id', 's', '--io', io, '--lcm-url', url],
              env=env, name='ht-logger')
     log = os.path.join(d, 's.lcm')
-    time.sleep(1.0)
+    end = time.monotonic() + 30  # the logger subscribes, then creates its file: then it is listening
+    while not os.path.exists(log) and time.monotonic() < end and p.p.poll() is None:
+        time.sleep(0.02)
+    check(os.path.exists(log), 'ht-logger started (its file exists)')
     sent = []
     bad = hostile_imu()
     for name, payload in bad:
@@ -212,15 +228,16 @@ elif case in ('table-flood', 'table-expire'):
     args = [os.path.join(BIN, 'ht-filter'), '--lcm-url', url, '-v']
     args += ['--sensor', 'HAND', '--expire-s', '600'] if case == 'table-flood' else ['--expire-s', '3']
     p = Proc(args, env=env, name='ht-filter')
-    time.sleep(1.0)
+    # subscribed? (probe seqs far above the ones checked below, so that no check is met by a probe)
+    wait_filter_up(bus, 'HAND' if case == 'table-flood' else 'BACK00', 1000)
     long_name = 'L' * 70
     if case == 'table-flood':
         for i in range(64):
             send('IMU_L', imu(long_name, i))
         for i in range(70):
             send(f'IMU_F{i:02d}', imu(f'F{i:02d}', 0))
-        feed_good('HAND', 0, 20)
-        check(wait_orient(bus, 'HAND', 19, 20) is not None, 'HAND still filtered after 70 other names and 64 long-name samples')
+        feed_good('HAND', 2000, 20)
+        check(wait_orient(bus, 'HAND', 2019, 20) is not None, 'HAND still filtered after 70 other names and 64 long-name samples')
         out = stop_output(p)
         check(counter(out, r'(\d+) with a refused name', 'refused name') == 64, 'the 64 long-name samples refused, none truncated')
         check(out.count('longer than 63 characters') == 1, 'the long name warned about once')
