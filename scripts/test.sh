@@ -7,7 +7,9 @@ set -euo pipefail
 . "$(dirname "$0")/common.sh"
 ht_check_args "$0" test "" -- "$@"
 [ $# -eq 0 ] || { echo "test: error: no arguments expected, got '$1'" >&2; exit 2; }
-bash "$root/scripts/deps.sh" --with-browser
+# every tier runs: the browser test (chromium), ./ht spy under Xvfb and ./ht fuzz (clang) are not
+# skipped on a machine where this ran (issue 18: no skip in a normal ./ht test)
+bash "$root/scripts/deps.sh" --with-browser --with-gui --with-fuzz
 ht_build release
 ht_build asan
 
