@@ -525,6 +525,278 @@ static void test_check_stream_reasons(void **st)
     assert_int_equal(c.rejected[HT_YOST_REJ_TIME_AHEAD], 3);
 }
 
+/* Yost's API reads a failure reply like any other: any non-zero status byte is a failure, and the
+ * data that follows is the length the header gives (threespace 2.0.2.3 _readDataWiredProHeader). */
+static void test_framer_failure_replies(void **st)
+{
+    (void)st;
+    struct ht_yost_framer f;
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, -1);
+    uint8_t b[64];
+    size_t n;
+    /* status 0x02 (failure, above 1), no data; a failure with 3 data bytes (F9 ED 00 = sum 0xE6, and
+     * bytes that would parse as a header start); then the serial number reply */
+    hex("02 00 00 00 10 8F 00 00 | 01 00 00 00 20 74 E6 03 F9 ED 00 | 00 00 00 00 30 ED 0A 04 00 00 00 0A", b, &n);
+    ht_yost_framer_feed(&f, b, n);
+    struct ht_yost_frame fr;
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.status, 2);
+    assert_int_equal(fr.h.echo, 0x8F);
+    assert_int_equal(fr.len, 0);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.status, 1);
+    assert_int_equal(fr.h.echo, 0x74);
+    assert_int_equal(fr.len, 3); /* the length given, read (and checksummed) */
+    assert_memory_equal(fr.data, "\xF9\xED\x00", 3);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1); /* the failure's data was not taken for a frame */
+    assert_int_equal(fr.h.status, 0);
+    assert_int_equal(fr.h.echo, 0xED);
+    assert_int_equal(ht_yost_be_u32(fr.data), 10u);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+    assert_true(f.frames == 3 && f.resyncs == 0 && f.bytes_dropped == 0);
+    /* a failure whose data fails the checksum is no frame */
+    ht_yost_framer_reset(&f);
+    hex("01 00 00 00 20 74 E5 03 F9 ED 00", b, &n);
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+    assert_true(f.checksum_errors == 1);
+}
+
+/* Repeats: a stream faster than the sensor's filter carries the last sample again (same time stamp,
+ * same values). Not a fault: counted apart, and only a bit-identical sample at the same time is one. */
+static void test_check_repeat(void **st)
+{
+    (void)st;
+    struct ht_yost_check c;
+    memset(&c, 0, sizeof c);
+    ht_yost_check_init(&c, 500.0);
+    struct ht_yost_data d = sample();
+    assert_int_equal(ht_yost_check_repeat(&c, &d, 1000), 0); /* nothing accepted yet */
+    assert_int_equal(ht_yost_check_sample(&c, &d, 1000, 9000), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_repeat(&c, &d, 1000), 1);
+    assert_int_equal(c.repeated, 1);
+    struct ht_yost_data e = d;
+    e.gyro_rad_s[2] = 0.001f; /* same time, other values: no repeat, and a fault */
+    assert_int_equal(ht_yost_check_repeat(&c, &e, 1000), 0);
+    assert_int_equal(ht_yost_check_sample(&c, &e, 1000, 9100), HT_YOST_REJ_TIME_ORDER);
+    assert_int_equal(ht_yost_check_repeat(&c, &d, 1001), 0); /* same values, later: a new sample */
+    /* 500 Hz streamed, 250 Hz filtered: every second packet repeats; none is a fault */
+    ht_yost_check_init(&c, 500.0);
+    memset(c.rejected, 0, sizeof c.rejected);
+    c.repeated = 0;
+    int published = 0;
+    for (int k = 0; k < 400; k++) {
+        int64_t host = 2000000 + 2000 * k;
+        int64_t dev = 4000 * (k / 2); /* the time of the most recent sample */
+        struct ht_yost_data x = d;
+        x.gyro_rad_s[1] = 0.01f * (float)(k / 2);
+        if (ht_yost_check_repeat(&c, &x, dev))
+            continue;
+        assert_int_equal(ht_yost_check_sample(&c, &x, dev, host), HT_YOST_REJ_NONE);
+        published++;
+    }
+    assert_int_equal(published, 200);
+    assert_int_equal(c.repeated, 200);
+    for (int r = 0; r < HT_YOST_REJ_N; r++)
+        assert_int_equal(c.rejected[r], 0);
+}
+
+/* ---- axis directions (0x74 / 0x8F): all 48 configurations ---- */
+
+/* The protocol notes' table (5.2), in words: what each data axis is, per order code. */
+static const char *const k_axis_words[6][3] = {
+    {"right", "up", "forward"}, {"right", "forward", "up"}, {"up", "right", "forward"},
+    {"forward", "right", "up"}, {"up", "forward", "right"}, {"forward", "up", "right"},
+};
+
+static int natural_index(const char *w)
+{
+    return strcmp(w, "right") == 0 ? 0 : strcmp(w, "up") == 0 ? 1 : 2; /* natural X right, Y up, Z forward */
+}
+
+/* A of the byte from the table and the masks (0x20 -X, 0x10 -Y, 0x08 -Z): data = A natural */
+static void axis_matrix_from_words(uint8_t axis, double a[3][3])
+{
+    memset(a, 0, 9 * sizeof a[0][0]);
+    const uint8_t neg[3] = {0x20, 0x10, 0x08};
+    for (int i = 0; i < 3; i++)
+        a[i][natural_index(k_axis_words[axis & 7][i])] = axis & neg[i] ? -1.0 : 1.0;
+}
+
+static void quat_to_matrix(const double q[4] /* x y z w */, double r[3][3])
+{
+    double x = q[0], y = q[1], z = q[2], w = q[3];
+    r[0][0] = 1 - 2 * (y * y + z * z); r[0][1] = 2 * (x * y - z * w);     r[0][2] = 2 * (x * z + y * w);
+    r[1][0] = 2 * (x * y + z * w);     r[1][1] = 1 - 2 * (x * x + z * z); r[1][2] = 2 * (y * z - x * w);
+    r[2][0] = 2 * (x * z - y * w);     r[2][1] = 2 * (y * z + x * w);     r[2][2] = 1 - 2 * (x * x + y * y);
+}
+
+/* the proper rotation's quaternion (x y z w) with w of the given sign (Shepperd: the largest
+ * component from the diagonal, the others from the off-diagonal terms, so small ones stay exact) */
+static void matrix_to_quat(double r[3][3], double wsign, double q[4])
+{
+    double t[4] = {1 + r[0][0] - r[1][1] - r[2][2], 1 - r[0][0] + r[1][1] - r[2][2], 1 - r[0][0] - r[1][1] + r[2][2],
+                   1 + r[0][0] + r[1][1] + r[2][2]}; /* 4x^2, 4y^2, 4z^2, 4w^2 */
+    int k = 0;
+    for (int i = 1; i < 4; i++)
+        if (t[i] > t[k])
+            k = i;
+    double h = 0.5 * sqrt(t[k]), f = 0.25 / h;
+    double x, y, z, w;
+    switch (k) {
+    case 0: x = h; y = (r[0][1] + r[1][0]) * f; z = (r[0][2] + r[2][0]) * f; w = (r[2][1] - r[1][2]) * f; break;
+    case 1: y = h; x = (r[0][1] + r[1][0]) * f; z = (r[1][2] + r[2][1]) * f; w = (r[0][2] - r[2][0]) * f; break;
+    case 2: z = h; x = (r[0][2] + r[2][0]) * f; y = (r[1][2] + r[2][1]) * f; w = (r[1][0] - r[0][1]) * f; break;
+    default: w = h; x = (r[2][1] - r[1][2]) * f; y = (r[0][2] - r[2][0]) * f; z = (r[1][0] - r[0][1]) * f; break;
+    }
+    double s = (w < 0) == (wsign < 0) ? 1.0 : -1.0;
+    q[0] = s * x, q[1] = s * y, q[2] = s * z, q[3] = s * w;
+}
+
+/* m' = A m A^T */
+static void conjugate(double a[3][3], double m[3][3], double out[3][3])
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double v = 0;
+            for (int k = 0; k < 3; k++)
+                for (int l = 0; l < 3; l++)
+                    v += a[i][k] * m[k][l] * a[j][l];
+            out[i][j] = v;
+        }
+}
+
+static double lcg(uint64_t *s)
+{
+    *s = *s * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(*s >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+}
+
+/* What a sensor with axis directions A sends for the physical state n (natural axes), derived from
+ * geometry alone: vectors A v; the rotation (as a matrix, and the rate as its skew matrix) conjugated,
+ * A R A^T: the sensor's formulas, applied in its data axes. */
+static struct ht_yost_data in_data_axes(uint8_t axis, const struct ht_yost_data *n)
+{
+    double a[3][3];
+    axis_matrix_from_words(axis, a);
+    struct ht_yost_data d = *n;
+    for (int i = 0; i < 3; i++) {
+        double acc = 0, mag = 0;
+        for (int k = 0; k < 3; k++) {
+            acc += a[i][k] * n->accel_g[k];
+            mag += a[i][k] * n->mag_gauss[k];
+        }
+        d.accel_g[i] = (float)acc;
+        d.mag_gauss[i] = (float)mag;
+    }
+    const float *w = n->gyro_rad_s;
+    double om[3][3] = {{0, -w[2], w[1]}, {w[2], 0, -w[0]}, {-w[1], w[0], 0}}, omd[3][3];
+    conjugate(a, om, omd);
+    d.gyro_rad_s[0] = (float)omd[2][1];
+    d.gyro_rad_s[1] = (float)omd[0][2];
+    d.gyro_rad_s[2] = (float)omd[1][0];
+    double q[4] = {n->quat_xyzw[0], n->quat_xyzw[1], n->quat_xyzw[2], n->quat_xyzw[3]}, r[3][3], rd[3][3], qd[4];
+    quat_to_matrix(q, r);
+    conjugate(a, r, rd);
+    matrix_to_quat(rd, q[3], qd);
+    for (int j = 0; j < 4; j++)
+        d.quat_xyzw[j] = (float)qd[j];
+    return d;
+}
+
+static void test_axes_all_48(void **st)
+{
+    (void)st;
+    int n_valid = 0;
+    for (int b = 0; b < 256; b++) {
+        int valid = (b & 0xC0) == 0 && (b & 7) <= 5;
+        assert_int_equal(ht_yost_axis_valid((uint8_t)b), valid);
+        n_valid += valid;
+        if (!valid) {
+            struct ht_yost_data x = sample();
+            double g[3], acc[3], m[3], q[4];
+            int am[3][3];
+            assert_int_equal(ht_yost_axis_matrix((uint8_t)b, am), HT_YOST_ERR_ARG);
+            assert_int_equal(ht_yost_axes_to_natural((uint8_t)b, &x), HT_YOST_ERR_ARG);
+            assert_int_equal(ht_yost_to_si_rh_axes((uint8_t)b, &x, g, acc, m, q), HT_YOST_ERR_ARG);
+        }
+    }
+    assert_int_equal(n_valid, 48);
+    /* the protocol notes' examples: 0x01 = X right, Y forward, Z up; 0x13 = X forward, Y left, Z up */
+    struct ht_yost_data up = {0};
+    up.accel_g[1] = 1.0f; /* gravity reaction along natural up */
+    up.mag_gauss[0] = 0.5f; /* along natural right */
+    ht_yost_axes_from_natural(0x01, &up);
+    assert_true(up.accel_g[2] == 1.0f && up.accel_g[0] == 0 && up.accel_g[1] == 0 && up.mag_gauss[0] == 0.5f);
+    up = (struct ht_yost_data){0};
+    up.mag_gauss[0] = 0.5f;
+    ht_yost_axes_from_natural(0x13, &up);
+    assert_true(up.mag_gauss[1] == -0.5f && up.mag_gauss[0] == 0 && up.mag_gauss[2] == 0); /* right = -left */
+
+    uint64_t seed = 99;
+    int distinct_checked = 0;
+    for (int b = 0; b < 64; b++) {
+        uint8_t axis = (uint8_t)b;
+        if (!ht_yost_axis_valid(axis))
+            continue;
+        double aw[3][3];
+        int am[3][3];
+        axis_matrix_from_words(axis, aw);
+        assert_int_equal(ht_yost_axis_matrix(axis, am), HT_YOST_OK);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                assert_true(am[i][j] == (int)aw[i][j]);
+        for (int trial = 0; trial < 50; trial++) {
+            /* a physical state: rates, field, gravity, any orientation (w of either sign) */
+            struct ht_yost_data n = sample();
+            double q[4], qn = 0;
+            for (int j = 0; j < 3; j++) {
+                n.gyro_rad_s[j] = (float)(5.0 * lcg(&seed));
+                n.accel_g[j] = (float)(2.0 * lcg(&seed));
+                n.mag_gauss[j] = (float)(0.6 * lcg(&seed));
+            }
+            for (int j = 0; j < 4; j++) {
+                q[j] = lcg(&seed);
+                qn += q[j] * q[j];
+            }
+            for (int j = 0; j < 4; j++)
+                n.quat_xyzw[j] = (float)(q[j] / sqrt(qn));
+            n.confidence = (float)fabs(lcg(&seed));
+            struct ht_yost_data d = in_data_axes(axis, &n);
+            if (trial == 0 && axis != 0) { /* each configuration changes what the sensor sends */
+                int same = memcmp(&d, &n, sizeof d) == 0;
+                assert_false(same);
+                distinct_checked++;
+            }
+            /* published = the default configuration's for the same motion */
+            double g0[3], a0[3], m0[3], q0[4], g1[3], a1[3], m1[3], q1[4];
+            ht_yost_to_si_rh(&n, g0, a0, m0, q0);
+            assert_int_equal(ht_yost_to_si_rh_axes(axis, &d, g1, a1, m1, q1), HT_YOST_OK);
+            for (int j = 0; j < 3; j++) {
+                assert_true(g1[j] == g0[j]); /* exact: sign changes and permutations only */
+                assert_true(a1[j] == a0[j]);
+                assert_true(m1[j] == m0[j]);
+            }
+            for (int j = 0; j < 4; j++)
+                if (fabs(q1[j] - q0[j]) > 1e-6) {
+                    print_error("axis 0x%02X: quaternion component %d %.9f != %.9f\n", axis, j, q1[j], q0[j]);
+                    fail();
+                }
+            /* the emulator's direction is the exact inverse, and agrees with the geometry */
+            struct ht_yost_data e = n;
+            assert_int_equal(ht_yost_axes_from_natural(axis, &e), HT_YOST_OK);
+            for (int j = 0; j < 3; j++)
+                assert_true(e.accel_g[j] == d.accel_g[j] && e.mag_gauss[j] == d.mag_gauss[j] &&
+                            e.gyro_rad_s[j] == d.gyro_rad_s[j]);
+            for (int j = 0; j < 4; j++)
+                assert_true(fabs((double)e.quat_xyzw[j] - d.quat_xyzw[j]) <= 1e-6);
+            assert_int_equal(ht_yost_axes_to_natural(axis, &e), HT_YOST_OK);
+            assert_memory_equal(&e, &n, sizeof e);
+        }
+    }
+    assert_int_equal(distinct_checked, 47);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -537,6 +809,9 @@ int main(void)
         cmocka_unit_test(test_unwrap_and_plausible),
         cmocka_unit_test(test_check_value_reasons),
         cmocka_unit_test(test_check_stream_reasons),
+        cmocka_unit_test(test_framer_failure_replies),
+        cmocka_unit_test(test_check_repeat),
+        cmocka_unit_test(test_axes_all_48),
     };
     return cmocka_run_group_tests_name("yost_proto", tests, NULL, NULL);
 }

@@ -31,6 +31,8 @@ struct drv {
     int64_t seq;
     int8_t state;
     int64_t serial_number;
+    uint8_t axis;               /* the sensor's axis directions (0x8F): converted in software */
+    int repeat_reported;        /* the first repeated sample of this connection was said on stderr */
     char firmware[16], hardware[40], last_error[1024];
     struct ht_yost_driver_stats st;
     uint64_t fr_checksum0, fr_resync0, fr_dropped0; /* framer counters at the start of this connection */
@@ -88,6 +90,7 @@ static void publish_status(struct drv *d)
     m.n_reconnects = d->st.n_reconnects;
     m.n_stalls = d->st.n_stalls;
     m.n_rejected = d->st.n_rejected;
+    m.n_repeated = d->st.n_repeated;
     m.last_error = d->last_error;
     if (ht_driver_status_t_publish(d->lcm, d->status_chan, &m) != 0)
         HT_WARN("publish %s failed", d->status_chan);
@@ -246,14 +249,17 @@ static ht_yost_err configure(struct drv *d)
     copy_ascii(d->hardware, sizeof d->hardware, r, 32);
     if ((e = txn(d, HT_YOST_CMD_GET_AXIS, NULL, 0, r, 1, 400)) != HT_YOST_OK)
         return e;
-    if (r[0] != 0x00) {
-        /* the conversion assumes natural axes; a committed remap would make every sample wrong */
+    if (!ht_yost_axis_valid(r[0])) {
         snprintf(d->last_error, sizeof d->last_error,
-                 "sensor axis directions are 0x%02X, not the factory 0x00: restore them (3-Space Suite) or "
-                 "the orientation would be wrong", r[0]);
+                 "sensor axis directions 0x%02X (0x8F) are none of the 48 valid configurations: not converted", r[0]);
         HT_ERROR("%s", d->last_error);
         return HT_YOST_ERR_PROTO;
     }
+    /* converted in software, the sensor left as the lab set it up (docs/architecture.md, axis directions) */
+    if (r[0] != d->axis || r[0] != HT_YOST_AXIS_DEFAULT)
+        HT_INFO("%s: sensor axis directions 0x%02X: samples converted from them to the right-handed frame",
+                d->port_path, r[0]);
+    d->axis = r[0];
     ht_yost_slots_driver(&d->slots);
     if ((e = txn(d, HT_YOST_CMD_SET_SLOTS, d->slots.cmd, 8, NULL, 0, 400)) != HT_YOST_OK)
         return e;
@@ -267,6 +273,7 @@ static ht_yost_err configure(struct drv *d)
     if ((e = txn(d, HT_YOST_CMD_START_STREAM, NULL, 0, NULL, 0, 400)) != HT_YOST_OK)
         return e;
     d->framer.expect_stream_len = d->stream_len;
+    d->repeat_reported = 0;
     memset(&d->unwrap, 0, sizeof d->unwrap);
     ht_yost_check_init(&d->check, d->cfg->rate_hz);
     d->last_data_mono = ht_mono_us();
@@ -282,14 +289,28 @@ static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t 
     if (fr->h.echo != 0xFF)
         return; /* start reply */
     struct ht_yost_data y;
-    if (ht_yost_decode_slots(&d->slots, fr->data, fr->len, &y) != HT_YOST_OK) {
-        d->check.rejected[HT_YOST_REJ_DECODE]++;
+    int bad = fr->h.status != 0 ? HT_YOST_REJ_STATUS /* a failure: no data (Yost's API: non-zero = failure) */
+              : ht_yost_decode_slots(&d->slots, fr->data, fr->len, &y) != HT_YOST_OK ? HT_YOST_REJ_DECODE
+                                                                                   : HT_YOST_REJ_NONE;
+    if (bad != HT_YOST_REJ_NONE) {
+        d->check.rejected[bad]++;
         d->st.n_rejected++;
         ht_yost_framer_reject(&d->framer);
         return;
     }
+    ht_yost_axes_to_natural(d->axis, &y); /* validated at configure */
     struct ht_yost_unwrap uw = d->unwrap; /* kept only if the sample is: a corrupted time stamp must not fake a wrap */
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
+    if (ht_yost_check_repeat(&d->check, &y, dev)) {
+        /* the stream outran the sensor's filter: the same sample again, nothing new */
+        d->st.n_repeated++;
+        if (!d->repeat_reported)
+            HT_INFO("%s: packets repeat the last sample (time stamp %lld us, same values): the stream (%.1f Hz) is "
+                    "faster than the sensor's filter; repeats are not published (counted as n_repeated)",
+                    d->port_path, (long long)dev, d->cfg->rate_hz);
+        d->repeat_reported = 1;
+        return;
+    }
     int64_t prev_dev = d->check.prev_dev_us;
     int why = ht_yost_check_sample(&d->check, &y, dev, host_mono);
     if (why != HT_YOST_REJ_NONE) {
@@ -494,6 +515,9 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
     publish_status(d);
     d->rejected_reported = 0;
     report_rejected(d, 1);
+    if (d->st.n_repeated)
+        HT_INFO("%s: %lld packets repeated the last sample (stream faster than the sensor's filter): not published",
+                d->port_path, (long long)d->st.n_repeated);
     int code = rc == 2 ? 2 : 0;
     free(d);
     return code;

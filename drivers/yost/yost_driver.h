@@ -28,7 +28,7 @@ struct ht_yost_driver_cfg {
 };
 
 struct ht_yost_driver_stats {
-    int64_t n_samples, n_checksum_errors, n_resyncs, n_bytes_dropped, n_reconnects, n_stalls, n_rejected;
+    int64_t n_samples, n_checksum_errors, n_resyncs, n_bytes_dropped, n_reconnects, n_stalls, n_rejected, n_repeated;
 };
 
 void ht_yost_driver_cfg_default(struct ht_yost_driver_cfg *c);

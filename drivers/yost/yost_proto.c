@@ -265,7 +265,8 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
 const char *ht_yost_reject_name(int r)
 {
     static const char *const names[HT_YOST_REJ_N] = {"none", "decode", "non-finite", "range", "below resolution", "quaternion norm",
-                                                     "confidence", "jump", "time order", "time ahead"};
+                                                     "confidence", "jump", "time order", "time ahead",
+                                                     "failure status"};
     return r >= 0 && r < HT_YOST_REJ_N ? names[r] : "?";
 }
 
@@ -411,6 +412,96 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
     return HT_YOST_REJ_NONE;
 }
 
+int ht_yost_check_repeat(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us)
+{
+    /* decoded samples are zeroed before they are filled (ht_yost_decode_slots): the whole struct compares */
+    if (!c->have_prev || dev_us != c->prev_dev_us || memcmp(&c->prev, d, sizeof *d) != 0)
+        return 0;
+    c->repeated++;
+    return 1;
+}
+
+/* which natural axis each data axis is, per order code (protocol notes 5.2) */
+static const uint8_t k_axis_order[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {2, 0, 1}, {1, 2, 0}, {2, 1, 0}};
+static const int k_axis_order_det[6] = {1, -1, -1, 1, 1, -1};
+
+int ht_yost_axis_valid(uint8_t axis)
+{
+    return (axis & 0xC0) == 0 && (axis & 0x07) <= 5;
+}
+
+/* order, signs and det(A) of a valid byte */
+static void axis_parts(uint8_t axis, const uint8_t **order, int sign[3], int *det)
+{
+    *order = k_axis_order[axis & 0x07];
+    sign[0] = axis & 0x20 ? -1 : 1;
+    sign[1] = axis & 0x10 ? -1 : 1;
+    sign[2] = axis & 0x08 ? -1 : 1;
+    *det = k_axis_order_det[axis & 0x07] * sign[0] * sign[1] * sign[2];
+}
+
+ht_yost_err ht_yost_axis_matrix(uint8_t axis, int a[3][3])
+{
+    if (!a || !ht_yost_axis_valid(axis))
+        return HT_YOST_ERR_ARG;
+    const uint8_t *order;
+    int sign[3], det;
+    axis_parts(axis, &order, sign, &det);
+    memset(a, 0, 9 * sizeof a[0][0]);
+    for (int i = 0; i < 3; i++)
+        a[i][order[i]] = sign[i];
+    return HT_YOST_OK;
+}
+
+/* v (3 floats) data <-> natural; s: extra sign (det(A) for pseudo-vectors) */
+static void remap3(float v[3], const uint8_t *order, const int sign[3], int s, int to_natural)
+{
+    float in[3] = {v[0], v[1], v[2]};
+    for (int i = 0; i < 3; i++) {
+        if (to_natural)
+            v[order[i]] = sign[i] * s < 0 ? -in[i] : in[i];
+        else
+            v[i] = sign[i] * s < 0 ? -in[order[i]] : in[order[i]];
+    }
+}
+
+static ht_yost_err axes_convert(uint8_t axis, struct ht_yost_data *d, int to_natural)
+{
+    if (!d || !ht_yost_axis_valid(axis))
+        return HT_YOST_ERR_ARG;
+    const uint8_t *order;
+    int sign[3], det;
+    axis_parts(axis, &order, sign, &det);
+    remap3(d->accel_g, order, sign, 1, to_natural);
+    remap3(d->mag_gauss, order, sign, 1, to_natural);
+    remap3(d->gyro_rad_s, order, sign, det, to_natural);
+    remap3(d->quat_xyzw, order, sign, det, to_natural); /* x, y, z; w (index 3) untouched */
+    return HT_YOST_OK;
+}
+
+ht_yost_err ht_yost_axes_to_natural(uint8_t axis, struct ht_yost_data *d)
+{
+    return axes_convert(axis, d, 1);
+}
+
+ht_yost_err ht_yost_axes_from_natural(uint8_t axis, struct ht_yost_data *d)
+{
+    return axes_convert(axis, d, 0);
+}
+
+ht_yost_err ht_yost_to_si_rh_axes(uint8_t axis, const struct ht_yost_data *d, double g[3], double a[3], double m[3],
+                                  double q[4])
+{
+    if (!d)
+        return HT_YOST_ERR_ARG;
+    struct ht_yost_data n = *d;
+    ht_yost_err e = ht_yost_axes_to_natural(axis, &n);
+    if (e != HT_YOST_OK)
+        return e;
+    ht_yost_to_si_rh(&n, g, a, m, q);
+    return HT_YOST_OK;
+}
+
 void ht_yost_to_si_rh(const struct ht_yost_data *d, double g[3], double a[3], double m[3], double q[4])
 {
     const double G = 9.80665;
@@ -507,11 +598,10 @@ int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out)
     while (f->n >= f->hdr) {
         struct ht_yost_header h;
         ht_yost_header_decode(f->bits, f->buf, f->n, &h);
-        /* cheap structural checks first: success byte 0 or 1, stream length */
-        if (h.status > 1 || (h.echo == 0xFF && f->expect_stream_len >= 0 && h.length != f->expect_stream_len) ||
-            (h.status != 0 && h.length != 0)) {
-            if (h.echo == 0xFF && f->expect_stream_len >= 0 && h.length != f->expect_stream_len)
-                f->length_errors++;
+        /* cheap structural check first: the stream length. Any status byte and any length are
+         * framed as Yost's API reads them (non-zero = failure, then the length given) */
+        if (h.echo == 0xFF && f->expect_stream_len >= 0 && h.length != f->expect_stream_len) {
+            f->length_errors++;
             slide(f);
             continue;
         }

@@ -49,6 +49,7 @@ enum {
     HT_YOST_CMD_GET_BATCH = 0x54,
     HT_YOST_CMD_START_STREAM = 0x55,
     HT_YOST_CMD_STOP_STREAM = 0x56,
+    HT_YOST_CMD_SET_AXIS = 0x74,
     HT_YOST_CMD_GET_AXIS = 0x8F,
     HT_YOST_CMD_SET_HEADER = 0xDD,
     HT_YOST_CMD_GET_HEADER = 0xDE,
@@ -177,6 +178,7 @@ enum ht_yost_reject {
     HT_YOST_REJ_JUMP,
     HT_YOST_REJ_TIME_ORDER,
     HT_YOST_REJ_TIME_AHEAD,
+    HT_YOST_REJ_STATUS,     /* (the driver's: a streamed packet with a non-zero (failure) status byte) */
     HT_YOST_REJ_N
 };
 const char *ht_yost_reject_name(int reason);
@@ -211,6 +213,7 @@ struct ht_yost_check {
     int have_acand;
     int64_t acand_off_us; /* host - device time of a sample rejected as ahead */
     uint64_t rejected[HT_YOST_REJ_N];
+    uint64_t repeated; /* packets that repeated the last accepted sample (ht_yost_check_repeat): no fault */
 };
 /* A new stream at rate_hz (the configured rate): forget the history, keep the counts. */
 void ht_yost_check_init(struct ht_yost_check *c, double rate_hz);
@@ -219,6 +222,14 @@ void ht_yost_check_init(struct ht_yost_check *c, double rate_hz);
  * to be published (it becomes the reference for the next), else the reason
  * (counted in c->rejected). */
 int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us, int64_t host_us);
+/* The header time stamp is "the total accumulated time of the most recent sample" (manual 4.4.1): when
+ * the stream interval is shorter than the sensor's filter period (500 Hz streamed, 250 Hz filtered) a
+ * packet carries the same sample again, with the same time stamp and the same values. Returns 1 when d
+ * at dev_us is such a repeat of the last accepted sample (same device time, bit-identical values):
+ * nothing new, not a fault; counted in c->repeated, not in c->rejected, and not to be published (it
+ * would give the filter a zero time step). A packet with the same time stamp and different values is
+ * no repeat: ht_yost_check_sample rejects it (TIME_ORDER). Call before ht_yost_check_sample. */
+int ht_yost_check_repeat(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us);
 
 /* Natural left-handed axes (X right, Y up, Z forward) -> handtrack's
  * right-handed sensor frame (X right, Y up, Z backward): vectors (x, y, -z),
@@ -226,6 +237,28 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
  * accel g -> m/s^2 (9.80665), gauss -> uT (100). */
 void ht_yost_to_si_rh(const struct ht_yost_data *d, double gyro_rad_s[3], double accel_m_s2[3], double mag_ut[3],
                       double quat_wxyz[4]);
+
+/* Axis directions (0x74 set / 0x8F get, "data axes"): bits 0-2 the order code 0..5 (XYZ, XZY, YXZ,
+ * YZX, ZXY, ZYX: which natural axis each data axis is), then 0x20 / 0x10 / 0x08 negate data X / Y / Z
+ * (after the permutation). 6 orders x 8 sign patterns = the 48 valid bytes; bits 6-7 set or an order
+ * code 6-7 is invalid. Default 0x00: data axes = natural axes.
+ *   data[i] = sign[i] * natural[order[i]], i.e. data = A * natural for a vector (accelerometer,
+ * compass). The sensor computes rotations (rates, quaternions) with the same formulas in whatever axes
+ * it is given (it is left-handed in its natural axes), so a rotation R becomes A R A^T in the data axes:
+ * an angular rate and a quaternion's vector part (pseudo-vectors) become det(A) * A * natural, w stays.
+ * Permutations and sign changes only: the conversion is exact in float. */
+#define HT_YOST_AXIS_DEFAULT 0x00
+int ht_yost_axis_valid(uint8_t axis);
+/* A for a valid byte (data = A * natural); HT_YOST_ERR_ARG for an invalid one. */
+ht_yost_err ht_yost_axis_matrix(uint8_t axis, int a[3][3]);
+/* A sample read from a sensor with these axis directions -> the same sample in natural axes, in place. */
+ht_yost_err ht_yost_axes_to_natural(uint8_t axis, struct ht_yost_data *d);
+/* The inverse (emulator side): natural axes -> the sensor's configured axes, in place. */
+ht_yost_err ht_yost_axes_from_natural(uint8_t axis, struct ht_yost_data *d);
+/* ht_yost_axes_to_natural then ht_yost_to_si_rh: a sample in the sensor's configured axes -> handtrack's
+ * right-handed frame, SI units, whatever the configuration. */
+ht_yost_err ht_yost_to_si_rh_axes(uint8_t axis, const struct ht_yost_data *d, double gyro_rad_s[3], double accel_m_s2[3],
+                                  double mag_ut[3], double quat_wxyz[4]);
 
 /* 32-bit microsecond timestamp -> 64-bit, unwrapped. */
 struct ht_yost_unwrap {
@@ -236,7 +269,10 @@ struct ht_yost_unwrap {
 int64_t ht_yost_unwrap_push(struct ht_yost_unwrap *u, uint32_t ts);
 
 /* Incremental framer for header-framed responses and streamed packets.
- * Requires the header to contain SUCCESS, ECHO, CHECKSUM and LENGTH. */
+ * Requires the header to contain SUCCESS, ECHO, CHECKSUM and LENGTH. As Yost's API reads them
+ * (threespace 2.0.2.3 _readDataWiredProHeader): any non-zero status byte is a failure, and a frame's
+ * data is the length its header gives, failure or not (checksummed like any other); what a failure
+ * means is the caller's (h.status). */
 struct ht_yost_frame {
     struct ht_yost_header h;
     const uint8_t *data; /* valid until the next framer call */

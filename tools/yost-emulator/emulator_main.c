@@ -33,11 +33,13 @@ struct opts {
     double stall_at, stall_for, disc_at, disc_for, garbage_at, duration;
     int garbage_n;
     int clock_mono, truth;
+    int axis_dir;     /* --axis-dir: the committed axis directions (0x8F), default 0x00 */
+    double filter_hz; /* --filter-rate: the sensor's filter rate, 0 = as fast as the stream */
 };
 
 struct stats {
     uint64_t packets_sent, packets_faulted, ts_only_faults, bytes_dropped, bits_flipped, garbage_bytes;
-    uint64_t disconnects, stall_windows, samples;
+    uint64_t disconnects, stall_windows, samples, repeated;
 };
 
 struct emu_run {
@@ -54,6 +56,12 @@ struct emu_run {
     int64_t n_rows, row;
     uint64_t rng;
     int64_t start_mono, stream_start_mono, next_due;
+    struct filter_state { /* --filter-rate */
+        int have;
+        int64_t next_mono; /* the filter's next update */
+        struct ht_yost_data d;
+        uint32_t ts;
+    } filt;
 };
 
 static double urand(struct emu_run *r)
@@ -109,14 +117,14 @@ static void write_stats(struct emu_run *r)
             "{\"packets_sent\": %llu, \"packets_faulted\": %llu, \"ts_only_faults\": %llu, \"bytes_dropped\": %llu, "
             "\"bits_flipped\": %llu, \"garbage_bytes\": %llu, \"disconnects\": %llu, \"stall_windows\": %llu, "
             "\"commands\": %llu, \"bad_checksum\": %llu, \"unsupported\": %llu, \"commits\": %llu, "
-            "\"streaming\": %d, \"interval_us\": %u}\n",
+            "\"streaming\": %d, \"interval_us\": %u, \"repeated\": %llu}\n",
             (unsigned long long)r->st.packets_sent, (unsigned long long)r->st.packets_faulted,
             (unsigned long long)r->st.ts_only_faults, (unsigned long long)r->st.bytes_dropped,
             (unsigned long long)r->st.bits_flipped, (unsigned long long)r->st.garbage_bytes,
             (unsigned long long)r->st.disconnects, (unsigned long long)r->st.stall_windows,
             (unsigned long long)r->emu.n_commands, (unsigned long long)r->emu.n_bad_checksum,
             (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits, r->emu.streaming,
-            r->emu.interval_us);
+            r->emu.interval_us, (unsigned long long)r->st.repeated);
     fclose(f);
     rename(tmp, r->o.stats_file);
 }
@@ -196,6 +204,21 @@ static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
     }
 }
 
+/* --filter-rate: the sensor's filter updates slower than the stream. The header time stamp is that of
+ * the most recent sample, so between two filter updates a packet carries the last sample again: same
+ * time stamp, same values. 1 when the packet due at due_mono is such a repeat. */
+static int filter_repeat(struct emu_run *r, int64_t due_mono)
+{
+    if (r->o.filter_hz <= 0)
+        return 0;
+    int64_t period = llround(1e6 / r->o.filter_hz);
+    if (r->filt.have && due_mono < r->filt.next_mono)
+        return 1;
+    r->filt.next_mono = r->filt.have && due_mono - r->filt.next_mono < period ? r->filt.next_mono + period
+                                                                              : due_mono + period;
+    return 0;
+}
+
 /* now_mono: when it goes out; due_mono: when the sample was due (its time stamp, as a sensor stamps
  * the sample's time, not the transmission's; --clock mono stamps the transmission, for latency) */
 static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
@@ -203,18 +226,31 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
     struct ht_yost_data d;
     ht_ground_truth_t g = {0};
     double q[4];
-    if (!next_sample(r, &d, &g, q)) {
-        HT_INFO("replay finished (%lld rows)", (long long)r->n_rows);
-        ht_stop_requested = 1;
-        return;
+    uint32_t ts;
+    int repeat = filter_repeat(r, due_mono);
+    if (repeat) {
+        d = r->filt.d;
+        ts = r->filt.ts;
+    } else {
+        if (!next_sample(r, &d, &g, q)) {
+            HT_INFO("replay finished (%lld rows)", (long long)r->n_rows);
+            ht_stop_requested = 1;
+            return;
+        }
+        ts = sensor_clock(r, r->o.clock_mono ? now_mono : due_mono);
+        r->filt.d = d;
+        r->filt.ts = ts;
+        r->filt.have = 1;
     }
-    uint32_t ts = sensor_clock(r, r->o.clock_mono ? now_mono : due_mono);
     uint8_t pkt[512];
     size_t n = ht_yost_emu_packet(&r->emu, &d, ts, pkt, sizeof pkt);
     if (!n)
         return;
     r->st.packets_sent++;
-    r->st.samples++;
+    if (repeat)
+        r->st.repeated++;
+    else
+        r->st.samples++;
     int faulted = 0, ts_only = 1;
     if (r->o.flip_p > 0) {
         for (size_t i = 0; i < n; i++) {
@@ -246,14 +282,14 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
             r->st.ts_only_faults++;
     }
     write_out(r, pkt, n);
-    if (r->sent) /* what went on the wire, back in handtrack's frame: for tests */
+    if (r->sent && !repeat) /* each sample once, in handtrack's frame (whatever --axis-dir): for tests */
         fprintf(r->sent, "%llu,%u,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
                 (unsigned long long)r->st.packets_sent - 1, ts, faulted, -(double)d.gyro_rad_s[0],
                 -(double)d.gyro_rad_s[1], (double)d.gyro_rad_s[2], d.accel_g[0] * 9.80665, d.accel_g[1] * 9.80665,
                 -(double)d.accel_g[2] * 9.80665, d.mag_gauss[0] * 100.0, d.mag_gauss[1] * 100.0,
                 -(double)d.mag_gauss[2] * 100.0, (double)d.quat_xyzw[3], -(double)d.quat_xyzw[0],
                 -(double)d.quat_xyzw[1], (double)d.quat_xyzw[2], (double)d.confidence);
-    if (r->lcm && r->o.truth) {
+    if (r->lcm && r->o.truth && !repeat) {
         g.utime = ht_now_us();
         g.seq = (int64_t)r->st.packets_sent - 1;
         g.device_utime = ts;
@@ -284,6 +320,10 @@ static void usage(FILE *f)
             "      --disconnect-for S (default 1)\n"
             "      --duration S       exit after S seconds (default: run until SIGINT/SIGTERM)\n"
             "      --clock mono       time stamps from CLOCK_MONOTONIC (latency benchmarks)\n"
+            "      --axis-dir N       committed axis directions, a 0x8F byte (0..0x3D, order code 0..5): answered to\n"
+            "                         0x8F and streamed in (0x74 changes them for the session; default 0)\n"
+            "      --filter-rate HZ   the sensor's filter rate: a faster stream repeats the last sample (time stamp\n"
+            "                         and values) between filter updates (default: as fast as the stream)\n"
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --stats-file F     write counters (JSON) to F every second and at exit\n"
             "      --sent-csv F       log every streamed sample (index, time stamp, faulted, values) to F\n"
@@ -318,6 +358,7 @@ int main(int argc, char **argv)
         {"no-truth", no_argument, 0, 'N'},         {"stats-file", required_argument, 0, 'F'},
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
         {"sent-csv", required_argument, 0, 'W'},
+        {"axis-dir", required_argument, 0, 'X'},   {"filter-rate", required_argument, 0, 'R'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -337,6 +378,7 @@ int main(int argc, char **argv)
         {'c', 0, 86400, 0, "seconds in [0, 86400]"},
         {'C', 0, 86400, 0, "seconds in [0, 86400]"},
         {'D', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'R', 1, 100000, 0, "a rate in [1, 100000] Hz"},
     };
     int c;
     while ((c = getopt_long(argc, argv, "L:s:vqh", lo, NULL)) != -1) {
@@ -390,6 +432,19 @@ int main(int argc, char **argv)
         case 'F': r->o.stats_file = optarg; break;
         case 'U': r->o.lcm_url = optarg; break;
         case 'W': r->o.sent_csv = optarg; break;
+        case 'X': {
+            char *end = NULL;
+            errno = 0;
+            long a = strtol(optarg, &end, 0);
+            if (!*optarg || *end || errno || a < 0 || a > 0xFF || !ht_yost_axis_valid((uint8_t)a)) {
+                HT_ERROR("option --axis-dir: '%s' is not one of the 48 axis direction bytes (order code 0..5 | "
+                         "0x20 -X | 0x10 -Y | 0x08 -Z)", optarg);
+                return 2;
+            }
+            r->o.axis_dir = (int)a;
+            break;
+        }
+        case 'R': r->o.filter_hz = v; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -438,6 +493,7 @@ int main(int argc, char **argv)
         setvbuf(r->sent, NULL, _IOLBF, 0);
     ht_install_stop_handler();
     ht_yost_emu_init(&r->emu, r->o.serial);
+    r->emu.axis = (uint8_t)r->o.axis_dir;
     r->master = r->slave = -1;
     if (open_pty(r) != 0)
         return 1;
@@ -452,6 +508,7 @@ int main(int argc, char **argv)
             if (open_pty(r) != 0)
                 break;
             ht_yost_emu_init(&r->emu, r->o.serial); /* a replugged sensor starts afresh */
+            r->emu.axis = (uint8_t)r->o.axis_dir;   /* with its committed axis directions */
             reconnect_at = -1;
             was_streaming = 0;
         }

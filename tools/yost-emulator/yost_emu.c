@@ -86,6 +86,11 @@ static size_t execute(struct ht_yost_emu *e, int hdr, uint8_t cmd, const uint8_t
         d[0] = e->axis;
         n = 1;
         break;
+    case HT_YOST_CMD_SET_AXIS: /* axis directions, this session (0xE1 would commit them): see ht_yost_emu_packet */
+        ok = ht_yost_axis_valid(p[0]);
+        if (ok)
+            e->axis = p[0];
+        break;
     case HT_YOST_CMD_SET_SLOTS: {
         struct ht_yost_slots s;
         memcpy(s.cmd, p, 8);
@@ -178,7 +183,9 @@ size_t ht_yost_emu_input(struct ht_yost_emu *e, const uint8_t *p, size_t n, uint
 size_t ht_yost_emu_packet(struct ht_yost_emu *e, const struct ht_yost_data *d, uint32_t ts_us, uint8_t *out, size_t cap)
 {
     uint8_t data[256];
-    size_t n = ht_yost_encode_slots(&e->slots, d, data, sizeof data);
+    struct ht_yost_data in = *d; /* d is in natural axes: stream it in the configured axis directions */
+    ht_yost_axes_from_natural(e->axis, &in);
+    size_t n = ht_yost_encode_slots(&e->slots, &in, data, sizeof data);
     if (!n && ht_yost_slots_data_len(&e->slots) != 0)
         return 0;
     e->n_packets++;

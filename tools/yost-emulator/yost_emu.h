@@ -24,7 +24,7 @@ struct ht_yost_emu {
     uint32_t serial;
     char firmware[12];
     char hardware[32];
-    uint8_t axis;
+    uint8_t axis;          /* axis directions (0x8F / 0x74); streamed data is in these axes */
     uint8_t in[1024];
     size_t n_in;
     /* counters */
@@ -35,7 +35,8 @@ void ht_yost_emu_init(struct ht_yost_emu *e, uint32_t serial);
 /* Feed host bytes; replies go to out (up to cap). now_us: the sensor clock
  * (for header time stamps). Returns the reply bytes written. */
 size_t ht_yost_emu_input(struct ht_yost_emu *e, const uint8_t *p, size_t n, uint32_t now_us, uint8_t *out, size_t cap);
-/* A streamed packet for the current slots from d. Returns bytes or 0. */
+/* A streamed packet for the current slots from d (in the sensor's natural axes; streamed in the
+ * configured axis directions, e->axis). Returns bytes or 0. */
 size_t ht_yost_emu_packet(struct ht_yost_emu *e, const struct ht_yost_data *d, uint32_t ts_us, uint8_t *out, size_t cap);
 
 #ifdef __cplusplus
