@@ -32,3 +32,19 @@ add_test(NAME pty_driver_corruption COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/pyth
          ${PROJECT_SOURCE_DIR}/tests/pty/corruption_test.py 7990 --seconds 8 --hz 500)
 set_tests_properties(pty_driver_corruption PROPERTIES LABELS "pty;lcm" TIMEOUT 300
                      ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
+
+# Sensors the driver meets in labs (issue #14): committed axis directions other than the default
+# (the values published equal the default's), and a stream faster than the sensor's filter (repeated
+# samples published once, counted as n_repeated, not as faults).
+set(_drv_port 7150)
+foreach(case axes filterrate)
+  add_test(NAME pty_driver_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+           ${PROJECT_SOURCE_DIR}/tests/pty/driver_test.py ${case} ${_drv_port})
+  set_tests_properties(pty_driver_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120
+                       ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
+  math(EXPR _drv_port "${_drv_port} + 1")
+endforeach()
+
+# The emulator's 0x8F / 0x74 and its streamed packets in the configured axes.
+ht_cmocka_test(test_yost_emu_axes SOURCES ${PROJECT_SOURCE_DIR}/tests/test_yost_emu_axes.c
+               LIBS ht_yost_emu LABELS unit)

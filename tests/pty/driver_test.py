@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The real driver process against the emulator on a pty, over real LCM.
 
-usage: driver_test.py CASE PORT      (CASE: clean, faults, replug, stall, notyost)
+usage: driver_test.py CASE PORT      (CASE: clean, faults, replug, stall, notyost, replay, axes, filterrate)
 HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
 """
 import csv, math, os, sys, tempfile, time
@@ -28,8 +28,8 @@ def emulator(*extra):
     return e
 
 
-def driver(*extra):
-    return Proc([os.path.join(BIN, 'ht-yost-driver'), '--port', link, '--sensor', 'HAND', '--rate', str(RATE),
+def driver(*extra, rate=RATE):
+    return Proc([os.path.join(BIN, 'ht-yost-driver'), '--port', link, '--sensor', 'HAND', '--rate', str(rate),
                  *extra], env=env)
 
 
@@ -55,11 +55,11 @@ def compare_values(imus, sent):
     return worst
 
 
-def stream_for(seconds, *emu_args):
+def stream_for(seconds, *emu_args, rate=RATE):
     """The emulator (with emu_args) and the driver for SECONDS, the driver stopped by SIGTERM
     (it must exit 0); returns the emulator's stats."""
     emu = emulator(*emu_args)
-    drv = driver()
+    drv = driver(rate=rate)
     time.sleep(seconds)
     check(drv.stop() == 0, 'driver exits 0 on SIGTERM')
     time.sleep(0.3)
@@ -200,6 +200,47 @@ try:
         drv.stop()
         drv3 = Proc([os.path.join(BIN, 'ht-yost-driver'), '--rate', 'fast'], env=env)
         check(drv3.p.wait(10) == 2 and '--rate' in drv3.output(), 'exit 2 and a message for a wrong option')
+    elif case == 'axes':
+        # a sensor whose committed axis directions (0x8F) are not the default: the driver publishes
+        # the same values as for the default (same seed = the same motion, sample for sample)
+        runs = {}
+        for axis in (0x00, 0x01, 0x13, 0x2D, 0x3C):  # default; X right Y fwd Z up; ROS FLU; ZYX -X -Z; ZXY -X -Y -Z
+            n0 = len(bus.get('IMU_HAND'))
+            s = stream_for(1.5, '--axis-dir', hex(axis))
+            imus = [m for _, m in bus.get('IMU_HAND')[n0:]]
+            check(len(imus) == s['packets_sent'] and len(imus) > 150,
+                  f'axis directions 0x{axis:02X}: every sample published ({len(imus)} of {s["packets_sent"]})')
+            err = compare_values(imus, load_sent())
+            check(err < 1e-6, f'0x{axis:02X}: values equal the motion in the right-handed frame (worst rel. {err:.2e})')
+            st = status_last(bus)
+            check(st.n_rejected == 0 and s['commits'] == 0, f'0x{axis:02X}: nothing rejected, flash never written')
+            runs[axis] = {m.seq: list(m.gyro_rad_s) + list(m.accel_m_s2) + list(m.mag_ut) + list(m.onboard_quat_wxyz)
+                          + [m.confidence] for m in imus}
+        base = runs.pop(0x00)
+        for axis, r in runs.items():
+            common = sorted(set(base) & set(r))
+            check(len(common) > 150 and all(r[k] == base[k] for k in common),
+                  f'0x{axis:02X}: {len(common)} samples identical to the default configuration\'s, bit for bit')
+        # an invalid byte from the sensor: refused with a message (the emulator cannot be told one; the
+        # driver's check is the unit test's ht_yost_axis_valid), and a bad option of the emulator: exit 2
+        bad = Proc([os.path.join(BIN, 'ht-yost-emulator'), '--link', link, '--axis-dir', '0x06'], env=env)
+        check(bad.p.wait(10) == 2 and '--axis-dir' in bad.output(), 'emulator: --axis-dir 0x06 refused (exit 2)')
+    elif case == 'filterrate':
+        # 500 Hz streamed from a sensor whose filter runs at 250 Hz: every second packet repeats the last
+        # sample (its time stamp is that of the most recent sample): published once, no fault counted
+        s = stream_for(3.0, '--filter-rate', '250', rate=500.0)
+        imus = [m for _, m in bus.get('IMU_HAND')]
+        new = s['packets_sent'] - s['repeated']
+        print(f'sent {s["packets_sent"]} packets, {s["repeated"]} of them repeats; published {len(imus)}')
+        check(s['repeated'] > 0.4 * s['packets_sent'], 'the emulator repeated samples between filter updates')
+        check(len(imus) == new and len(imus) > 300, f'every new sample published once ({len(imus)} of {new})')
+        check(all(b.device_utime > a.device_utime for a, b in zip(imus, imus[1:])), 'device time increases')
+        err = compare_values(imus, load_sent())
+        check(err < 1e-6, f'values equal the emulator\'s (worst rel. {err:.2e})')
+        st = status_last(bus)
+        check(st.n_rejected == 0 and st.n_checksum_errors == 0 and st.n_resyncs == 0,
+              f'repeats are no fault: {st.n_rejected} rejected')
+        check(st.n_repeated == s['repeated'], f'repeats counted as n_repeated: {st.n_repeated} = {s["repeated"]} sent')
     else:
         fail(f'unknown case {case}')
 finally:
