@@ -35,7 +35,12 @@ for opt, val, what in [('--flip-bits', 'nan', 'a probability in [0, 1]'), ('--fl
                        ('--seed', '1.5', 'an integer seed'), ('--seed', 'nan', 'an integer seed'),
                        ('--garbage-n', '300', 'a byte count'), ('--garbage-n', '2.5', 'a byte count'),
                        ('--serial', 'abc', 'a 32-bit serial number'), ('--serial', '0x1FFFFFFFF', 'a 32-bit serial number'),
-                       ('--serial', '-1', 'a 32-bit serial number')]:
+                       ('--serial', '-1', 'a 32-bit serial number'),
+                       ('--filter-rate', 'nan', 'a rate in [1, 100000] Hz'), ('--filter-rate', '0', 'a rate'),
+                       ('--filter-rate', '1e999', 'a rate'),
+                       ('--axis-dir', '0x40', 'one of the 48 axis direction bytes'), ('--axis-dir', '6', 'one of the 48'),
+                       ('--axis-dir', '0x3F', 'one of the 48'), ('--axis-dir', '-1', 'one of the 48'),
+                       ('--axis-dir', 'x', 'one of the 48'), ('--axis-dir', '', 'one of the 48')]:
     run(E, ['--link', link, opt, val], 2, f"--{opt[2:]}: '{val}' is not {what}")
 run(E, [opt for opt in ['--flip-bits', '0.5']], 2, 'need --link')
 run(E, ['--link', link, 'extra'], 2, "unexpected argument 'extra'")

@@ -47,7 +47,7 @@ file_ok() { [ -s "$1" ] || { bad "$1: missing or empty"; return 1; }; }
 
 export LCM_DEFAULT_URL="udpm://239.255.76.67:$udp?ttl=0"
 mkview
-cmds="demo test spy run view plot replay fuzz bench build env mutate"
+cmds="demo test spy run view plot replay fuzz bench build env mutate install-lab"
 
 case "$case_" in
 options)
