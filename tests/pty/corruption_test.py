@@ -100,6 +100,10 @@ def run(p):
     ts_err = []
     bad = []
     ts_violations = []  # time stamp errors beyond what the checks guarantee
+    # (true, published) device times of samples published with a time stamp moved forward (within what
+    # the checks allow: 10 ms + the delivery delay, so more on a loaded machine): a clean packet sent
+    # in between is then refused as out of time order, a consequence of that accepted error
+    shadows = []
     order_ok = all(b.device_utime > a.device_utime for a, b in zip(imus, imus[1:]))
     anchor = None       # the driver's TIME_AHEAD reference, from the published samples (utime: host clock)
     prev_true = None
@@ -124,6 +128,8 @@ def run(p):
                 # guaranteed: later than the previous published sample (downwards less than the gap), and
                 # at most 10 ms (+2 ms for publishing and the clocks) ahead of the fastest delivery so far
                 late = (m.utime - true_t) - (anchor if anchor is not None else m.utime - true_t)
+                if err > 0:
+                    shadows.append((true_t, t))
                 if (err < 0 and prev_true is not None and -err >= true_t - prev_true) or err > 12000 + late:
                     ts_violations.append((true_t, err, late))
         off = m.utime - t
@@ -143,7 +149,10 @@ def run(p):
     lo, hi = (min(intact_ts), max(intact_ts)) if intact_ts else (1, 0)
     window = [k for k, t in enumerate(ts) if lo <= t <= hi]
     clean_in_window = sum(1 for k in window if not faulted[k])
-    return dict(p=p, order_ok=order_ok, clean_in_window=clean_in_window, sent_in_window=len(window),
+    published = set(intact_ts)
+    shadowed = sum(1 for k in window if not faulted[k] and ts[k] not in published
+                   and any(a < ts[k] <= b for a, b in shadows))
+    return dict(p=p, order_ok=order_ok, clean_in_window=clean_in_window, sent_in_window=len(window), shadowed=shadowed,
                 intact_unique=len(set(intact_ts)) == len(intact_ts), ts_violations=ts_violations, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
                 flipped=s['bits_flipped'], dropped=s['bytes_dropped'], published=len(imus), intact=intact,
                 ts_bad=ts_bad, val_bad=val_bad, ts_err=ts_err, bad=bad, rejected=st.n_rejected,
@@ -166,10 +175,13 @@ for p in [float(x) for x in a.rates.split(',')]:
         print('   ' + rej[-1].split(': ', 1)[-1])
     if not a.measure:
         clean = r['clean_in_window']
-        allowance = max(5, clean // 100)  # a clean packet the framer skipped while resynchronising
+        # a clean packet the framer skipped while resynchronising, and those refused as out of order behind
+        # a published sample whose time stamp moved forward (bounded by the time stamp check below)
+        allowance = max(5, clean // 100) + r['shadowed']
         check(clean - allowance <= r['intact'] <= r['sent_in_window'] and r['intact_unique'],
               f'flip {p}: the intact packets are published ({r["intact"]} of the {clean} sent clean while the '
-              f'driver read, at most {allowance} missing), none twice')
+              f'driver read, at most {allowance} missing: 1 % or 5, + {r["shadowed"]} behind a time stamp moved '
+              f'forward), none twice')
         check(r['flipped'] > 0 and (a.drop == 0 or r['dropped'] > 0) and r['faulted'] <= r['flipped'] + r['dropped'],
               f'flip {p}: the emulator counts what it did: {r["faulted"]} packets faulted by {r["flipped"]} flipped bits '
               f'and {r["dropped"]} dropped bytes')
