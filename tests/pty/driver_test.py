@@ -61,7 +61,9 @@ def stream_for(seconds, *emu_args, rate=RATE):
     emu = emulator(*emu_args)
     drv = driver(rate=rate)
     time.sleep(seconds)
-    check(drv.stop() == 0, 'driver exits 0 on SIGTERM')
+    rc = drv.stop()
+    check(rc == 0, 'driver exits 0 on SIGTERM' + ('' if rc == 0 else f' (exit {rc}; its last lines:\n'
+                                                 + '\n'.join(drv.output().splitlines()[-8:]) + ')'))
     time.sleep(0.3)
     s = read_json(stats)
     end = time.monotonic() + 3.0  # the emulator rewrites its stats file once a second
