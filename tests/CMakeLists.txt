@@ -79,7 +79,8 @@ if(HT_BUILD_FUZZ)
     target_link_libraries(${name} PRIVATE ${F_LIBS} ht_warnings)
   endfunction()
   ht_fuzz_target(fuzz_yost
-                 SOURCES ${PROJECT_SOURCE_DIR}/drivers/yost/yost_proto.c ${PROJECT_SOURCE_DIR}/tools/yost-emulator/yost_emu.c
+                 SOURCES ${PROJECT_SOURCE_DIR}/drivers/yost/yost_proto.c ${PROJECT_SOURCE_DIR}/drivers/yost/yost_cmd_table.c
+                         ${PROJECT_SOURCE_DIR}/tools/yost-emulator/yost_emu.c
                  INCLUDES ${PROJECT_SOURCE_DIR}/drivers/yost ${PROJECT_SOURCE_DIR}/tools/yost-emulator LIBS m)
   ht_fuzz_target(fuzz_udpm SOURCES ${PROJECT_SOURCE_DIR}/common/ht_udpm_wire.c INCLUDES ${PROJECT_SOURCE_DIR}/common)
 endif()

@@ -146,20 +146,10 @@ size_t ht_yost_header_encode(const struct ht_yost_header *h, uint8_t *out, size_
 
 int ht_yost_slot_data_len(uint8_t cmd)
 {
-    switch (cmd) {
-    case 0x00: case 0x05: case 0x06: return 16;           /* quaternions */
-    case 0x01: case 0x07: return 12;                      /* Euler */
-    case 0x02: case 0x08: return 36;                      /* matrices */
-    case 0x03: case 0x09: return 16;                      /* axis-angle */
-    case 0x04: case 0x0A: case 0x0B: case 0x0C: return 24; /* two-vector */
-    case 0x20: case 0x25: case 0x40: return 36;
-    case 0x21: case 0x22: case 0x23: case 0x26: case 0x27: case 0x28: case 0x29: case 0x41: case 0x42: case 0x43:
-        return 12;
-    case 0x2B: case 0x2C: case 0x2D: case 0xC9: return 4;
-    case 0xCA: case 0xCB: case 0xFA: return 1;
-    case 0xFF: return 0;
-    default: return -1;
-    }
+    if (cmd == 0xFF)
+        return 0;
+    const struct ht_yost_cmd_info *c = ht_yost_cmd_info(cmd);
+    return c && (c->units & HT_YOST_STREAMABLE) ? c->reply_len : -1;
 }
 
 void ht_yost_slots_driver(struct ht_yost_slots *s)

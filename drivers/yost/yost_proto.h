@@ -101,7 +101,27 @@ float ht_yost_be_f32(const uint8_t *p);
 void ht_yost_put_u32(uint8_t *p, uint32_t v);
 void ht_yost_put_f32(uint8_t *p, float v);
 
-/* Data length of a streamable command (slot), or -1 if unknown / not supported. */
+/* The 2.x command table (yost_cmd_table.c): every command of Yost's 2.x API with its parameter and
+ * reply lengths in bytes, and the units it exists on. reply_len -1: it varies (0x54, the slots'). */
+enum {
+    HT_YOST_ON_USB = 0x01,     /* a wired sensor (USB, and the base class every sensor shares) */
+    HT_YOST_ON_WL = 0x02,      /* a wireless sensor only (battery, radio settings) */
+    HT_YOST_ON_DONGLE = 0x04,  /* a dongle */
+    HT_YOST_STREAMABLE = 0x08, /* may be put in a streaming slot */
+};
+struct ht_yost_cmd_info {
+    uint8_t cmd;
+    uint8_t param_len;
+    int16_t reply_len;
+    uint8_t units; /* HT_YOST_ON_* | HT_YOST_STREAMABLE */
+    const char *name; /* the API's name */
+};
+/* The entry of a command, NULL if the 2.x protocol has none. */
+const struct ht_yost_cmd_info *ht_yost_cmd_info(uint8_t cmd);
+/* The whole table, sorted by command byte; *n entries. */
+const struct ht_yost_cmd_info *ht_yost_cmd_table(size_t *n);
+
+/* Data length of a streamable command (slot; 0xFF = empty: 0), or -1 if it cannot stream. */
 int ht_yost_slot_data_len(uint8_t cmd);
 
 /* Streaming slots: up to 8 commands, 0xFF = empty. */

@@ -1,8 +1,11 @@
-/* ht-yost-emulator: a Yost 3-Space sensor on a pseudo-terminal.
- * Speaks the protocol subset the driver uses (yost_emu.c) and streams data
- * from a motion + sensor model (publishing its ground truth on LCM) or
- * replays a FIUMARGDB recording at its real rate. Fault injection: dropped
- * bytes, flipped bits, garbage bursts, stalls, disconnect/reconnect. */
+/* ht-yost-emulator: a Yost 3-Space USB sensor on a pseudo-terminal.
+ * Speaks the 2.x protocol of a wired sensor (yost_emu.c: every command of
+ * the API's table parsed, every get of the data model answered) and runs a
+ * filter loop at --filter-hz over a motion + sensor model (publishing its
+ * ground truth on LCM for every sample that leaves it, streamed or
+ * answered), or replays a FIUMARGDB recording at its real rate. Fault
+ * injection: dropped bytes, flipped bits, garbage bursts, stalls,
+ * disconnect/reconnect. */
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
@@ -33,11 +36,12 @@ struct opts {
     double stall_at, stall_for, disc_at, disc_for, garbage_at, duration;
     int garbage_n;
     int clock_mono, truth;
+    double filter_hz;
 };
 
 struct stats {
     uint64_t packets_sent, packets_faulted, ts_only_faults, bytes_dropped, bits_flipped, garbage_bytes;
-    uint64_t disconnects, stall_windows, samples;
+    uint64_t disconnects, stall_windows, samples, truths;
 };
 
 struct emu_run {
@@ -53,7 +57,13 @@ struct emu_run {
     struct ht_dataset_row *rows;
     int64_t n_rows, row;
     uint64_t rng;
-    int64_t start_mono, stream_start_mono, next_due;
+    int64_t start_mono, stream_start_mono;
+    /* the filter loop's current output: sample index (tick), its model sample and truth */
+    int64_t tick, truth_tick;
+    int64_t period_us;
+    struct ht_yost_emu_sample cur;
+    ht_ground_truth_t cur_truth;
+    double cur_q[4];
 };
 
 static double urand(struct emu_run *r)
@@ -109,21 +119,17 @@ static void write_stats(struct emu_run *r)
             "{\"packets_sent\": %llu, \"packets_faulted\": %llu, \"ts_only_faults\": %llu, \"bytes_dropped\": %llu, "
             "\"bits_flipped\": %llu, \"garbage_bytes\": %llu, \"disconnects\": %llu, \"stall_windows\": %llu, "
             "\"commands\": %llu, \"bad_checksum\": %llu, \"unsupported\": %llu, \"commits\": %llu, "
-            "\"streaming\": %d, \"interval_us\": %u}\n",
+            "\"resets\": %llu, \"truths\": %llu, \"streaming\": %d, \"interval_us\": %u}\n",
             (unsigned long long)r->st.packets_sent, (unsigned long long)r->st.packets_faulted,
             (unsigned long long)r->st.ts_only_faults, (unsigned long long)r->st.bytes_dropped,
             (unsigned long long)r->st.bits_flipped, (unsigned long long)r->st.garbage_bytes,
             (unsigned long long)r->st.disconnects, (unsigned long long)r->st.stall_windows,
             (unsigned long long)r->emu.n_commands, (unsigned long long)r->emu.n_bad_checksum,
-            (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits, r->emu.streaming,
+            (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits,
+            (unsigned long long)r->emu.n_resets, (unsigned long long)r->st.truths, r->emu.streaming,
             r->emu.interval_us);
     fclose(f);
     rename(tmp, r->o.stats_file);
-}
-
-static uint32_t sensor_clock(struct emu_run *r, int64_t mono)
-{
-    return r->o.clock_mono ? (uint32_t)mono : (uint32_t)(mono - r->start_mono);
 }
 
 /* right-handed SI (handtrack) -> the sensor's natural left-handed axes and units */
@@ -149,30 +155,69 @@ static void to_natural(const double g[3], const double a[3], const double m[3], 
     d->has_gyro = d->has_accel = d->has_mag = d->has_quat = d->has_confidence = 1;
 }
 
-/* next sample of the source; 0 at the end of a replay */
-static int next_sample(struct emu_run *r, struct ht_yost_data *d, ht_ground_truth_t *truth, double q_truth[4])
+/* temperature of the model: 25 C, slowly varying (+-0.5 C over 5 min) */
+static float temp_at(int64_t t_us)
 {
+    return (float)(25.0 + 0.5 * sin(6.283185307179586 * (double)t_us * 1e-6 / 300.0));
+}
+
+/* The filter's output at host time mono: the simulator stepped to the filter tick of mono (at most
+ * 2000 steps: after a long idle the motion resumes where it was), or the current replay row (next:
+ * the next row, for a streamed packet). 0 at the end of a replay. */
+static int model_at(struct emu_run *r, int64_t mono, int next)
+{
+    ht_ground_truth_t *truth = &r->cur_truth;
     if (r->rows) {
-        if (r->row >= r->n_rows)
-            return 0;
-        const struct ht_dataset_row *w = &r->rows[r->row++];
-        to_natural(w->gyro_rad_s, w->accel_m_s2, w->mag_ut, w->onboard_quat_wxyz, w->confidence, d);
-        truth->valid = (int8_t)w->truth_valid;
-        memcpy(q_truth, w->truth_wxyz, 4 * sizeof(double));
-        truth->has_pos = 1;
-        memcpy(truth->pos_m, w->pos_m, sizeof truth->pos_m);
-        truth->segment = (int8_t)w->segment;
-        truth->source = "fiumargdb-trio";
+        if (next || r->row == 0) { /* a get before the first packet reads the first row, keeping it */
+            if (r->row >= r->n_rows)
+                return 0;
+            const struct ht_dataset_row *w = &r->rows[next ? r->row++ : r->row];
+            to_natural(w->gyro_rad_s, w->accel_m_s2, w->mag_ut, w->onboard_quat_wxyz, w->confidence, &r->cur.d);
+            memset(truth, 0, sizeof *truth);
+            truth->valid = (int8_t)w->truth_valid;
+            memcpy(r->cur_q, w->truth_wxyz, 4 * sizeof(double));
+            truth->has_pos = 1;
+            memcpy(truth->pos_m, w->pos_m, sizeof truth->pos_m);
+            truth->segment = (int8_t)w->segment;
+            truth->source = "fiumargdb-trio";
+            r->tick = r->row + (next ? 0 : -1);
+            r->cur.t_us = (uint64_t)(mono - r->start_mono);
+            r->cur.temp_c = temp_at((int64_t)r->cur.t_us);
+        }
         return 1;
     }
+    int64_t tick = (mono - r->start_mono) / r->period_us;
+    if (tick <= r->tick)
+        return 1;
     struct ht_sim_sample s;
-    ht_sim_next(&r->sim, &s);
-    to_natural(s.gyro_rad_s, s.accel_m_s2, s.mag_ut, s.q_true_wxyz, s.confidence, d);
+    int64_t steps = tick - r->tick;
+    for (int64_t i = 0; i < (steps < 2000 ? steps : 2000); i++)
+        ht_sim_next(&r->sim, &s);
+    r->tick = tick;
+    to_natural(s.gyro_rad_s, s.accel_m_s2, s.mag_ut, s.q_true_wxyz, s.confidence, &r->cur.d);
+    memset(truth, 0, sizeof *truth);
     truth->valid = 1;
-    memcpy(q_truth, s.q_true_wxyz, 4 * sizeof(double));
+    memcpy(r->cur_q, s.q_true_wxyz, 4 * sizeof(double));
     truth->segment = (int8_t)s.segment;
     truth->source = "emulator";
+    r->cur.t_us = (uint64_t)(tick * r->period_us);
+    r->cur.temp_c = temp_at((int64_t)r->cur.t_us);
     return 1;
+}
+
+/* TRUTH_<SENSOR> of the current sample, once per sample, stamped as the sensor stamped it */
+static void publish_truth(struct emu_run *r, uint32_t ts)
+{
+    if (!r->lcm || !r->o.truth || r->tick == r->truth_tick)
+        return;
+    r->truth_tick = r->tick;
+    ht_ground_truth_t g = r->cur_truth;
+    g.utime = ht_now_us();
+    g.seq = (int64_t)r->st.truths++;
+    g.device_utime = ts;
+    g.sensor = (char *)r->o.sensor;
+    memcpy(g.q_wxyz, r->cur_q, sizeof g.q_wxyz);
+    ht_ground_truth_t_publish(r->lcm, r->truth_chan, &g);
 }
 
 static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
@@ -196,19 +241,22 @@ static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
     }
 }
 
-/* now_mono: when it goes out; due_mono: when the sample was due (its time stamp, as a sensor stamps
- * the sample's time, not the transmission's; --clock mono stamps the transmission, for latency) */
+/* now_mono: when it goes out; due_mono: when the sample was due (its time stamp is that of the
+ * filter's sample at that time, as a sensor stamps the sample's time, not the transmission's;
+ * --clock mono stamps the transmission, for latency) */
 static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
 {
-    struct ht_yost_data d;
-    ht_ground_truth_t g = {0};
-    double q[4];
-    if (!next_sample(r, &d, &g, q)) {
+    if (!model_at(r, due_mono, 1)) {
         HT_INFO("replay finished (%lld rows)", (long long)r->n_rows);
         ht_stop_requested = 1;
         return;
     }
-    uint32_t ts = sensor_clock(r, r->o.clock_mono ? now_mono : due_mono);
+    if (r->rows)
+        r->cur.t_us = (uint64_t)(due_mono - r->start_mono);
+    ht_yost_emu_set_sample(&r->emu, &r->cur);
+    const struct ht_yost_data d = r->cur.d;
+    uint32_t ts = r->o.clock_mono ? ht_yost_emu_stamp(&r->emu, (uint64_t)now_mono)
+                                  : ht_yost_emu_stamp(&r->emu, r->cur.t_us);
     uint8_t pkt[512];
     size_t n = ht_yost_emu_packet(&r->emu, &d, ts, pkt, sizeof pkt);
     if (!n)
@@ -253,14 +301,14 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
                 -(double)d.accel_g[2] * 9.80665, d.mag_gauss[0] * 100.0, d.mag_gauss[1] * 100.0,
                 -(double)d.mag_gauss[2] * 100.0, (double)d.quat_xyzw[3], -(double)d.quat_xyzw[0],
                 -(double)d.quat_xyzw[1], (double)d.quat_xyzw[2], (double)d.confidence);
-    if (r->lcm && r->o.truth) {
-        g.utime = ht_now_us();
-        g.seq = (int64_t)r->st.packets_sent - 1;
-        g.device_utime = ts;
-        g.sensor = (char *)r->o.sensor;
-        memcpy(g.q_wxyz, q, sizeof g.q_wxyz);
-        ht_ground_truth_t_publish(r->lcm, r->truth_chan, &g);
-    }
+    publish_truth(r, ts);
+}
+
+/* a sensor at power-up: the protocol state, the filter loop's rate, the source's global frame */
+static void emu_setup(struct emu_run *r)
+{
+    ht_yost_emu_init(&r->emu, r->o.serial);
+    r->emu.filter_period_us = (uint32_t)r->period_us;
 }
 
 static void usage(FILE *f)
@@ -283,6 +331,8 @@ static void usage(FILE *f)
             "      --disconnect-at S  close the pty S seconds in (unplug), recreate it after --disconnect-for\n"
             "      --disconnect-for S (default 1)\n"
             "      --duration S       exit after S seconds (default: run until SIGINT/SIGTERM)\n"
+            "      --filter-hz HZ     the sensor's filter loop rate (default 1000): samples and their time\n"
+            "                         stamps; a stream faster than it repeats samples, interval 0 streams at it\n"
             "      --clock mono       time stamps from CLOCK_MONOTONIC (latency benchmarks)\n"
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --stats-file F     write counters (JSON) to F every second and at exit\n"
@@ -305,6 +355,7 @@ int main(int argc, char **argv)
     r->o.disc_for = 1;
     r->o.garbage_n = 37;
     r->o.truth = 1;
+    r->o.filter_hz = 1000;
     double phase = 0;
     static const struct option lo[] = {
         {"link", required_argument, 0, 'L'},       {"sensor", required_argument, 0, 's'},
@@ -317,7 +368,7 @@ int main(int argc, char **argv)
         {"duration", required_argument, 0, 'D'},   {"clock", required_argument, 0, 'k'},
         {"no-truth", no_argument, 0, 'N'},         {"stats-file", required_argument, 0, 'F'},
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
-        {"sent-csv", required_argument, 0, 'W'},
+        {"sent-csv", required_argument, 0, 'W'},  {"filter-hz", required_argument, 0, 'H'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -337,6 +388,7 @@ int main(int argc, char **argv)
         {'c', 0, 86400, 0, "seconds in [0, 86400]"},
         {'C', 0, 86400, 0, "seconds in [0, 86400]"},
         {'D', 0, 86400, 0, "seconds in [0, 86400]"},
+        {'H', 10, 10000, 0, "a rate in [10, 10000] Hz"},
     };
     int c;
     while ((c = getopt_long(argc, argv, "L:s:vqh", lo, NULL)) != -1) {
@@ -390,6 +442,7 @@ int main(int argc, char **argv)
         case 'F': r->o.stats_file = optarg; break;
         case 'U': r->o.lcm_url = optarg; break;
         case 'W': r->o.sent_csv = optarg; break;
+        case 'H': r->o.filter_hz = v; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -418,6 +471,7 @@ int main(int argc, char **argv)
         ht_sim_params_default(&sp);
         sp.seed = r->o.seed;
         sp.phase_offset_s = phase;
+        sp.rate_hz = r->o.filter_hz;
         ht_sim_init(&r->sim, &sp);
     } else {
         HT_ERROR("--source: '%s' is neither 'sim' nor 'fiumargdb:FILE'", r->o.source);
@@ -437,11 +491,13 @@ int main(int argc, char **argv)
     if (r->sent)
         setvbuf(r->sent, NULL, _IOLBF, 0);
     ht_install_stop_handler();
-    ht_yost_emu_init(&r->emu, r->o.serial);
+    r->period_us = (int64_t)llround(1e6 / r->o.filter_hz);
+    emu_setup(r);
     r->master = r->slave = -1;
     if (open_pty(r) != 0)
         return 1;
     r->start_mono = ht_mono_us();
+    r->tick = r->truth_tick = -1;
     int64_t last_stats = 0, reconnect_at = -1;
     int was_streaming = 0, garbage_done = 0, disc_done = 0, stall_counted = 0;
     while (!ht_stop_requested) {
@@ -451,41 +507,41 @@ int main(int argc, char **argv)
         if (reconnect_at >= 0 && now >= reconnect_at) {
             if (open_pty(r) != 0)
                 break;
-            ht_yost_emu_init(&r->emu, r->o.serial); /* a replugged sensor starts afresh */
+            emu_setup(r); /* a replugged sensor starts afresh */
             reconnect_at = -1;
-            was_streaming = 0;
         }
-        if (r->emu.streaming && !was_streaming) {
-            r->stream_start_mono = now;
-            r->next_due = now + r->emu.delay_us;
-            was_streaming = 1;
-        }
-        if (!r->emu.streaming)
-            was_streaming = 0;
-        double since = r->stream_start_mono ? (double)(now - r->stream_start_mono) * 1e-6 : -1;
         int64_t wait_us = 100000;
-        if (r->emu.streaming && r->master >= 0) {
-            int64_t w = r->next_due - now;
-            wait_us = w < 0 ? 0 : (w < wait_us ? w : wait_us);
-        }
+        int64_t w = r->master >= 0 ? ht_yost_emu_stream_wait(&r->emu, (uint64_t)now) : -1;
+        if (w >= 0)
+            wait_us = w < wait_us ? w : wait_us;
         struct pollfd pf = {r->master, POLLIN, 0};
         struct timespec to = {(time_t)(wait_us / 1000000), (long)(wait_us % 1000000) * 1000};
         int pr = r->master >= 0 ? ppoll(&pf, 1, &to, NULL) : (nanosleep(&to, NULL), 0);
         now = ht_mono_us();
         if (pr > 0 && (pf.revents & POLLIN)) {
-            uint8_t in[512], out[2048];
+            uint8_t in[512], out[4096];
             ssize_t k = read(r->master, in, sizeof in);
             if (k > 0) {
-                size_t m = ht_yost_emu_input(&r->emu, in, (size_t)k, sensor_clock(r, now), out, sizeof out);
+                model_at(r, now, 0); /* gets answer from the filter's latest output */
+                ht_yost_emu_set_sample(&r->emu, &r->cur);
+                r->emu.cur_used = 0;
+                size_t m = ht_yost_emu_input(&r->emu, in, (size_t)k, (uint64_t)now, out, sizeof out);
                 write_out(r, out, m);
+                if (r->emu.cur_used)
+                    publish_truth(r, ht_yost_emu_stamp(&r->emu, r->cur.t_us));
             }
         }
-        if (r->emu.streaming && !was_streaming) { /* just started: the first sample is due now (+ delay) */
+        if (r->emu.streaming && !was_streaming) {
             r->stream_start_mono = now;
-            r->next_due = now + r->emu.delay_us;
             was_streaming = 1;
         }
-        if (r->emu.streaming && r->master >= 0 && now >= r->next_due) {
+        if (!r->emu.streaming)
+            was_streaming = 0;
+        double since = r->stream_start_mono ? (double)(now - r->stream_start_mono) * 1e-6 : -1;
+        uint64_t due;
+        while (r->master >= 0 && ht_yost_emu_stream_due(&r->emu, (uint64_t)now, &due)) {
+            if (r->rows) /* a replay streams its rows at their own rate */
+                r->emu.stream_next_us = due + (uint64_t)llround(1e6 / 120.0);
             int stalled = r->o.stall_at >= 0 && since >= r->o.stall_at && since < r->o.stall_at + r->o.stall_for;
             if (stalled && !stall_counted) {
                 r->st.stall_windows++;
@@ -493,11 +549,7 @@ int main(int argc, char **argv)
                 HT_INFO("fault: stalling for %.1f s", r->o.stall_for);
             }
             if (!stalled)
-                send_packet(r, now, r->next_due);
-            double period = r->rows ? 1e6 / 120.0 : (double)r->emu.interval_us;
-            r->next_due += (int64_t)llround(period);
-            if (now - r->next_due > 100000)
-                r->next_due = now; /* fell far behind: do not burst */
+                send_packet(r, now, (int64_t)due);
             if (!garbage_done && r->o.garbage_at >= 0 && since >= r->o.garbage_at) {
                 uint8_t g[256];
                 int n = r->o.garbage_n > 256 ? 256 : r->o.garbage_n;
