@@ -9,3 +9,15 @@ add_test(NAME yost_api_judge COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
 set_tests_properties(yost_api_judge PROPERTIES LABELS "yost-api;pty;lcm" TIMEOUT 600 SKIP_RETURN_CODE 77
                      ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}"
                      RESOURCE_LOCK yost-api-cache)
+
+# yost_proto's command table and the emulator's parser against the API's table, every command.
+add_executable(yost_emu_probe ${PROJECT_SOURCE_DIR}/tests/yost_emu_probe.c)
+target_link_libraries(yost_emu_probe PRIVATE ht_yost_emu ht_warnings)
+add_test(NAME yost_api_lengths COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/vectors/api_lengths_test.py $<TARGET_FILE:yost_emu_probe> ${_yost_api_cache})
+set_tests_properties(yost_api_lengths PROPERTIES LABELS "yost-api;unit" TIMEOUT 300 SKIP_RETURN_CODE 77
+                     RESOURCE_LOCK yost-api-cache)
+
+# The emulator's state machine without the network (what the API needs, parameter lengths, failure
+# byte, battery refused, settings, tare, streaming schedule).
+ht_cmocka_test(test_yost_emu SOURCES ${PROJECT_SOURCE_DIR}/tests/test_yost_emu.c LIBS ht_yost_emu LABELS unit)

@@ -4,9 +4,9 @@ handtrack's yost_proto, from Yost's own 2.x Python API (PyPI `threespace` 2.0.2.
 
 usage: gen_yost_vectors.py [OUT.h]     (needs network once: pip download into a temp dir)
 
-The API is Python 2; it is converted in the temp dir (lib2to3, time.clock -> time.perf_counter, the
-`import multiprocessing.forking` line dropped, a stub for the `serial` module) and never copied into
-this repository. What is taken from it, each vector saying which:
+The API is Python 2; it is converted in the temp dir by yost_api.py (lib2to3, time.clock ->
+time.perf_counter, the `import multiprocessing.forking` line dropped; here a stub for the `serial`
+module) and never copied into this repository. What is taken from it, each vector saying which:
   - command packets: the bytes its own f7WriteRead/f9WriteRead write to a (fake) serial port, i.e.
     its makeWriteArray checksum and its command table's parameter formats;
   - command replies: bytes decoded by its f7WriteRead (its command table's reply formats);
@@ -21,26 +21,18 @@ The right-handed SI values expected of the conversion are computed here from the
 ../shared/docs/design.md / README "Conventions" (vectors (x, y, -z), rates (-x, -y, z), quaternion
 [w, -x, -y, z], g 9.80665, gauss 100 uT), in Python doubles from the API-decoded floats.
 """
-import glob, os, struct, subprocess, sys, tempfile, types, zipfile
+import os, struct, sys, tempfile, types
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import yost_api  # noqa: E402  (the one download + conversion of the API, shared with the tests)
 
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), 'yost_vectors.h')
-tmp = tempfile.mkdtemp(prefix='threespace-')
-subprocess.run([sys.executable, '-m', 'pip', 'download', '--no-deps', '--no-binary', ':all:', 'threespace==2.0.2.3',
-                '-d', tmp], check=True, stdout=subprocess.DEVNULL)
-with zipfile.ZipFile(glob.glob(os.path.join(tmp, 'threespace-2.0.2.3.zip'))[0]) as z:
-    z.extractall(tmp)
-pkg = os.path.join(tmp, 'threespace-2.0.2.3', 'threespace')
-subprocess.run([sys.executable, '-W', 'ignore', '-m', 'lib2to3', '-w', '-n', pkg], check=True,
-               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-for f in glob.glob(os.path.join(pkg, '*.py')):
-    s = open(f).read().replace('time.clock()', 'time.perf_counter()')
-    s = '\n'.join(l for l in s.splitlines() if 'import multiprocessing.forking' not in l)
-    open(f, 'w').write(s)
+site = yost_api.install(tempfile.mkdtemp(prefix='threespace-'))
 serial = types.ModuleType('serial')  # pyserial is not needed: the port is a fake
 serial.SerialException = serial.SerialTimeoutException = type('SerialException', (Exception,), {})
 serial.Serial = object
 sys.modules['serial'] = serial
-sys.path.insert(0, os.path.dirname(pkg))
+sys.path.insert(0, site)
 import threading, collections  # noqa: E402
 import threespace.threespace_api as ts  # noqa: E402
 
