@@ -17,6 +17,9 @@ run_ctest() { # run_ctest PRESET [ctest args...]
   (cd "$root/build/$preset" && ctest --output-on-failure -j 2 --timeout 600 "$@")
 }
 
+# Yost's API for the yost-api tests, from PyPI, before the namespace (no network inside it)
+"$root/.venv/bin/python" "$root/tests/vectors/yost_api.py" "$root/build/release/yost-api" "$root/build/asan/yost-api"
+
 inner="$root/scripts/test-inner.sh"
 if [ "${HT_TEST_IN_NETNS:-}" = 1 ]; then
   exec bash "$inner"

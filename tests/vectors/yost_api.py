@@ -75,3 +75,21 @@ def skip(e):
     """The one skip message and exit code (77) of every test that needs the API."""
     print(f'SKIP: {e}')
     sys.exit(77)
+
+
+if __name__ == '__main__':
+    # ./ht test: the tests run in a network namespace without PyPI; this fetches the API into each
+    # build tree's cache first (downloaded once, copied to the others). Never fails: without PyPI the
+    # yost-api tests skip.
+    caches = sys.argv[1:]
+    if not caches:
+        sys.exit('usage: yost_api.py CACHE_DIR [CACHE_DIR...]')
+    try:
+        install(caches[0], pyserial=True)
+        for c in caches[1:]:
+            os.makedirs(c, exist_ok=True)
+            shutil.copytree(os.path.join(caches[0], 'download'), os.path.join(c, 'download'), dirs_exist_ok=True)
+            install(c, pyserial=True)
+        print(f'yost-api: Yost\'s 2.x Python API ready in {", ".join(caches)}')
+    except (Unreachable, OSError, subprocess.CalledProcessError) as e:
+        print(f'yost-api: not fetched ({e}); the yost-api tests will skip')
