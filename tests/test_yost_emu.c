@@ -148,10 +148,10 @@ static struct ht_yost_emu_sample sample(void)
 {
     struct ht_yost_emu_sample s;
     memset(&s, 0, sizeof s);
-    const double a = 0.7; /* 0.7 rad about (1, 2, 2)/3 */
-    s.d.quat_xyzw[0] = (float)(sin(a / 2) / 3);
-    s.d.quat_xyzw[1] = (float)(sin(a / 2) * 2 / 3);
-    s.d.quat_xyzw[2] = (float)(sin(a / 2) * 2 / 3);
+    const double a = 0.7; /* 0.7 rad about (2, 3, 6)/7: no two components alike */
+    s.d.quat_xyzw[0] = (float)(sin(a / 2) * 2 / 7);
+    s.d.quat_xyzw[1] = (float)(sin(a / 2) * 3 / 7);
+    s.d.quat_xyzw[2] = (float)(sin(a / 2) * 6 / 7);
     s.d.quat_xyzw[3] = (float)cos(a / 2);
     s.d.accel_g[0] = 0.1f, s.d.accel_g[1] = 0.2f, s.d.accel_g[2] = -0.95f;
     s.d.gyro_rad_s[2] = 0.5f;
@@ -186,7 +186,7 @@ static void test_orientation_and_tare(void **st)
     assert_true(fabs(R[1] - 2 * (x * y - w * z)) < 1e-6 && fabs(R[5] - 2 * (y * z - w * x)) < 1e-6);
     assert_int_equal(cmd(&e, 0xF7, 0x09, NULL, 0, out), 16);
     getf(out, aa, 4);
-    assert_true(fabs(aa[3] - 0.7) < 1e-5 && fabs(aa[0] - 1.0 / 3) < 1e-5 && fabs(aa[2] - 2.0 / 3) < 1e-5);
+    assert_true(fabs(aa[3] - 0.7) < 1e-5 && fabs(aa[0] - 2.0 / 7) < 1e-5 && fabs(aa[2] - 6.0 / 7) < 1e-5);
     /* Euler, order YXZ (factory): R = Ry(yaw) Rx(pitch) Rz(roll) -> R[1][2] = -sin(pitch) */
     assert_int_equal(cmd(&e, 0xF7, 0x07, NULL, 0, out), 12);
     float eu[3];

@@ -18,8 +18,9 @@ its header 0x47, its command table's formats) every command of its USB sensor cl
     |corrected|, raw = range counts x corrected, linear acceleration = R accel - up, F = 1.8 C + 32),
     no slot streams zeros, device time stamps one interval apart; delay and duration as set;
     interval 0 at the filter rate; tare; stop.
-It counts the commands answered as a real sensor would (the target: >= 125 of the 133) and lists
-the rest. Skips (exit 77) when PyPI is unreachable.
+It counts the commands answered as a real sensor would (the target: >= 125 of the 133), lists the
+rest, and fails when one is not in EXPECTED_NOT (each failed check of a command counts against it).
+Skips (exit 77) when PyPI is unreachable.
 """
 import math, os, sys, tempfile, time
 
@@ -45,6 +46,8 @@ env = dict(os.environ, LCM_DEFAULT_URL=url)
 tmp = tempfile.mkdtemp(prefix='ht-yost-api-')
 link = os.path.join(tmp, 'ttyYOST')
 SERIAL = 0x2A55AA01
+# what no unit can answer to this API, and why: docs/yost-protocol.md, "The count"
+EXPECTED_NOT = {'getJoystickAndMousePresentRemoved'}  # the API's format '>B' for a 2-byte reply
 UP_W = (0.0, 0.0, -1.0)     # the simulator's global frame in natural axes (docs/yost-protocol.md)
 NORTH_W = (0.0, 1.0, 0.0)
 
@@ -127,6 +130,8 @@ def truth_at(stamp, timeout=3.0):
 def note(name, ok, why=''):
     if not ok:
         print(f'  (not as a real sensor: {name}: {why})')
+    if name in results and not results[name][0]:
+        return ok  # one failed check is enough: it stays failed
     results[name] = (bool(ok), why)
     return ok
 
@@ -481,4 +486,7 @@ for n, why in refused:
 for n in missing:
     print(f'  not tried: {n} (0x{cmds[n][0]:02X})')
 check(len(answered) >= 125, f'{len(answered)} >= 125 of the API\'s {len(cmds)} USB commands answered as a real sensor would')
+# the ones docs/yost-protocol.md lists, and no other: any other failed check fails the test
+check(not missing and {n for n, _ in refused} <= EXPECTED_NOT,
+      f'every command but {sorted(EXPECTED_NOT)} (docs/yost-protocol.md) answered as a real sensor would')
 print('PASS')
