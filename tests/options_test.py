@@ -35,7 +35,8 @@ for opt, val, what in [('--flip-bits', 'nan', 'a probability in [0, 1]'), ('--fl
                        ('--seed', '1.5', 'an integer seed'), ('--seed', 'nan', 'an integer seed'),
                        ('--garbage-n', '300', 'a byte count'), ('--garbage-n', '2.5', 'a byte count'),
                        ('--serial', 'abc', 'a 32-bit serial number'), ('--serial', '0x1FFFFFFFF', 'a 32-bit serial number'),
-                       ('--serial', '-1', 'a 32-bit serial number')]:
+                       ('--serial', '-1', 'a 32-bit serial number'),
+                       ('--filter-hz', '0', 'a rate in [10, 10000] Hz'), ('--filter-hz', 'nan', 'a rate')]:
     run(E, ['--link', link, opt, val], 2, f"--{opt[2:]}: '{val}' is not {what}")
 run(E, [opt for opt in ['--flip-bits', '0.5']], 2, 'need --link')
 run(E, ['--link', link, 'extra'], 2, "unexpected argument 'extra'")
