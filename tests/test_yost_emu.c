@@ -202,6 +202,22 @@ static void test_orientation_and_tare(void **st)
     assert_int_equal(cmd(&e, 0xF7, 0x80, NULL, 0, out), 16);
     getf(out, q, 4);
     assert_memory_equal(q, s.d.quat_xyzw, 16);
+    /* tare with a quaternion T: tared = conj(T) q (the orientation relative to the tare's; T on the
+     * global side), by the Hamilton product written out here */
+    const float T[4] = {0.5f, -0.5f, 0.5f, 0.5f}; /* x, y, z, w */
+    uint8_t tp[16];
+    for (int i = 0; i < 4; i++)
+        ht_yost_put_f32(tp + 4 * i, T[i]);
+    cmd(&e, 0xF9, 0x61, tp, 16, out);
+    assert_int_equal(out[0], 0);
+    assert_int_equal(cmd(&e, 0xF7, 0x00, NULL, 0, out), 16);
+    getf(out, q, 4);
+    const float *u = s.d.quat_xyzw;
+    double cx = -T[0], cy = -T[1], cz = -T[2], cw = T[3];
+    double want[4] = {cw * u[0] + cx * u[3] + cy * u[2] - cz * u[1], cw * u[1] - cx * u[2] + cy * u[3] + cz * u[0],
+                      cw * u[2] + cx * u[1] - cy * u[0] + cz * u[3], cw * u[3] - cx * u[0] - cy * u[1] - cz * u[2]};
+    for (int i = 0; i < 4; i++)
+        assert_true(fabs(q[i] - want[i]) < 1e-6);
     /* F = 1.8 C + 32; linear acceleration = R accel - up */
     assert_int_equal(cmd(&e, 0xF7, 0x2C, NULL, 0, out), 4);
     assert_true(fabs(ht_yost_be_f32(out) - (26.0 * 1.8 + 32)) < 1e-4);
