@@ -176,6 +176,10 @@ class Slot:
         rc, out = self.compile()
         if rc != 0:
             return f'the unmutated tree does not build (see {self.log})'
+        # Yost's API for the yost-api tests, which run in a namespace without PyPI: through the main
+        # tree's cache (downloaded there once); without PyPI they skip, as in ./ht test
+        run([sys.executable, os.path.join(ROOT, 'tests', 'vectors', 'yost_api.py'),
+             os.path.join(ROOT, 'build', 'release', 'yost-api'), os.path.join(self.build, 'yost-api')], self.log, 600)
         return None
 
     def compile(self):

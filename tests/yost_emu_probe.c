@@ -28,8 +28,18 @@ static void fresh(struct ht_yost_emu *e)
     ht_yost_emu_input(e, pkt, n, 0, out, sizeof out);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc > 1) {
+        if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+            printf("usage: yost_emu_probe < LINES\n"
+                   "Lines 'CMD PARAM_LEN' (hex, decimal) on stdin: the protocol library's table entry and\n"
+                   "the emulator's replies for each (tests/vectors/api_lengths_test.py).\n");
+            return 0;
+        }
+        fprintf(stderr, "yost_emu_probe: unknown option '%s' (try --help)\n", argv[1]);
+        return 2;
+    }
     unsigned cmd, plen;
     while (scanf("%x %u", &cmd, &plen) == 2) {
         if (cmd > 255 || plen > 200)
