@@ -208,7 +208,6 @@ try:
     elif case == 'axes':
         # a sensor whose committed axis directions (0x8F) are not the default: the driver publishes
         # the same values as for the default (same seed = the same motion, sample for sample)
-        runs = {}
         for axis in (0x00, 0x01, 0x13, 0x2D, 0x3C):  # default; X right Y fwd Z up; ROS FLU; ZYX -X -Z; ZXY -X -Y -Z
             n0 = len(bus.get('IMU_HAND'))
             s = stream_for(1.5, '--axis-dir', hex(axis))
@@ -219,13 +218,8 @@ try:
             check(err < 1e-6, f'0x{axis:02X}: values equal the motion in the right-handed frame (worst rel. {err:.2e})')
             st = status_last(bus)
             check(st.n_rejected == 0 and s['commits'] == 0, f'0x{axis:02X}: nothing rejected, flash never written')
-            runs[axis] = {m.seq: list(m.gyro_rad_s) + list(m.accel_m_s2) + list(m.mag_ut) + list(m.onboard_quat_wxyz)
-                          + [m.confidence] for m in imus}
-        base = runs.pop(0x00)
-        for axis, r in runs.items():
-            common = sorted(set(base) & set(r))
-            check(len(common) > 150 and all(r[k] == base[k] for k in common),
-                  f'0x{axis:02X}: {len(common)} samples identical to the default configuration\'s, bit for bit')
+        # (each run against the motion the emulator sent, by time stamp: the emulator's filter loop follows
+        # the host clock, so two runs do not stream the same samples and cannot be compared seq by seq)
         # an invalid byte from the sensor: refused with a message (the emulator cannot be told one; the
         # driver's check is the unit test's ht_yost_axis_valid), and a bad option of the emulator: exit 2
         bad = Proc([os.path.join(BIN, 'ht-yost-emulator'), '--link', link, '--axis-dir', '0x06'], env=env)
@@ -233,7 +227,7 @@ try:
     elif case == 'filterrate':
         # 500 Hz streamed from a sensor whose filter runs at 250 Hz: every second packet repeats the last
         # sample (its time stamp is that of the most recent sample): published once, no fault counted
-        s = stream_for(3.0, '--filter-rate', '250', rate=500.0)
+        s = stream_for(3.0, '--filter-hz', '250', rate=500.0)
         imus = [m for _, m in bus.get('IMU_HAND')]
         new = s['packets_sent'] - s['repeated']
         print(f'sent {s["packets_sent"]} packets, {s["repeated"]} of them repeats; published {len(imus)}')
@@ -242,7 +236,8 @@ try:
         check(all(b.device_utime > a.device_utime for a, b in zip(imus, imus[1:])), 'device time increases')
         err = compare_values(imus, load_sent())
         check(err < 1e-6, f'values equal the emulator\'s (worst rel. {err:.2e})')
-        st = status_last(bus)
+        # the status the driver sends when it has stopped (after reading what was still on the wire)
+        st = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STOPPED, 5) or status_last(bus)
         check(st.n_rejected == 0 and st.n_checksum_errors == 0 and st.n_resyncs == 0,
               f'repeats are no fault: {st.n_rejected} rejected')
         check(st.n_repeated == s['repeated'], f'repeats counted as n_repeated: {st.n_repeated} = {s["repeated"]} sent')
