@@ -101,12 +101,18 @@ try:
         # the rate the sensor was set to: from the device time stamps (the sensor's clock), exact; the
         # driver's measured_rate_hz counts samples per status period on the host clock, so under load
         # (the driver kept off the CPU, then catching up) one period can read 68 Hz at 200: the median
+        # (the median step: an emulator kept off the CPU for over 100 ms skips ahead, as a sensor whose host
+        # fell behind, and its mean rate then read 185 Hz at 200 under load; the step it streams at is exact)
         dev = sorted(m.device_utime for m in imus)
-        dev_rate = (len(dev) - 1) / ((dev[-1] - dev[0]) * 1e-6) if len(dev) > 1 and dev[-1] > dev[0] else 0
-        check(abs(dev_rate - RATE) / RATE < 0.02, f'streaming rate from the device time stamps {dev_rate:.1f} Hz ~ {RATE}')
-        med = sorted(rates)[len(rates) // 2] if rates else 0
-        check(rates and abs(med - RATE) / RATE < 0.25, f'the driver\'s measured rate, median of {len(rates)} status periods, '
-              f'{med:.1f} Hz ~ {RATE} (last {rates[-1] if rates else 0:.1f})')
+        steps = sorted(b - a for a, b in zip(dev, dev[1:]))
+        dev_rate = 1e6 / steps[len(steps) // 2] if steps and steps[len(steps) // 2] > 0 else 0
+        check(abs(dev_rate - RATE) / RATE < 0.02, f'streaming rate from the device time stamps (median step) '
+              f'{dev_rate:.1f} Hz ~ {RATE}')
+        # the mean over the periods: a driver kept off the CPU reads fewer in one period and catches up in
+        # the next (the median of two periods read 238 Hz at 200 under load)
+        mean = sum(rates) / len(rates) if rates else 0
+        check(rates and abs(mean - RATE) / RATE < 0.25, f'the driver\'s measured rate, mean of {len(rates)} status periods, '
+              f'{mean:.1f} Hz ~ {RATE} ({", ".join(f"{r:.1f}" for r in rates)})')
         st = status_last(bus)
         check(st.state == driver_status_t.STATE_STOPPED, 'last status: STOPPED')
         check(st.serial_number == 0x12345678 and st.firmware == '25Apr2016A00', 'serial and firmware read')
