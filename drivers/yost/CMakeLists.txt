@@ -2,6 +2,10 @@
 add_library(ht_yost_proto STATIC yost_proto.c)
 target_include_directories(ht_yost_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ht_yost_proto PRIVATE ht_warnings PUBLIC m)
+# The 3.x ("tss3") protocol beside it: pure as well (docs/yost-v3.md).
+add_library(ht_yost3_proto STATIC yost3_proto.c)
+target_include_directories(ht_yost3_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ht_yost3_proto PRIVATE ht_warnings PUBLIC m)
 
 add_library(ht_yost_serial STATIC yost_serial.c)
 target_include_directories(ht_yost_serial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
