@@ -364,7 +364,8 @@ static size_t make_frame(uint8_t bits, int8_t status, uint8_t echo, const uint8_
     struct ht_yost3_header h = {.bits = bits, .status = status, .timestamp_us = 1234567, .echo = echo,
                                 .checksum = ht_yost3_checksum(data, n), .serial = 0xCAFE, .length = (uint16_t)n};
     size_t k = ht_yost3_header_encode(&h, out, 64);
-    memcpy(out + k, data, n);
+    if (n)
+        memcpy(out + k, data, n);
     return k + n;
 }
 
