@@ -35,8 +35,11 @@ for opt, val, what in [('--flip-bits', 'nan', 'a probability in [0, 1]'), ('--fl
                        ('--seed', '1.5', 'an integer seed'), ('--seed', 'nan', 'an integer seed'),
                        ('--garbage-n', '300', 'a byte count'), ('--garbage-n', '2.5', 'a byte count'),
                        ('--serial', 'abc', 'a 32-bit serial number'), ('--serial', '0x1FFFFFFFF', 'a 32-bit serial number'),
-                       ('--serial', '-1', 'a 32-bit serial number')]:
+                       ('--serial', '-1', 'a 32-bit serial number'), ('--protocol', '4', '2 or 3'),
+                       ('--protocol', '', '2 or 3')]:
     run(E, ['--link', link, opt, val], 2, f"--{opt[2:]}: '{val}' is not {what}")
+run(E, ['--link', link, '--protocol', '3', '--serial', '0x1FFFFFFFFFFFFFFFF'], 2,
+    "--serial: '0x1FFFFFFFFFFFFFFFF' is not a 64-bit serial number")
 run(E, [opt for opt in ['--flip-bits', '0.5']], 2, 'need --link')
 run(E, ['--link', link, 'extra'], 2, "unexpected argument 'extra'")
 run(E, ['--link', link, '--bogus'], 2, 'usage:')

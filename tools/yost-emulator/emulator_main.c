@@ -22,13 +22,15 @@
 #include "ht_proc.h"
 #include "ht_sim.h"
 #include "ht_time.h"
+#include "yost3_emu.h"
 #include "yost_emu.h"
 
 
 struct opts {
     const char *link, *sensor, *source, *lcm_url, *stats_file, *sent_csv;
-    uint32_t serial;
+    uint64_t serial;
     uint64_t seed;
+    int protocol; /* 2: firmware 2.x (yost_emu.c), 3: 3.x (yost3_emu.c) */
     double drop_p, flip_p;
     double stall_at, stall_for, disc_at, disc_for, garbage_at, duration;
     int garbage_n;
@@ -44,6 +46,7 @@ struct emu_run {
     struct opts o;
     struct stats st;
     struct ht_yost_emu emu;
+    struct ht_yost3_emu emu3; /* --protocol 3: mirrored into emu's streaming state (emu3_mirror) */
     int master, slave;
     char slave_name[128];
     lcm_t *lcm;
@@ -124,6 +127,37 @@ static void write_stats(struct emu_run *r)
 static uint32_t sensor_clock(struct emu_run *r, int64_t mono)
 {
     return r->o.clock_mono ? (uint32_t)mono : (uint32_t)(mono - r->start_mono);
+}
+
+/* 3.x: the 64-bit clock (us since power-up), with the `timestamp` setting's offset */
+static uint64_t sensor_clock64(struct emu_run *r, int64_t mono)
+{
+    return r->o.clock_mono ? (uint64_t)mono : (uint64_t)(mono - r->start_mono);
+}
+
+/* 3.x: the main loop and the stats read emu's streaming state and counters; emu3 sets them */
+static void emu3_mirror(struct emu_run *r)
+{
+    if (r->o.protocol != 3)
+        return;
+    r->emu.streaming = r->emu3.streaming;
+    r->emu.interval_us = r->emu3.interval_us;
+    r->emu.delay_us = r->emu3.delay_us;
+    r->emu.n_commands = r->emu3.n_commands + r->emu3.n_settings_reads + r->emu3.n_settings_writes + r->emu3.n_ascii;
+    r->emu.n_bad_checksum = r->emu3.n_bad_checksum;
+    r->emu.n_unsupported = r->emu3.n_unsupported;
+    r->emu.n_commits = r->emu3.n_commits;
+}
+
+static void emu_init(struct emu_run *r)
+{
+    if (r->o.protocol == 3) {
+        ht_yost3_emu_init(&r->emu3, r->o.serial);
+        memset(&r->emu, 0, sizeof r->emu);
+        emu3_mirror(r);
+    } else {
+        ht_yost_emu_init(&r->emu, (uint32_t)r->o.serial);
+    }
 }
 
 /* right-handed SI (handtrack) -> the sensor's natural left-handed axes and units */
@@ -208,9 +242,17 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
         ht_stop_requested = 1;
         return;
     }
-    uint32_t ts = sensor_clock(r, r->o.clock_mono ? now_mono : due_mono);
-    uint8_t pkt[512];
-    size_t n = ht_yost_emu_packet(&r->emu, &d, ts, pkt, sizeof pkt);
+    uint64_t ts = sensor_clock(r, r->o.clock_mono ? now_mono : due_mono);
+    uint8_t pkt[2200];
+    size_t n;
+    if (r->o.protocol == 3) {
+        uint64_t c = sensor_clock64(r, r->o.clock_mono ? now_mono : due_mono);
+        ts = ht_yost3_emu_time(&r->emu3, c);
+        n = ht_yost3_emu_packet(&r->emu3, &d, c, pkt, sizeof pkt);
+        emu3_mirror(r);
+    } else {
+        n = ht_yost_emu_packet(&r->emu, &d, (uint32_t)ts, pkt, sizeof pkt);
+    }
     if (!n)
         return;
     r->st.packets_sent++;
@@ -247,8 +289,8 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
     }
     write_out(r, pkt, n);
     if (r->sent) /* what went on the wire, back in handtrack's frame: for tests */
-        fprintf(r->sent, "%llu,%u,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
-                (unsigned long long)r->st.packets_sent - 1, ts, faulted, -(double)d.gyro_rad_s[0],
+        fprintf(r->sent, "%llu,%llu,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                (unsigned long long)r->st.packets_sent - 1, (unsigned long long)ts, faulted, -(double)d.gyro_rad_s[0],
                 -(double)d.gyro_rad_s[1], (double)d.gyro_rad_s[2], d.accel_g[0] * 9.80665, d.accel_g[1] * 9.80665,
                 -(double)d.accel_g[2] * 9.80665, d.mag_gauss[0] * 100.0, d.mag_gauss[1] * 100.0,
                 -(double)d.mag_gauss[2] * 100.0, (double)d.quat_xyzw[3], -(double)d.quat_xyzw[0],
@@ -256,7 +298,7 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
     if (r->lcm && r->o.truth) {
         g.utime = ht_now_us();
         g.seq = (int64_t)r->st.packets_sent - 1;
-        g.device_utime = ts;
+        g.device_utime = (int64_t)ts;
         g.sensor = (char *)r->o.sensor;
         memcpy(g.q_wxyz, q, sizeof g.q_wxyz);
         ht_ground_truth_t_publish(r->lcm, r->truth_chan, &g);
@@ -271,7 +313,9 @@ static void usage(FILE *f)
             "  -L, --link PATH        symlink to the pty slave (required)\n"
             "  -s, --sensor NAME      name for TRUTH_<NAME> (default HAND)\n"
             "      --source SRC       sim (motion + sensor model, default) or fiumargdb:FILE.csv (replay at 120 Hz)\n"
-            "      --serial N         serial number (default 0x12345678)\n"
+            "      --serial N         serial number (default 0x12345678; 3.x: 64-bit, a 32-bit N becomes\n"
+            "                         0x11000000xxxxxxxx, family USB)\n"
+            "      --protocol 2|3     firmware 2.x (default) or the 3.x protocol (docs/yost-v3.md)\n"
             "      --seed N           noise / fault seed (default 1)\n"
             "      --phase S          sim: start the motion script S seconds in\n"
             "      --drop-bytes P     drop each streamed byte with probability P\n"
@@ -299,6 +343,7 @@ int main(int argc, char **argv)
     r->o.sensor = "HAND";
     r->o.source = "sim";
     r->o.serial = 0x12345678u;
+    r->o.protocol = 2;
     r->o.seed = 1;
     r->o.stall_at = r->o.disc_at = r->o.garbage_at = -1;
     r->o.stall_for = 2;
@@ -306,6 +351,7 @@ int main(int argc, char **argv)
     r->o.garbage_n = 37;
     r->o.truth = 1;
     double phase = 0;
+    const char *serial_arg = NULL;
     static const struct option lo[] = {
         {"link", required_argument, 0, 'L'},       {"sensor", required_argument, 0, 's'},
         {"source", required_argument, 0, 'S'},     {"serial", required_argument, 0, 'n'},
@@ -317,7 +363,7 @@ int main(int argc, char **argv)
         {"duration", required_argument, 0, 'D'},   {"clock", required_argument, 0, 'k'},
         {"no-truth", no_argument, 0, 'N'},         {"stats-file", required_argument, 0, 'F'},
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
-        {"sent-csv", required_argument, 0, 'W'},
+        {"sent-csv", required_argument, 0, 'W'},  {"protocol", required_argument, 0, 'R'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -357,17 +403,14 @@ int main(int argc, char **argv)
         case 'L': r->o.link = optarg; break;
         case 's': r->o.sensor = optarg; break;
         case 'S': r->o.source = optarg; break;
-        case 'n': {
-            char *end = NULL;
-            errno = 0;
-            unsigned long long n = strtoull(optarg, &end, 0);
-            if (!*optarg || *end || errno || n > 0xFFFFFFFFull || optarg[0] == '-') {
-                HT_ERROR("option --serial: '%s' is not a 32-bit serial number (decimal or 0x hex)", optarg);
+        case 'n': serial_arg = optarg; break; /* its width depends on --protocol */
+        case 'R':
+            if (strcmp(optarg, "2") != 0 && strcmp(optarg, "3") != 0) {
+                HT_ERROR("option --protocol: '%s' is not 2 or 3", optarg);
                 return 2;
             }
-            r->o.serial = (uint32_t)n;
+            r->o.protocol = optarg[0] - '0';
             break;
-        }
         case 'e': r->o.seed = (uint64_t)v; break;
         case 'P': phase = v; break;
         case 'd': r->o.drop_p = v; break;
@@ -404,6 +447,19 @@ int main(int argc, char **argv)
         HT_ERROR("need --link PATH (try --help)");
         return 2;
     }
+    if (serial_arg) {
+        char *end = NULL;
+        errno = 0;
+        unsigned long long n = strtoull(serial_arg, &end, 0);
+        if (!*serial_arg || *end || errno || (r->o.protocol == 2 && n > 0xFFFFFFFFull) || serial_arg[0] == '-') {
+            HT_ERROR("option --serial: '%s' is not a %d-bit serial number (decimal or 0x hex)", serial_arg,
+                     r->o.protocol == 2 ? 32 : 64);
+            return 2;
+        }
+        r->o.serial = n;
+    }
+    if (r->o.protocol == 3 && r->o.serial <= 0xFFFFFFFFull)
+        r->o.serial |= 0x11ull << 56; /* family USB: the top byte of a 3.x serial number */
     if (ht_lcm_url_usage(r->o.lcm_url, "--lcm-url"))
         return 2;
     if (strncmp(r->o.source, "fiumargdb:", 10) == 0) {
@@ -437,7 +493,7 @@ int main(int argc, char **argv)
     if (r->sent)
         setvbuf(r->sent, NULL, _IOLBF, 0);
     ht_install_stop_handler();
-    ht_yost_emu_init(&r->emu, r->o.serial);
+    emu_init(r);
     r->master = r->slave = -1;
     if (open_pty(r) != 0)
         return 1;
@@ -451,7 +507,7 @@ int main(int argc, char **argv)
         if (reconnect_at >= 0 && now >= reconnect_at) {
             if (open_pty(r) != 0)
                 break;
-            ht_yost_emu_init(&r->emu, r->o.serial); /* a replugged sensor starts afresh */
+            emu_init(r); /* a replugged sensor starts afresh */
             reconnect_at = -1;
             was_streaming = 0;
         }
@@ -473,10 +529,16 @@ int main(int argc, char **argv)
         int pr = r->master >= 0 ? ppoll(&pf, 1, &to, NULL) : (nanosleep(&to, NULL), 0);
         now = ht_mono_us();
         if (pr > 0 && (pf.revents & POLLIN)) {
-            uint8_t in[512], out[2048];
+            uint8_t in[512], out[8192];
             ssize_t k = read(r->master, in, sizeof in);
             if (k > 0) {
-                size_t m = ht_yost_emu_input(&r->emu, in, (size_t)k, sensor_clock(r, now), out, sizeof out);
+                size_t m;
+                if (r->o.protocol == 3) {
+                    m = ht_yost3_emu_input(&r->emu3, in, (size_t)k, sensor_clock64(r, now), out, sizeof out);
+                    emu3_mirror(r);
+                } else {
+                    m = ht_yost_emu_input(&r->emu, in, (size_t)k, sensor_clock(r, now), out, sizeof out);
+                }
                 write_out(r, out, m);
             }
         }
