@@ -17,6 +17,11 @@ run_ctest() { # run_ctest PRESET [ctest args...]
   (cd "$root/build/$preset" && ctest --output-on-failure -j 2 --timeout 600 "$@")
 }
 
+# Yost's 3.x API (PyPI yostlabs) for the yost-api tests, into each build tree: fetched here, before
+# the tests run in a network namespace without PyPI (offline: they skip)
+"$root/.venv/bin/python" "$root/tests/yost3/yostlabs_pkg.py" "$root/build/release/pydeps/yostlabs" \
+  "$root/build/asan/pydeps/yostlabs" || true
+
 inner="$root/scripts/test-inner.sh"
 if [ "${HT_TEST_IN_NETNS:-}" = 1 ]; then
   exec bash "$inner"

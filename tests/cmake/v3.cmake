@@ -5,3 +5,12 @@ ht_cmocka_test(test_yost3_proto SOURCES ${PROJECT_SOURCE_DIR}/tests/test_yost3_p
 ht_cmocka_test(test_yost3_vectors SOURCES ${PROJECT_SOURCE_DIR}/tests/test_yost3_vectors.c LIBS ht_yost3_proto LABELS unit)
 # The 3.x emulator's state machine against the API's frames (the vectors), the probe, ASCII, axis_order.
 ht_cmocka_test(test_yost3_emu SOURCES ${PROJECT_SOURCE_DIR}/tests/test_yost3_emu.c LIBS ht_yost3_emu LABELS unit)
+
+# Yost's own 3.x API as the judge: the unmodified yostlabs ThreespaceSensor (installed from PyPI at
+# test time into the build tree, cached there, never committed) against ht-yost-emulator --protocol 3
+# on a pty: connect, identity, settings, gets, streaming at 100 and 1000 Hz through its streaming
+# manager, values against the emulator's sent samples and TRUTH_HAND. Skips (77) without PyPI.
+add_test(NAME yostlabs_api_emulator COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/yost3/yostlabs_api_test.py 7200 ${CMAKE_BINARY_DIR}/pydeps/yostlabs)
+set_tests_properties(yostlabs_api_emulator PROPERTIES LABELS "yost-api;pty" TIMEOUT 600 SKIP_RETURN_CODE 77
+                     ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")

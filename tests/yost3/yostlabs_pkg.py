@@ -26,3 +26,10 @@ def install(target):
     if target not in sys.path:
         sys.path.insert(0, target)
     return True, f'yostlabs {VERSION} in {target}'
+
+
+if __name__ == '__main__':
+    # `python yostlabs_pkg.py DIR...`: fetch ahead (./ht test does, before its tests run in a network
+    # namespace without PyPI); never fails, the tests skip when the cache is missing
+    for d in sys.argv[1:]:
+        print('yostlabs: ' + install(d)[1])

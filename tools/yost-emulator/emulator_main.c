@@ -40,6 +40,7 @@ struct opts {
 struct stats {
     uint64_t packets_sent, packets_faulted, ts_only_faults, bytes_dropped, bits_flipped, garbage_bytes;
     uint64_t disconnects, stall_windows, samples;
+    uint64_t write_drops; /* writes given up on: nobody read the pty for 100 ms */
 };
 
 struct emu_run {
@@ -112,14 +113,14 @@ static void write_stats(struct emu_run *r)
             "{\"packets_sent\": %llu, \"packets_faulted\": %llu, \"ts_only_faults\": %llu, \"bytes_dropped\": %llu, "
             "\"bits_flipped\": %llu, \"garbage_bytes\": %llu, \"disconnects\": %llu, \"stall_windows\": %llu, "
             "\"commands\": %llu, \"bad_checksum\": %llu, \"unsupported\": %llu, \"commits\": %llu, "
-            "\"streaming\": %d, \"interval_us\": %u}\n",
+            "\"streaming\": %d, \"interval_us\": %u, \"write_drops\": %llu}\n",
             (unsigned long long)r->st.packets_sent, (unsigned long long)r->st.packets_faulted,
             (unsigned long long)r->st.ts_only_faults, (unsigned long long)r->st.bytes_dropped,
             (unsigned long long)r->st.bits_flipped, (unsigned long long)r->st.garbage_bytes,
             (unsigned long long)r->st.disconnects, (unsigned long long)r->st.stall_windows,
             (unsigned long long)r->emu.n_commands, (unsigned long long)r->emu.n_bad_checksum,
             (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits, r->emu.streaming,
-            r->emu.interval_us);
+            r->emu.interval_us, (unsigned long long)r->st.write_drops);
     fclose(f);
     rename(tmp, r->o.stats_file);
 }
@@ -222,8 +223,10 @@ static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
         }
         if (k < 0 && errno == EAGAIN) {
             struct pollfd pf = {r->master, POLLOUT, 0};
-            if (poll(&pf, 1, 100) <= 0)
+            if (poll(&pf, 1, 100) <= 0) {
+                r->st.write_drops++;
                 return; /* nobody reads: drop, as a sensor whose host fell behind */
+            }
             continue;
         }
         return;
