@@ -123,7 +123,7 @@ static void test_worked_packet(void **st)
     size_t n = unhex(k_packet, b, sizeof b);
     assert_int_equal(n, 68);
     struct ht_yost3_slots s;
-    ht_yost3_slots_driver(&s);
+    assert_int_equal(ht_yost3_slots_parse(&s, "38,39,40,0,94"), HT_YOST3_OK);
     assert_int_equal(ht_yost3_slots_data_len(&s), 60);
     struct ht_yost3_header h;
     assert_int_equal(ht_yost3_header_decode(0x2E, b, n, &h), HT_YOST3_OK);
@@ -327,12 +327,13 @@ static void test_slots_text(void **st)
     (void)st;
     struct ht_yost3_slots s;
     char out[128];
-    assert_int_equal(ht_yost3_slots_parse(&s, "38,39,40,0,94"), HT_YOST3_OK);
+    assert_int_equal(ht_yost3_slots_parse(&s, "38,39,40,45,0,94"), HT_YOST3_OK);
     size_t n = ht_yost3_slots_format(&s, out, sizeof out);
-    assert_string_equal(out, "38,39,40,0,94,255,255,255,255,255,255,255,255,255,255,255");
+    assert_string_equal(out, "38,39,40,45,0,94,255,255,255,255,255,255,255,255,255,255");
     assert_int_equal(n, strlen(out));
     struct ht_yost3_slots d;
     ht_yost3_slots_driver(&d);
+    assert_int_equal(ht_yost3_slots_data_len(&d), 64);
     assert_memory_equal(s.cmd, d.cmd, sizeof d.cmd);
     assert_int_equal(ht_yost3_slots_parse(&d, out), HT_YOST3_OK); /* the padded read-back parses back */
     assert_memory_equal(s.cmd, d.cmd, sizeof d.cmd);
@@ -561,6 +562,53 @@ static void test_probe_lines_and_usb(void **st)
     assert_int_equal(ht_yost3_usb_generation(0x0483, 0x3010), -1);
 }
 
+/* axis_order: the notes' examples (sec. 4), every one of the 48 signed permutations round-trips, bad text refused */
+static void test_axis_order(void **st)
+{
+    (void)st;
+    struct ht_yost3_axes a;
+    const float v[3] = {0.1f, 0.2f, 0.3f};
+    float o[3], b[3];
+    assert_int_equal(ht_yost3_axes_parse("xyz", &a), HT_YOST3_OK);
+    assert_int_equal(a.det, 1);
+    assert_int_equal(ht_yost3_axes_parse("xzy", &a), HT_YOST3_OK); /* ENU: right-handed */
+    assert_int_equal(a.det, -1);
+    ht_yost3_axes_from_natural(&a, v, 0, o);
+    assert_true(o[0] == 0.1f && o[1] == 0.3f && o[2] == 0.2f);
+    ht_yost3_axes_from_natural(&a, v, 1, o);
+    assert_true(o[0] == -0.1f && o[1] == -0.3f && o[2] == -0.2f);
+    assert_int_equal(ht_yost3_axes_parse("zx-y", &a), HT_YOST3_OK); /* ned: right-handed */
+    assert_int_equal(a.det, -1);
+    assert_int_equal(ht_yost3_axes_parse("z-xy", &a), HT_YOST3_OK); /* nwu: right-handed */
+    assert_int_equal(a.det, -1);
+    int n = 0;
+    const char *axes = "xyz";
+    for (int p = 0; p < 6; p++) {
+        static const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+        for (int sg = 0; sg < 8; sg++) {
+            char txt[8];
+            int k = 0;
+            for (int i = 0; i < 3; i++) {
+                if (sg & (1 << i))
+                    txt[k++] = '-';
+                txt[k++] = axes[perm[p][i]];
+            }
+            txt[k] = 0;
+            assert_int_equal(ht_yost3_axes_parse(txt, &a), HT_YOST3_OK);
+            for (int pseudo = 0; pseudo < 2; pseudo++) {
+                ht_yost3_axes_from_natural(&a, v, pseudo, o);
+                ht_yost3_axes_to_natural(&a, o, pseudo, b);
+                assert_memory_equal(b, v, sizeof v);
+            }
+            n++;
+        }
+    }
+    assert_int_equal(n, 48);
+    const char *bad[] = {"", "xy", "xyzx", "xxy", "x-y", "--xyz", "abc", "x y", "-x-y-", "xyz "};
+    for (size_t i = 0; i < N(bad); i++)
+        assert_int_equal(ht_yost3_axes_parse(bad[i], &a), HT_YOST3_ERR_PROTO);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -574,6 +622,7 @@ int main(void)
         cmocka_unit_test(test_slots_text),
         cmocka_unit_test(test_framer_cases),
         cmocka_unit_test(test_probe_lines_and_usb),
+        cmocka_unit_test(test_axis_order),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -13,7 +13,7 @@ target_link_libraries(ht_yost_serial PUBLIC ht_yost_proto PkgConfig::SERIALPORT 
 
 add_library(ht_yost_driver STATIC yost_driver.c)
 target_include_directories(ht_yost_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ht_yost_driver PUBLIC ht_yost_serial ht_lcmtypes ht_common PRIVATE ht_warnings)
+target_link_libraries(ht_yost_driver PUBLIC ht_yost_serial ht_yost3_proto ht_lcmtypes ht_common PRIVATE ht_warnings)
 
 add_executable(ht-yost-driver main.c)
 target_link_libraries(ht-yost-driver PRIVATE ht_yost_driver ht_warnings)

@@ -25,6 +25,8 @@ static void usage(FILE *f)
             "  -w, --wait            keep waiting for the port / a sensor instead of exiting 2\n"
             "      --stall-timeout S seconds without data before re-initialising (default max(1, 20/rate))\n"
             "      --termios         open with termios only (skip libserialport)\n"
+            "      --protocol P      the sensor's protocol: 2 (firmware 2.x), 3 (3.x) or auto (default: probe,\n"
+            "                        in an order safe for both; docs/yost-v3.md)\n"
             "      --lcm-url URL     LCM URL (default $LCM_DEFAULT_URL or " HT_LCM_DEFAULT_URL ")\n"
             "  -v, -q                more / less logging\n"
             "  -h, --help\n"
@@ -43,6 +45,7 @@ int main(int argc, char **argv)
         {"baud", required_argument, 0, 'b'},  {"wait", no_argument, 0, 'w'},
         {"stall-timeout", required_argument, 0, 'T'}, {"termios", no_argument, 0, 'M'},
         {"lcm-url", required_argument, 0, 'U'}, {"help", no_argument, 0, 'h'},
+        {"protocol", required_argument, 0, 'P'},
         {0, 0, 0, 0}};
     int c;
     double v;
@@ -72,6 +75,16 @@ int main(int argc, char **argv)
             }
             break;
         case 'M': cfg.open_path = HT_SERIAL_TERMIOS; break;
+        case 'P':
+            if (strcmp(optarg, "auto") == 0)
+                cfg.protocol = 0;
+            else if (strcmp(optarg, "2") == 0 || strcmp(optarg, "3") == 0)
+                cfg.protocol = optarg[0] - '0';
+            else {
+                HT_ERROR("--protocol: '%s' is not 2, 3 or auto", optarg);
+                return 2;
+            }
+            break;
         case 'U': url = optarg; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;

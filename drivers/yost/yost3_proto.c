@@ -554,8 +554,9 @@ void ht_yost3_slots_driver(struct ht_yost3_slots *s)
     s->cmd[0] = HT_YOST3_CMD_CORRECTED_GYRO;
     s->cmd[1] = HT_YOST3_CMD_CORRECTED_ACCEL;
     s->cmd[2] = HT_YOST3_CMD_CORRECTED_MAG;
-    s->cmd[3] = HT_YOST3_CMD_TARED_QUAT;
-    s->cmd[4] = HT_YOST3_CMD_GET_TIMESTAMP;
+    s->cmd[3] = HT_YOST3_CMD_CONFIDENCE;
+    s->cmd[4] = HT_YOST3_CMD_TARED_QUAT;
+    s->cmd[5] = HT_YOST3_CMD_GET_TIMESTAMP;
 }
 
 /* a decimal 0..255 at *p up to one of the stop characters; advances *p */
@@ -740,6 +741,60 @@ size_t ht_yost3_encode_slots(const struct ht_yost3_slots *s, const struct ht_yos
     return k;
 }
 
+/* ---- axis_order ---- */
+ht_yost3_err ht_yost3_axes_parse(const char *order, struct ht_yost3_axes *a)
+{
+    if (!order || !a)
+        return HT_YOST3_ERR_ARG;
+    struct ht_yost3_axes t;
+    int seen = 0, k = 0;
+    const char *p = order;
+    while (*p && k < 3) {
+        int neg = *p == '-';
+        if (neg)
+            p++;
+        int c = *p | 0x20; /* lower case */
+        int ax = c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1;
+        if (ax < 0 || (seen & (1 << ax)))
+            return HT_YOST3_ERR_PROTO;
+        seen |= 1 << ax;
+        t.map[k] = (int8_t)ax;
+        t.sign[k] = (int8_t)(neg ? -1 : 1);
+        k++;
+        p++;
+    }
+    if (k != 3 || *p)
+        return HT_YOST3_ERR_PROTO;
+    int inversions = (t.map[0] > t.map[1]) + (t.map[0] > t.map[2]) + (t.map[1] > t.map[2]);
+    t.det = (int8_t)((inversions % 2 ? -1 : 1) * t.sign[0] * t.sign[1] * t.sign[2]);
+    *a = t;
+    return HT_YOST3_OK;
+}
+
+void ht_yost3_axes_from_natural(const struct ht_yost3_axes *a, const float in[3], int pseudo, float out[3])
+{
+    float v[3];
+    for (int i = 0; i < 3; i++)
+        v[i] = (float)(a->sign[i] * (pseudo ? a->det : 1)) * in[a->map[i]];
+    memcpy(out, v, sizeof v);
+}
+
+void ht_yost3_axes_to_natural(const struct ht_yost3_axes *a, const float in[3], int pseudo, float out[3])
+{
+    float v[3];
+    for (int i = 0; i < 3; i++)
+        v[a->map[i]] = (float)(a->sign[i] * (pseudo ? a->det : 1)) * in[i];
+    memcpy(out, v, sizeof v);
+}
+
+void ht_yost3_data_to_natural(const struct ht_yost3_axes *a, struct ht_yost3_data *d)
+{
+    ht_yost3_axes_to_natural(a, d->gyro_rad_s, 1, d->gyro_rad_s);
+    ht_yost3_axes_to_natural(a, d->accel_g, 0, d->accel_g);
+    ht_yost3_axes_to_natural(a, d->mag_gauss, 0, d->mag_gauss);
+    ht_yost3_axes_to_natural(a, d->quat_xyzw, 1, d->quat_xyzw);
+}
+
 /* ---- framer ---- */
 ht_yost3_err ht_yost3_framer_init(struct ht_yost3_framer *f, uint8_t bits, int expect_stream_len)
 {
@@ -789,6 +844,16 @@ static void slide(struct ht_yost3_framer *f)
     }
     f->bytes_dropped++;
     drop(f, 1);
+}
+
+void ht_yost3_framer_reject(struct ht_yost3_framer *f)
+{
+    if (!f->consumed)
+        return;
+    f->consumed = 0;
+    f->frames--;
+    f->in_sync = 1; /* the slide counts a resync */
+    slide(f);
 }
 
 int ht_yost3_framer_next(struct ht_yost3_framer *f, struct ht_yost3_frame *out)

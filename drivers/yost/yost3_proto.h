@@ -227,8 +227,9 @@ struct ht_yost3_slots {
     int16_t param[HT_YOST3_SLOTS]; /* -1: none; else the u8 of `cmd:param` */
 };
 void ht_yost3_slots_clear(struct ht_yost3_slots *s);
-/* The driver's slots: corrected gyro, accel, mag, tared quaternion, u64 time stamp
- * (38,39,40,0,94: 60 data bytes), i.e. what Yost's notes recommend. */
+/* The driver's slots: corrected gyro, accel, mag, the motionless confidence (the filter's
+ * stillness when it has one, as with 2.x), tared quaternion, u64 time stamp (38,39,40,45,0,94:
+ * 64 data bytes; the notes' recommendation 38,39,40,0,94 plus the confidence). */
 void ht_yost3_slots_driver(struct ht_yost3_slots *s);
 /* Parse a `stream_slots` value ("38,39,40,0,94" or with 255 padding, `65:0` for a part id).
  * PROTO: not a number, > 16 entries, a parameter out of 0..255, a command that is not streamable,
@@ -254,6 +255,22 @@ ht_yost3_err ht_yost3_decode_slots(const struct ht_yost3_slots *s, const uint8_t
                                    struct ht_yost3_data *out);
 /* Emulator side: the data of the slots from d (slots it does not model are zeros). Returns bytes or 0. */
 size_t ht_yost3_encode_slots(const struct ht_yost3_slots *s, const struct ht_yost3_data *d, uint8_t *out, size_t cap);
+
+/* ---- axis_order ---- */
+/* A sensor's `axis_order` ("xyz", "x-zy", "-y-x-z": each axis once, each optionally negated, as
+ * Yost's settings.py validates it) as a signed permutation of the natural axes (X right, Y up,
+ * Z forward, left-handed): out[i] = sign[i] * natural[map[i]] for vectors; rates and a
+ * quaternion's vector part also take det (the handedness change: Yost's axes.py). */
+struct ht_yost3_axes {
+    int8_t map[3], sign[3], det;
+};
+ht_yost3_err ht_yost3_axes_parse(const char *order, struct ht_yost3_axes *a);
+/* natural -> the axis_order frame; pseudo: 1 for rates and quaternion vector parts */
+void ht_yost3_axes_from_natural(const struct ht_yost3_axes *a, const float in[3], int pseudo, float out[3]);
+/* the axis_order frame -> natural (the inverse) */
+void ht_yost3_axes_to_natural(const struct ht_yost3_axes *a, const float in[3], int pseudo, float out[3]);
+/* A decoded packet in the axis_order frame -> the natural frame (gyro, accel, mag, quaternion). */
+void ht_yost3_data_to_natural(const struct ht_yost3_axes *a, struct ht_yost3_data *d);
 
 /* ---- framer ---- */
 /* Incremental framer for header-framed replies and streamed packets. The header must
@@ -284,6 +301,9 @@ size_t ht_yost3_framer_feed(struct ht_yost3_framer *f, const uint8_t *p, size_t 
 /* 1 and *out when a frame is available, 0 when more bytes are needed. */
 int ht_yost3_framer_next(struct ht_yost3_framer *f, struct ht_yost3_frame *out);
 void ht_yost3_framer_reset(struct ht_yost3_framer *f);
+/* The frame returned last passed the checksum but its content was rejected: it was no frame.
+ * The next call resumes one byte after its start (counted as a resync), as ht_yost_framer_reject. */
+void ht_yost3_framer_reject(struct ht_yost3_framer *f);
 
 /* ---- generation probe (ASCII) ---- */
 /* The 3.x probe line: a settings read of the unknown key "UUU" after the bootloader's

@@ -23,6 +23,11 @@ struct drv {
     char imu_chan[96], status_chan[96];
     struct ht_yost_framer framer;
     struct ht_yost_slots slots;
+    int proto;                     /* 2 or 3 once known (cfg->protocol, or detected), 0 not yet */
+    struct ht_yost3_framer framer3; /* 3.x */
+    struct ht_yost3_slots slots3;
+    struct ht_yost3_axes axes3;    /* the sensor's axis_order */
+    uint8_t rx3[8192];             /* a 3.x settings reply being read */
     int stream_len;
     struct ht_yost_unwrap unwrap;
     struct ht_yost_check check; /* plausibility of values and time stamps; rejections by reason */
@@ -31,7 +36,7 @@ struct drv {
     int64_t seq;
     int8_t state;
     int64_t serial_number;
-    char firmware[16], hardware[40], last_error[1024];
+    char firmware[80], hardware[80], last_error[1024];
     struct ht_yost_driver_stats st;
     uint64_t fr_checksum0, fr_resync0, fr_dropped0; /* framer counters at the start of this connection */
     int64_t last_status_us, samples_at_status;
@@ -61,6 +66,20 @@ static void set_error(struct drv *d, const char *fmt, ...)
 
 static void report_rejected(struct drv *d, int final);
 
+/* the active framer's counters */
+static uint64_t fr_checksum(const struct drv *d)
+{
+    return d->proto == 3 ? d->framer3.checksum_errors : d->framer.checksum_errors;
+}
+static uint64_t fr_resyncs(const struct drv *d)
+{
+    return d->proto == 3 ? d->framer3.resyncs : d->framer.resyncs;
+}
+static uint64_t fr_dropped(const struct drv *d)
+{
+    return d->proto == 3 ? d->framer3.bytes_dropped : d->framer.bytes_dropped;
+}
+
 static void publish_status(struct drv *d)
 {
     int64_t now = ht_now_us();
@@ -77,14 +96,15 @@ static void publish_status(struct drv *d)
     m.serial_number = d->serial_number;
     m.firmware = d->firmware;
     m.hardware = d->hardware;
+    m.protocol = (int8_t)d->proto;
     m.state = d->state;
     m.configured_rate_hz = d->cfg->rate_hz;
     m.measured_rate_hz = d->measured_rate;
     /* framer counters of the current connection + the totals of earlier ones */
     m.n_samples = d->st.n_samples;
-    m.n_checksum_errors = d->st.n_checksum_errors + (int64_t)(d->framer.checksum_errors - d->fr_checksum0);
-    m.n_resyncs = d->st.n_resyncs + (int64_t)(d->framer.resyncs - d->fr_resync0);
-    m.n_bytes_dropped = d->st.n_bytes_dropped + (int64_t)(d->framer.bytes_dropped - d->fr_dropped0);
+    m.n_checksum_errors = d->st.n_checksum_errors + (int64_t)(fr_checksum(d) - d->fr_checksum0);
+    m.n_resyncs = d->st.n_resyncs + (int64_t)(fr_resyncs(d) - d->fr_resync0);
+    m.n_bytes_dropped = d->st.n_bytes_dropped + (int64_t)(fr_dropped(d) - d->fr_dropped0);
     m.n_reconnects = d->st.n_reconnects;
     m.n_stalls = d->st.n_stalls;
     m.n_rejected = d->st.n_rejected;
@@ -131,12 +151,12 @@ static void set_state(struct drv *d, int8_t s)
 /* fold this connection's framer counters into the totals */
 static void bank_framer(struct drv *d)
 {
-    d->st.n_checksum_errors += (int64_t)(d->framer.checksum_errors - d->fr_checksum0);
-    d->st.n_resyncs += (int64_t)(d->framer.resyncs - d->fr_resync0);
-    d->st.n_bytes_dropped += (int64_t)(d->framer.bytes_dropped - d->fr_dropped0);
-    d->fr_checksum0 = d->framer.checksum_errors;
-    d->fr_resync0 = d->framer.resyncs;
-    d->fr_dropped0 = d->framer.bytes_dropped;
+    d->st.n_checksum_errors += (int64_t)(fr_checksum(d) - d->fr_checksum0);
+    d->st.n_resyncs += (int64_t)(fr_resyncs(d) - d->fr_resync0);
+    d->st.n_bytes_dropped += (int64_t)(fr_dropped(d) - d->fr_dropped0);
+    d->fr_checksum0 = fr_checksum(d);
+    d->fr_resync0 = fr_resyncs(d);
+    d->fr_dropped0 = fr_dropped(d);
 }
 
 static int send_cmd(struct drv *d, uint8_t start, uint8_t cmd, const uint8_t *params, size_t np)
@@ -208,10 +228,10 @@ static void copy_ascii(char *dst, size_t cap, const uint8_t *src, size_t n)
     dst[k] = 0;
 }
 
-/* Stop any stream, identify, set header/slots/timing, start. */
-static ht_yost_err configure(struct drv *d)
+/* Stop any stream (F7 56 56 means stop streaming in both generations and gets no reply in either)
+ * and drain until the line is quiet. */
+static ht_yost_err quiesce(struct drv *d)
 {
-    set_state(d, HT_DRIVER_STATUS_T_STATE_CONFIGURING);
     for (int i = 0; i < 3; i++) { /* the unit may still stream from a previous run */
         if (send_cmd(d, HT_YOST_START_WIRED, HT_YOST_CMD_STOP_STREAM, NULL, 0) != 0)
             return HT_YOST_ERR_IO;
@@ -221,6 +241,15 @@ static ht_yost_err configure(struct drv *d)
         if (r == 0)
             break;
     }
+    return HT_YOST_OK;
+}
+
+/* 2.x: stop any stream, identify, set header/slots/timing, start. */
+static ht_yost_err configure2(struct drv *d)
+{
+    ht_yost_err q = quiesce(d);
+    if (q != HT_YOST_OK)
+        return q;
     uint8_t p[12];
     ht_yost_put_u32(p, HT_YOST_DRIVER_HEADER);
     if (send_cmd(d, HT_YOST_START_WIRED, HT_YOST_CMD_SET_HEADER, p, 4) != 0) /* F7: no reply */
@@ -276,6 +305,317 @@ static ht_yost_err configure(struct drv *d)
     return HT_YOST_OK;
 }
 
+/* ---- 3.x ---- */
+static int send3(struct drv *d, const uint8_t *p, size_t n)
+{
+    return ht_serial_write_all(&d->port, p, n, 500) == 0 ? 0 : -1;
+}
+
+/* One 3.x settings exchange: req out, then the reply (a read reply when n_write_keys == 0,
+ * else a write reply for that many keys) from d->rx3, skipping bytes before it one at a time.
+ * kv points into d->rx3 until the next exchange. */
+static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsigned n_write_keys, struct ht_yost3_kv *kv,
+                             size_t max, size_t *nkv, int timeout_ms)
+{
+    if (send3(d, req, n) != 0)
+        return HT_YOST_ERR_IO;
+    size_t have = 0;
+    int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
+    while (!*d->stop) {
+        while (have) {
+            size_t used;
+            ht_yost3_err e;
+            if (n_write_keys) {
+                uint8_t err, ok;
+                e = ht_yost3_parse_write_reply(d->rx3, have, 1, n_write_keys, &err, &ok, &used);
+                if (e == HT_YOST3_ERR_REFUSED) {
+                    set_error(d, "%s: the sensor refused a setting (err %u after %u of %u)", d->port_path, err, ok,
+                              n_write_keys);
+                    return HT_YOST_ERR_SUPP;
+                }
+            } else {
+                e = ht_yost3_parse_read_reply(d->rx3, have, kv, max, nkv, &used);
+                if (e == HT_YOST3_ERR_KEY) {
+                    set_error(d, "%s: the sensor does not know a setting the driver reads (<KEY_ERROR>)", d->port_path);
+                    return HT_YOST_ERR_SUPP;
+                }
+            }
+            if (e == HT_YOST3_OK)
+                return HT_YOST_OK;
+            if (e == HT_YOST3_ERR_SHORT && have < sizeof d->rx3)
+                break;
+            memmove(d->rx3, d->rx3 + 1, --have); /* not a reply here: one byte on */
+        }
+        int left = (int)((end - ht_mono_us()) / 1000);
+        if (left <= 0)
+            return HT_YOST_ERR_TIMEOUT;
+        ssize_t k = ht_serial_read(&d->port, d->rx3 + have, sizeof d->rx3 - have, left);
+        if (k < 0)
+            return HT_YOST_ERR_IO;
+        have += (size_t)k;
+    }
+    return HT_YOST_ERR_TIMEOUT;
+}
+
+/* One 3.x F9 command: the reply frame with echo == cmd (no data expected). */
+static ht_yost_err txn3(struct drv *d, uint8_t cmd, int timeout_ms)
+{
+    uint8_t pkt[8];
+    size_t n = ht_yost3_encode_command(pkt, sizeof pkt, HT_YOST3_START_CMD_HDR, cmd, NULL, 0);
+    if (!n || send3(d, pkt, n) != 0)
+        return HT_YOST_ERR_IO;
+    ht_yost3_framer_reset(&d->framer3);
+    d->framer3.expect_stream_len = -1;
+    int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
+    uint8_t buf[256];
+    while (!*d->stop) {
+        int left = (int)((end - ht_mono_us()) / 1000);
+        if (left <= 0)
+            return HT_YOST_ERR_TIMEOUT;
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, left);
+        if (k < 0)
+            return HT_YOST_ERR_IO;
+        for (ssize_t off = 0; off < k;) {
+            off += (ssize_t)ht_yost3_framer_feed(&d->framer3, buf + off, (size_t)(k - off));
+            struct ht_yost3_frame fr;
+            while (ht_yost3_framer_next(&d->framer3, &fr)) {
+                if (fr.h.echo != cmd)
+                    continue;
+                return fr.h.status != 0 ? HT_YOST_ERR_SUPP : fr.len ? HT_YOST_ERR_PROTO : HT_YOST_OK;
+            }
+        }
+    }
+    return HT_YOST_ERR_TIMEOUT;
+}
+
+/* The generation, by the safe probe order (docs/yost-v3.md): after the stop and drain, the 3.x
+ * probe line (no 2.x start byte in it); only when nothing answers it, the 2.x firmware query
+ * F7 DF DF (a get: no 2.x set-command ever reaches a sensor before its generation is known). */
+static ht_yost_err detect(struct drv *d)
+{
+    ht_yost_err q = quiesce(d);
+    if (q != HT_YOST_OK)
+        return q;
+    if (send3(d, (const uint8_t *)HT_YOST3_PROBE, strlen(HT_YOST3_PROBE)) != 0)
+        return HT_YOST_ERR_IO;
+    char line[256];
+    size_t n = 0;
+    int64_t end = ht_mono_us() + 500000;
+    uint8_t buf[256];
+    while (!*d->stop && ht_mono_us() < end) {
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, (int)((end - ht_mono_us()) / 1000) + 1);
+        if (k < 0)
+            return HT_YOST_ERR_IO;
+        for (ssize_t i = 0; i < k; i++) {
+            if (buf[i] != '\n') {
+                if (n < sizeof line - 1)
+                    line[n++] = (char)buf[i];
+                continue;
+            }
+            enum ht_yost3_line c = ht_yost3_classify_line(line, n);
+            n = 0;
+            if (c == HT_YOST3_LINE_FIRMWARE) {
+                drain(d, 30, 500);
+                d->proto = 3;
+                return HT_YOST_OK;
+            }
+            if (c == HT_YOST3_LINE_BOOTLOADER) {
+                set_error(d, "%s: a 3.x sensor in its bootloader (it answers 'OK'): start its firmware (3-Space "
+                             "Suite) first", d->port_path);
+                return HT_YOST_ERR_PROTO;
+            }
+        }
+    }
+    /* silent: perhaps 2.x */
+    if (send_cmd(d, HT_YOST_START_WIRED, HT_YOST_CMD_FIRMWARE, NULL, 0) != 0)
+        return HT_YOST_ERR_IO;
+    n = 0;
+    end = ht_mono_us() + 500000;
+    while (!*d->stop && ht_mono_us() < end && n < 12) {
+        ssize_t k = ht_serial_read(&d->port, buf, 12 - n, (int)((end - ht_mono_us()) / 1000) + 1);
+        if (k < 0)
+            return HT_YOST_ERR_IO;
+        memcpy(line + n, buf, (size_t)k);
+        n += (size_t)k;
+    }
+    /* DDMonYYYY + 3 characters, e.g. 25Apr2016A00 */
+    int date = n == 12;
+    for (int i = 0; date && i < 9; i++) {
+        int c = (unsigned char)line[i];
+        date = (i < 2 || i >= 5) ? (c >= '0' && c <= '9') : ((c | 0x20) >= 'a' && (c | 0x20) <= 'z');
+    }
+    if (!date)
+        return HT_YOST_ERR_NOTYOST;
+    d->proto = 2;
+    return HT_YOST_OK;
+}
+
+static int list_has(const char *list, size_t n, int v)
+{
+    char tmp[HT_YOST3_STR_MAX + 1];
+    if (n >= sizeof tmp)
+        n = sizeof tmp - 1;
+    memcpy(tmp, list, n);
+    tmp[n] = 0;
+    for (char *save = NULL, *t = strtok_r(tmp, ",", &save); t; t = strtok_r(NULL, ",", &save))
+        if (atoi(t) == v)
+            return 1;
+    return 0;
+}
+
+/* 3.x: identify (one read), configure (one write: debug off, the driver's header, slots and
+ * interval; never commit), read back, start. */
+static ht_yost_err configure3(struct drv *d)
+{
+    ht_yost_err e = quiesce(d);
+    if (e != HT_YOST_OK)
+        return e;
+    uint8_t req[512];
+    struct ht_yost3_kv kv[16];
+    size_t nkv = 0;
+    size_t n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID,
+                                    "serial_number;version_firmware;valid_commands;axis_order");
+    e = HT_YOST_ERR_TIMEOUT;
+    for (int i = 0; i < 3 && e == HT_YOST_ERR_TIMEOUT; i++)
+        e = settings3(d, req, n, 0, kv, 16, &nkv, 500);
+    if (e == HT_YOST_ERR_TIMEOUT)
+        return HT_YOST_ERR_NOTYOST;
+    if (e != HT_YOST_OK)
+        return e;
+    if (nkv != 4)
+        return HT_YOST_ERR_PROTO;
+    d->serial_number = (int64_t)kv[0].u;
+    copy_ascii(d->firmware, sizeof d->firmware, (const uint8_t *)kv[1].str, kv[1].str_len);
+    static const int need[] = {HT_YOST3_CMD_CORRECTED_GYRO, HT_YOST3_CMD_CORRECTED_ACCEL, HT_YOST3_CMD_CORRECTED_MAG,
+                               HT_YOST3_CMD_TARED_QUAT, HT_YOST3_CMD_GET_TIMESTAMP, HT_YOST3_CMD_START_STREAM,
+                               HT_YOST3_CMD_STOP_STREAM, HT_YOST3_CMD_GET_BATCH};
+    for (size_t i = 0; i < sizeof need / sizeof need[0]; i++)
+        if (!list_has(kv[2].str, kv[2].str_len, need[i])) {
+            set_error(d, "%s: the sensor lacks command %d (valid_commands), which the driver streams", d->port_path,
+                      need[i]);
+            return HT_YOST_ERR_PROTO;
+        }
+    char order[16];
+    copy_ascii(order, sizeof order, (const uint8_t *)kv[3].str, kv[3].str_len);
+    if (ht_yost3_axes_parse(order, &d->axes3) != HT_YOST3_OK) {
+        set_error(d, "%s: the sensor's axis_order '%s' is not one the driver can convert", d->port_path, order);
+        return HT_YOST_ERR_PROTO;
+    }
+    n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, "version_hardware");
+    d->hardware[0] = 0;
+    if (settings3(d, req, n, 0, kv, 16, &nkv, 500) == HT_YOST_OK && nkv == 1) /* optional */
+        copy_ascii(d->hardware, sizeof d->hardware, (const uint8_t *)kv[0].str, kv[0].str_len);
+    ht_yost3_slots_driver(&d->slots3);
+    char slots[128];
+    ht_yost3_slots_format(&d->slots3, slots, sizeof slots);
+    struct ht_yost3_build b;
+    ht_yost3_build_begin(&b, req, sizeof req, HT_YOST3_START_WRITE_ID);
+    ht_yost3_build_u(&b, "debug_mode", HT_YOST3_T_U8, 0); /* no ASCII debug lines in the binary stream */
+    ht_yost3_build_u(&b, "header", HT_YOST3_T_U8, HT_YOST3_DRIVER_HEADER);
+    ht_yost3_build_str(&b, "stream_slots", slots);
+    ht_yost3_build_u(&b, "stream_interval", HT_YOST3_T_U64, (uint64_t)llround(1e6 / d->cfg->rate_hz));
+    ht_yost3_build_f32(&b, "stream_duration", 0.0f);
+    ht_yost3_build_f32(&b, "stream_delay", 0.0f);
+    ht_yost3_build_u(&b, "stream_mode", HT_YOST3_T_U8, 0);
+    n = ht_yost3_build_end(&b);
+    if (!n)
+        return HT_YOST_ERR_ARG;
+    if ((e = settings3(d, req, n, b.keys, NULL, 0, &nkv, 500)) != HT_YOST_OK)
+        return e;
+    n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, "header;stream_slots");
+    if ((e = settings3(d, req, n, 0, kv, 16, &nkv, 500)) != HT_YOST_OK)
+        return e;
+    struct ht_yost3_slots back;
+    char txt[256];
+    copy_ascii(txt, sizeof txt, (const uint8_t *)kv[1].str, kv[1].str_len);
+    if (nkv != 2 || kv[0].u != HT_YOST3_DRIVER_HEADER || ht_yost3_slots_parse(&back, txt) != HT_YOST3_OK ||
+        memcmp(back.cmd, d->slots3.cmd, sizeof back.cmd) != 0) {
+        set_error(d, "%s: the header or slots read back differ from what the driver wrote", d->port_path);
+        return HT_YOST_ERR_PROTO;
+    }
+    ht_yost3_framer_init(&d->framer3, HT_YOST3_DRIVER_HEADER, -1);
+    d->fr_checksum0 = d->fr_resync0 = d->fr_dropped0 = 0;
+    d->stream_len = ht_yost3_slots_data_len(&d->slots3);
+    if ((e = txn3(d, HT_YOST3_CMD_START_STREAM, 500)) != HT_YOST_OK)
+        return e;
+    d->framer3.expect_stream_len = d->stream_len;
+    ht_yost_check_init(&d->check, d->cfg->rate_hz);
+    d->last_data_mono = ht_mono_us();
+    HT_INFO("%s: streaming %s at %.1f Hz (3.x, serial %016llX, firmware %s, axis_order %s)", d->port_path,
+            d->cfg->sensor, d->cfg->rate_hz, (unsigned long long)d->serial_number, d->firmware, order);
+    set_state(d, HT_DRIVER_STATUS_T_STATE_STREAMING);
+    return HT_YOST_OK;
+}
+
+static ht_yost_err configure(struct drv *d)
+{
+    set_state(d, HT_DRIVER_STATUS_T_STATE_CONFIGURING);
+    if (!d->proto) {
+        ht_yost_err e = detect(d);
+        if (e != HT_YOST_OK)
+            return e;
+        HT_INFO("%s: a %s sensor", d->port_path, d->proto == 3 ? "3.x" : "2.x");
+        publish_status(d);
+    }
+    return d->proto == 3 ? configure3(d) : configure2(d);
+}
+
+/* A decoded sample (natural axes) at device time dev: checked, converted, published.
+ * 0 published, -1 rejected (counted). */
+static int publish_sample(struct drv *d, const struct ht_yost_data *y, int64_t dev, int64_t host_mono)
+{
+    int64_t prev_dev = d->check.prev_dev_us;
+    int why = ht_yost_check_sample(&d->check, y, dev, host_mono);
+    if (why != HT_YOST_REJ_NONE) {
+        d->st.n_rejected++;
+        HT_DEBUG("sample rejected (%s): device time %lld us, %lld us after the last accepted one",
+                 ht_yost_reject_name(why), (long long)dev, (long long)(dev - prev_dev));
+        return -1;
+    }
+    ht_imu_t m = {0};
+    m.utime = ht_now_us();
+    m.device_utime = dev;
+    m.seq = d->seq++;
+    m.sensor = (char *)d->cfg->sensor;
+    ht_yost_to_si_rh(y, m.gyro_rad_s, m.accel_m_s2, m.mag_ut, m.onboard_quat_wxyz);
+    m.has_mag = 1;
+    m.has_onboard_quat = (int8_t)y->has_quat;
+    m.has_confidence = (int8_t)y->has_confidence;
+    m.confidence = y->confidence;
+    if (ht_imu_t_publish(d->lcm, d->imu_chan, &m) != 0)
+        HT_WARN("publish %s failed", d->imu_chan);
+    d->st.n_samples++;
+    return 0;
+}
+
+/* 3.x: a packet in the sensor's axis_order frame, device time from its u64 time stamp slot */
+static void handle_frame3(struct drv *d, const struct ht_yost3_frame *fr, int64_t host_mono)
+{
+    if (fr->h.echo != HT_YOST3_ECHO_STREAM)
+        return; /* start reply */
+    struct ht_yost3_data y3;
+    if (ht_yost3_decode_slots(&d->slots3, fr->data, fr->len, &y3) != HT_YOST3_OK || !y3.has_timestamp) {
+        d->check.rejected[HT_YOST_REJ_DECODE]++;
+        d->st.n_rejected++;
+        ht_yost3_framer_reject(&d->framer3);
+        return;
+    }
+    ht_yost3_data_to_natural(&d->axes3, &y3);
+    struct ht_yost_data y = {0};
+    memcpy(y.gyro_rad_s, y3.gyro_rad_s, sizeof y.gyro_rad_s);
+    memcpy(y.accel_g, y3.accel_g, sizeof y.accel_g);
+    memcpy(y.mag_gauss, y3.mag_gauss, sizeof y.mag_gauss);
+    memcpy(y.quat_xyzw, y3.quat_xyzw, sizeof y.quat_xyzw);
+    y.has_gyro = y3.has_gyro;
+    y.has_accel = y3.has_accel;
+    y.has_mag = y3.has_mag;
+    y.has_quat = y3.has_quat;
+    y.confidence = y3.confidence;
+    y.has_confidence = y3.has_confidence;
+    if (y3.timestamp_us > (uint64_t)INT64_MAX || publish_sample(d, &y, (int64_t)y3.timestamp_us, host_mono) != 0)
+        ht_yost3_framer_reject(&d->framer3); /* no frame: look for the next packet inside it */
+}
+
 /* host_mono: read after the frame's bytes arrived */
 static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t host_mono)
 {
@@ -290,29 +630,35 @@ static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t 
     }
     struct ht_yost_unwrap uw = d->unwrap; /* kept only if the sample is: a corrupted time stamp must not fake a wrap */
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
-    int64_t prev_dev = d->check.prev_dev_us;
-    int why = ht_yost_check_sample(&d->check, &y, dev, host_mono);
-    if (why != HT_YOST_REJ_NONE) {
-        d->st.n_rejected++;
-        HT_DEBUG("sample rejected (%s): device time %lld us, %lld us after the last accepted one",
-                 ht_yost_reject_name(why), (long long)dev, (long long)(dev - prev_dev));
+    if (publish_sample(d, &y, dev, host_mono) != 0) {
         ht_yost_framer_reject(&d->framer); /* no frame: look for the next packet inside it */
         return;
     }
     d->unwrap = uw;
-    ht_imu_t m = {0};
-    m.utime = ht_now_us();
-    m.device_utime = dev;
-    m.seq = d->seq++;
-    m.sensor = (char *)d->cfg->sensor;
-    ht_yost_to_si_rh(&y, m.gyro_rad_s, m.accel_m_s2, m.mag_ut, m.onboard_quat_wxyz);
-    m.has_mag = 1;
-    m.has_onboard_quat = (int8_t)y.has_quat;
-    m.has_confidence = (int8_t)y.has_confidence;
-    m.confidence = y.confidence;
-    if (ht_imu_t_publish(d->lcm, d->imu_chan, &m) != 0)
-        HT_WARN("publish %s failed", d->imu_chan);
-    d->st.n_samples++;
+}
+
+/* streamed bytes through the active generation's framer */
+static void feed_stream(struct drv *d, const uint8_t *buf, size_t k, int64_t now, int mark_data)
+{
+    for (size_t off = 0; off < k;) {
+        if (d->proto == 3) {
+            off += ht_yost3_framer_feed(&d->framer3, buf + off, k - off);
+            struct ht_yost3_frame fr;
+            while (ht_yost3_framer_next(&d->framer3, &fr)) {
+                handle_frame3(d, &fr, now);
+                if (mark_data)
+                    d->last_data_mono = now;
+            }
+        } else {
+            off += ht_yost_framer_feed(&d->framer, buf + off, k - off);
+            struct ht_yost_frame fr;
+            while (ht_yost_framer_next(&d->framer, &fr)) {
+                handle_frame(d, &fr, now);
+                if (mark_data)
+                    d->last_data_mono = now;
+            }
+        }
+    }
 }
 
 static void close_port(struct drv *d)
@@ -372,14 +718,20 @@ static int connect(struct drv *d, int first)
             if (e == HT_YOST_OK) {
                 d->open = 1;
                 ht_yost_framer_init(&d->framer, HT_YOST_DRIVER_HEADER, -1);
+                ht_yost3_framer_init(&d->framer3, HT_YOST3_DRIVER_HEADER, -1);
                 d->fr_checksum0 = d->fr_resync0 = d->fr_dropped0 = 0;
+                d->proto = d->cfg->protocol; /* 0: probed again on every connection (a replug may be another sensor) */
                 e = configure(d);
                 if (e != HT_YOST_OK) {
                     if (!d->last_error[0] || e != HT_YOST_ERR_PROTO)
                         snprintf(d->last_error, sizeof d->last_error, "%s: configuring: %s", d->port_path,
-                                 e == HT_YOST_ERR_NOTYOST ? "no answer to 'get serial number': not a Yost 3-Space "
+                                 e != HT_YOST_ERR_NOTYOST ? ht_yost_strerror(e)
+                                 : d->cfg->protocol == 2  ? "no answer to 'get serial number': not a Yost 3-Space "
                                                             "sensor (or wrong baud rate)"
-                                                          : ht_yost_strerror(e));
+                                 : d->cfg->protocol == 3  ? "no answer to a 3.x settings read: not a Yost 3-Space 3.x "
+                                                            "sensor (or wrong baud rate)"
+                                                          : "no answer to the 3.x probe nor to the 2.x firmware query: "
+                                                            "not a Yost 3-Space sensor (or wrong baud rate)");
                     close_port(d);
                 }
             } else {
@@ -447,14 +799,7 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
             rc = connect(d, 0);
             continue;
         }
-        for (ssize_t off = 0; off < k;) {
-            off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
-            struct ht_yost_frame fr;
-            while (ht_yost_framer_next(&d->framer, &fr)) {
-                handle_frame(d, &fr, now);
-                d->last_data_mono = now;
-            }
-        }
+        feed_stream(d, buf, (size_t)k, now, 1);
         if (ht_mono_us() - d->last_data_mono > stall_us) {
             d->st.n_stalls++;
             HT_WARN("%s: no data for %.1f s: stalled; re-initialising", d->port_path, (double)stall_us * 1e-6);
@@ -480,12 +825,7 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
             int64_t now = ht_mono_us();
             if (k <= 0)
                 break;
-            for (ssize_t off = 0; off < k;) {
-                off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
-                struct ht_yost_frame fr;
-                while (ht_yost_framer_next(&d->framer, &fr))
-                    handle_frame(d, &fr, now);
-            }
+            feed_stream(d, buf, (size_t)k, now, 0);
         }
         close_port(d);
     }

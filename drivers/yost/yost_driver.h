@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <stdint.h>
 
+#include "yost3_proto.h"
 #include "yost_proto.h"
 #include "yost_serial.h"
 
@@ -25,6 +26,7 @@ struct ht_yost_driver_cfg {
     double status_period_s;    /* default 1.0 */
     double stall_timeout_s;    /* no data this long = stalled; default max(1 s, 20 intervals) */
     enum ht_serial_path open_path;
+    int protocol;              /* 2 (firmware 2.x), 3 (3.x), 0 auto: the safe probe order (docs/yost-v3.md) */
 };
 
 struct ht_yost_driver_stats {

@@ -14,3 +14,14 @@ add_test(NAME yostlabs_api_emulator COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/pyth
          ${PROJECT_SOURCE_DIR}/tests/yost3/yostlabs_api_test.py 7200 ${CMAKE_BINARY_DIR}/pydeps/yostlabs)
 set_tests_properties(yostlabs_api_emulator PROPERTIES LABELS "yost-api;pty" TIMEOUT 600 SKIP_RETURN_CODE 77
                      ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
+
+# The driver against the 3.x emulator (it detects the generation: --protocol auto), the cases of the
+# 2.x driver tests (tests/pty/driver_test.py with PROTOCOL 3): ports 7201-7205.
+set(_port3 7201)
+foreach(case clean faults replug stall notyost)
+  add_test(NAME pty_driver3_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+           ${PROJECT_SOURCE_DIR}/tests/pty/driver_test.py ${case} ${_port3} 3)
+  set_tests_properties(pty_driver3_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
+  math(EXPR _port3 "${_port3} + 1")
+endforeach()

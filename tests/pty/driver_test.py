@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The real driver process against the emulator on a pty, over real LCM.
 
-usage: driver_test.py CASE PORT      (CASE: clean, faults, replug, stall, notyost)
+usage: driver_test.py CASE PORT [PROTOCOL]     (CASE: clean, faults, replug, stall, notyost, replay;
+PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
 HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
 """
 import csv, math, os, sys, tempfile, time
@@ -11,6 +12,8 @@ from harness import BIN, Bus, Proc, check, fail, read_json, wait_file
 from ht import driver_status_t, ground_truth_t, imu_t
 
 case, port = sys.argv[1], int(sys.argv[2])
+proto = int(sys.argv[3]) if len(sys.argv) > 3 else 2
+SERIAL = 0x12345678 if proto == 2 else 0x1100000012345678  # the emulator's default (3.x: family USB on top)
 url = f'udpm://239.255.76.67:{port}?ttl=0'
 env = dict(os.environ, LCM_DEFAULT_URL=url)
 tmp = tempfile.mkdtemp(prefix=f'ht-{case}-')
@@ -22,7 +25,7 @@ RATE = 200.0
 
 def emulator(*extra):
     e = Proc([os.path.join(BIN, 'ht-yost-emulator'), '--link', link, '--sensor', 'HAND', '--stats-file', stats,
-              '--sent-csv', sent_csv, '--seed', '3', *extra], env=env)
+              '--sent-csv', sent_csv, '--seed', '3', '--protocol', str(proto), *extra], env=env)
     if not wait_file(link):
         fail('emulator did not create its pty link')
     return e
@@ -107,7 +110,9 @@ try:
               f'{med:.1f} Hz ~ {RATE} (last {rates[-1] if rates else 0:.1f})')
         st = status_last(bus)
         check(st.state == driver_status_t.STATE_STOPPED, 'last status: STOPPED')
-        check(st.serial_number == 0x12345678 and st.firmware == '25Apr2016A00', 'serial and firmware read')
+        check(st.serial_number == SERIAL and st.firmware == ('25Apr2016A00' if proto == 2 else
+              'handtrack emulator 3.x (tss3 protocol of yostlabs 2026.8.26)'), 'serial and firmware read')
+        check(st.protocol == proto, f'the generation detected and reported: protocol {st.protocol}')
         check(st.n_checksum_errors == 0 and st.n_resyncs == 0 and st.n_rejected == 0, 'no fault counted')
         g = imus[-1].accel_m_s2
         check(abs(math.sqrt(sum(x * x for x in g)) - 9.81) < 1.0, 'accel in m/s^2')

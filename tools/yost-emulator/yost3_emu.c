@@ -25,35 +25,10 @@ static int listed(const char *list, int cmd)
     return 0;
 }
 
-/* "xyz", "x-zy", "-y-x-z": each axis once, each optionally negated */
 static int set_axis_order(struct ht_yost3_emu *e, const char *s)
 {
-    int8_t map[3], sign[3];
-    int seen = 0, k = 0;
-    const char *p = s;
-    while (*p && k < 3) {
-        int neg = 0;
-        if (*p == '-') {
-            neg = 1;
-            p++;
-        }
-        int a = *p == 'x' || *p == 'X' ? 0 : *p == 'y' || *p == 'Y' ? 1 : *p == 'z' || *p == 'Z' ? 2 : -1;
-        if (a < 0 || (seen & (1 << a)))
-            return -1;
-        seen |= 1 << a;
-        map[k] = (int8_t)a;
-        sign[k] = (int8_t)(neg ? -1 : 1);
-        k++;
-        p++;
-    }
-    if (k != 3 || *p)
+    if (strlen(s) >= sizeof e->axis_order || ht_yost3_axes_parse(s, &e->axes) != HT_YOST3_OK)
         return -1;
-    /* det of the signed permutation: the permutation's parity times the signs */
-    int inversions = (map[0] > map[1]) + (map[0] > map[2]) + (map[1] > map[2]);
-    int det = (inversions % 2 ? -1 : 1) * sign[0] * sign[1] * sign[2];
-    memcpy(e->axis_map, map, 3);
-    memcpy(e->axis_sign, sign, 3);
-    e->axis_det = (int8_t)det;
     snprintf(e->axis_order, sizeof e->axis_order, "%s", s);
     return 0;
 }
@@ -100,8 +75,7 @@ void ht_yost3_emu_set_sample(struct ht_yost3_emu *e, const struct ht_yost_data *
 /* ---- the data model: gets, in the axis_order frame ---- */
 static void axes(const struct ht_yost3_emu *e, const float in[3], int pseudo, float out[3])
 {
-    for (int i = 0; i < 3; i++)
-        out[i] = (float)(e->axis_sign[i] * (pseudo ? e->axis_det : 1)) * in[e->axis_map[i]];
+    ht_yost3_axes_from_natural(&e->axes, in, pseudo, out);
 }
 
 static void put3(uint8_t *p, const float v[3])

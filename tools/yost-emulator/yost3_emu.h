@@ -40,7 +40,7 @@ struct ht_yost3_emu {
     uint64_t serial;
     uint8_t debug_mode, filter_mode, axis_offset_enabled, pm_mode;
     char axis_order[8];
-    int8_t axis_map[3], axis_sign[3], axis_det; /* axis_order: out[i] = sign[i] * natural[map[i]] */
+    struct ht_yost3_axes axes;                  /* axis_order as a signed permutation */
     int64_t clock_offset_us;                    /* `timestamp` = the caller's clock + this */
     float tare_xyzw[4];
     /* the data model's latest sample (natural axes), for gets */
