@@ -49,7 +49,8 @@ run(E, ['--help'], 0, 'usage: ht-yost-emulator', 'stdout')
 D = 'ht-yost-driver'
 for opt, val in [('--rate', 'nan'), ('--rate', '1e999'), ('--rate', 'inf'), ('--rate', '0'), ('--rate', '2000'),
                  ('--rate', 'fast'), ('--baud', '12345'), ('--baud', '115200.5'), ('--baud', 'nan'), ('--baud', '1e999'),
-                 ('--stall-timeout', 'inf'), ('--stall-timeout', '-1'), ('--stall-timeout', 'nan')]:
+                 ('--stall-timeout', 'inf'), ('--stall-timeout', '-1'), ('--stall-timeout', 'nan'),
+                 ('--protocol', '4'), ('--protocol', 'Auto'), ('--protocol', '')]:
     run(D, ['--port', link, opt, val], 2, f"{opt}: '{val}' is not")
 run(D, ['--port', link, 'extra'], 2, "unexpected argument 'extra'")
 run(D, ['--bogus'], 2, 'usage:')

@@ -25,3 +25,13 @@ foreach(case clean faults replug stall notyost)
                        ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
   math(EXPR _port3 "${_port3} + 1")
 endforeach()
+
+# Detection byte by byte (--protocol auto): what the driver writes to a 2.x and a 3.x emulator
+# before it streams; no 2.x set-command reaches the 3.x one. Ports 7210-7211.
+foreach(gen 2 3)
+  math(EXPR _p "7208 + ${gen}")
+  add_test(NAME pty_detect_bytes_${gen} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+           ${PROJECT_SOURCE_DIR}/tests/yost3/detect_bytes_test.py ${gen} ${_p})
+  set_tests_properties(pty_detect_bytes_${gen} PROPERTIES LABELS "pty;lcm" TIMEOUT 120
+                       ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
+endforeach()

@@ -27,7 +27,7 @@
 
 
 struct opts {
-    const char *link, *sensor, *source, *lcm_url, *stats_file, *sent_csv;
+    const char *link, *sensor, *source, *lcm_url, *stats_file, *sent_csv, *rx_log;
     uint64_t serial;
     uint64_t seed;
     int protocol; /* 2: firmware 2.x (yost_emu.c), 3: 3.x (yost3_emu.c) */
@@ -52,6 +52,7 @@ struct emu_run {
     char slave_name[128];
     lcm_t *lcm;
     FILE *sent;
+    FILE *rx; /* --rx-log: every byte the host wrote, as read */
     char truth_chan[96];
     struct ht_sim sim;
     struct ht_dataset_row *rows;
@@ -334,6 +335,7 @@ static void usage(FILE *f)
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --stats-file F     write counters (JSON) to F every second and at exit\n"
             "      --sent-csv F       log every streamed sample (index, time stamp, faulted, values) to F\n"
+            "      --rx-log F         write every byte the host sends to F (raw, unbuffered)\n"
             "      --lcm-url URL\n"
             "  -v, -q, -h\n");
 }
@@ -367,6 +369,7 @@ int main(int argc, char **argv)
         {"no-truth", no_argument, 0, 'N'},         {"stats-file", required_argument, 0, 'F'},
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
         {"sent-csv", required_argument, 0, 'W'},  {"protocol", required_argument, 0, 'R'},
+        {"rx-log", required_argument, 0, 'X'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -436,6 +439,7 @@ int main(int argc, char **argv)
         case 'F': r->o.stats_file = optarg; break;
         case 'U': r->o.lcm_url = optarg; break;
         case 'W': r->o.sent_csv = optarg; break;
+        case 'X': r->o.rx_log = optarg; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -495,6 +499,12 @@ int main(int argc, char **argv)
     }
     if (r->sent)
         setvbuf(r->sent, NULL, _IOLBF, 0);
+    if (r->o.rx_log && !(r->rx = fopen(r->o.rx_log, "wb"))) {
+        HT_ERROR("%s: %s", r->o.rx_log, strerror(errno));
+        return 1;
+    }
+    if (r->rx)
+        setvbuf(r->rx, NULL, _IONBF, 0);
     ht_install_stop_handler();
     emu_init(r);
     r->master = r->slave = -1;
@@ -536,6 +546,8 @@ int main(int argc, char **argv)
             ssize_t k = read(r->master, in, sizeof in);
             if (k > 0) {
                 size_t m;
+                if (r->rx)
+                    fwrite(in, 1, (size_t)k, r->rx);
                 if (r->o.protocol == 3) {
                     m = ht_yost3_emu_input(&r->emu3, in, (size_t)k, sensor_clock64(r, now), out, sizeof out);
                     emu3_mirror(r);
@@ -595,6 +607,8 @@ int main(int argc, char **argv)
     free(r->rows);
     if (r->sent)
         fclose(r->sent);
+    if (r->rx)
+        fclose(r->rx);
     HT_INFO("sent %llu packets (%llu with injected faults)", (unsigned long long)r->st.packets_sent,
             (unsigned long long)r->st.packets_faulted);
     return 0;
