@@ -235,6 +235,76 @@ static void test_axis_order_and_stream(void **st)
     assert_string_equal(g_emu.axis_order, "-x-y-z");
 }
 
+/* Hostile bytes (seeded): every parser of yost3_proto and the emulator's input take arbitrary data
+ * without reading out of bounds (the ASan build) and without a result that breaks its own rules. */
+static uint64_t g_rng = 0x9E3779B97F4A7C15ull;
+static uint8_t rnd(void)
+{
+    g_rng = g_rng * 6364136223846793005ull + 1442695040888963407ull;
+    return (uint8_t)(g_rng >> 56);
+}
+
+static void test_hostile_bytes(void **st)
+{
+    (void)st;
+    /* biased towards the bytes that start frames and separate fields */
+    static const uint8_t special[] = {0xF7, 0xF9, 0xFA, 0xFB, 0xFC, 0xFD, 0x00, ';', '?', '!', '\n', 84, 85, 86, 0x2F};
+    struct ht_yost3_framer f;
+    ht_yost3_framer_init(&f, HT_YOST3_DRIVER_HEADER, 64);
+    struct ht_yost3_framer g;
+    ht_yost3_framer_init(&g, HT_YOST3_HDR_REQUIRED, -1);
+    ht_yost3_emu_init(&g_emu, 7);
+    struct ht_yost_data d = {.quat_xyzw = {0, 0, 0, 1}};
+    for (int it = 0; it < 20000; it++) {
+        uint8_t b[300];
+        size_t n = 1 + rnd() % sizeof b;
+        for (size_t i = 0; i < n; i++)
+            b[i] = rnd() < 64 ? special[rnd() % sizeof special] : rnd();
+        ht_yost3_framer_feed(&f, b, n);
+        ht_yost3_framer_feed(&g, b, n);
+        struct ht_yost3_frame fr;
+        while (ht_yost3_framer_next(&f, &fr)) {
+            assert_true(fr.h.echo == 84 ? fr.len == 64 : fr.len == 0);
+            assert_int_equal(ht_yost3_checksum(fr.data, fr.len), fr.h.checksum);
+        }
+        while (ht_yost3_framer_next(&g, &fr))
+            assert_true(fr.len <= HT_YOST3_FRAME_MAX);
+        struct ht_yost3_kv kv[8];
+        size_t nkv, used;
+        if (ht_yost3_parse_kv(b, n, kv, 8, &nkv, &used) == HT_YOST3_OK) {
+            assert_true(used <= n && nkv >= 1 && nkv <= 8);
+            for (size_t k = 0; k < nkv; k++)
+                if (kv[k].type == HT_YOST3_T_STR)
+                    assert_true(kv[k].str >= (const char *)b && kv[k].str + kv[k].str_len < (const char *)b + n);
+        }
+        char keys[64];
+        if (ht_yost3_parse_read(b, n, keys, sizeof keys, &used) == HT_YOST3_OK)
+            assert_true(used <= n && strlen(keys) < sizeof keys);
+        uint8_t err, ok;
+        ht_yost3_parse_write_reply(b, n, rnd() & 1, rnd() % 4, &err, &ok, &used);
+        char text[301];
+        memcpy(text, b, n);
+        text[n] = 0;
+        struct ht_yost3_slots sl;
+        if (ht_yost3_slots_parse(&sl, text) == HT_YOST3_OK)
+            assert_true(ht_yost3_slots_data_len(&sl) >= 0 || ht_yost3_slots_data_len(&sl) == -1);
+        ht_yost3_classify_line(text, n);
+        struct ht_yost3_axes ax;
+        ht_yost3_axes_parse(text, &ax);
+        ht_yost3_emu_input(&g_emu, b, n, (uint64_t)it * 1000, g_out, sizeof g_out);
+        uint8_t pkt[2200];
+        ht_yost3_emu_packet(&g_emu, &d, (uint64_t)it * 1000, pkt, sizeof pkt);
+    }
+    /* after all that, it still answers a well-formed command (the buffer drains to a frame start) */
+    uint8_t fill[64];
+    memset(fill, 'U', sizeof fill); /* ends any partial frame: 'U' starts none */
+    for (int i = 0; i < 80; i++)
+        ht_yost3_emu_input(&g_emu, fill, sizeof fill, 0, g_out, sizeof g_out);
+    const char *q = "?serial_number\n";
+    size_t r = ht_yost3_emu_input(&g_emu, (const uint8_t *)q, strlen(q), 0, g_out, sizeof g_out);
+    assert_true(r > 0 && g_out[r - 1] == '\n');
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -242,6 +312,7 @@ int main(void)
         cmocka_unit_test(test_api_commands),
         cmocka_unit_test(test_probe_and_ascii),
         cmocka_unit_test(test_axis_order_and_stream),
+        cmocka_unit_test(test_hostile_bytes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
