@@ -81,6 +81,9 @@ def run(p):
             fail('emulator did not create its pty link')
         drv = Proc([os.environ.get('HT_DRIVER_BIN', os.path.join(BIN, 'ht-yost-driver')), '--port', link, '--sensor', 'HAND', '--rate', str(a.hz)],
                    env=env)
+        # the streaming time counts from STREAMING (the start-up, the generation probe included, is slower under load)
+        if bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 20) is None:
+            fail('the driver did not start streaming within 20 s')
         time.sleep(a.seconds)
         rc = drv.stop()
         time.sleep(0.3)

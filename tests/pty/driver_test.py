@@ -63,6 +63,7 @@ def stream_for(seconds, *emu_args):
     (it must exit 0); returns the emulator's stats."""
     emu = emulator(*emu_args)
     drv = driver()
+    wait_streaming()
     time.sleep(seconds)
     check(drv.stop() == 0, 'driver exits 0 on SIGTERM')
     time.sleep(0.3)
@@ -73,6 +74,13 @@ def stream_for(seconds, *emu_args):
         s = read_json(stats)
     emu.stop()
     return s
+
+
+def wait_streaming(timeout=20):
+    """until the driver says STREAMING (its start-up, the generation probe included, takes longer
+    under load: the streaming time is counted from here)"""
+    if bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, timeout) is None:
+        fail(f'the driver did not start streaming within {timeout} s')
 
 
 def status_last(bus):
@@ -174,6 +182,7 @@ try:
                                 d['ss_qw'], -d['ss_qx'], -d['ss_qy'], d['ss_qz'], d['stillness']])
         emu = emulator('--source', f'fiumargdb:{data}')
         drv = driver()
+        wait_streaming()
         time.sleep(3.0)
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
