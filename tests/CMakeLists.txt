@@ -52,7 +52,7 @@ ht_cmocka_test(test_yost_proto SOURCES test_yost_proto.c LIBS ht_yost_proto LABE
 find_library(SERIALPORT_STATIC libserialport.a REQUIRED)
 add_executable(test_serial_paths test_serial_paths.c ${PROJECT_SOURCE_DIR}/drivers/yost/yost_serial.c)
 target_include_directories(test_serial_paths PRIVATE ${PROJECT_SOURCE_DIR}/drivers/yost)
-target_link_libraries(test_serial_paths PRIVATE ht_yost_proto ${SERIALPORT_STATIC} ${CMOCKA_LIBRARIES} util ht_warnings)
+target_link_libraries(test_serial_paths PRIVATE ht_yost_proto ht_yost3_proto ${SERIALPORT_STATIC} ${CMOCKA_LIBRARIES} util ht_warnings)
 target_link_options(test_serial_paths PRIVATE -Wl,--wrap=ioctl)
 add_test(NAME test_serial_paths COMMAND test_serial_paths)
 set_tests_properties(test_serial_paths PROPERTIES LABELS pty TIMEOUT 60)

@@ -560,6 +560,19 @@ static void test_probe_lines_and_usb(void **st)
     assert_int_equal(ht_yost3_usb_generation(0x2476, 0x1000), 0);
     assert_int_equal(ht_yost3_usb_generation(0x2476, 0x2000), -1);
     assert_int_equal(ht_yost3_usb_generation(0x0483, 0x3010), -1);
+    assert_true(ht_yost3_usb_serial_is_v3("1100ABCD00012345"));
+    assert_true(ht_yost3_usb_serial_is_v3("1100abcd00012345"));
+    assert_false(ht_yost3_usb_serial_is_v3("1234ABCD"));          /* a 2.x serial */
+    assert_false(ht_yost3_usb_serial_is_v3("1100ABCD0001234"));   /* 15 */
+    assert_false(ht_yost3_usb_serial_is_v3("1100ABCD000123456")); /* 17 */
+    assert_false(ht_yost3_usb_serial_is_v3("1100ABCD-0012345"));
+    assert_false(ht_yost3_usb_serial_is_v3(NULL));
+    assert_int_equal(ht_yost3_usb_port_generation(0x2476, 0x3040, ""), 3);
+    assert_int_equal(ht_yost3_usb_port_generation(0x2476, 0x1040, "1234ABCD"), 2);
+    assert_int_equal(ht_yost3_usb_port_generation(0x2476, 0x1000, "1100ABCD00012345"), 3); /* bootloader, 3.x serial */
+    assert_int_equal(ht_yost3_usb_port_generation(0x2476, 0x1000, "1234ABCD"), 0);         /* bootloader: probe */
+    assert_int_equal(ht_yost3_usb_port_generation(0x2476, 0x2000, "1100ABCD00012345"), 0); /* unknown id: probe */
+    assert_int_equal(ht_yost3_usb_port_generation(0x1234, 0x3010, ""), 0);
 }
 
 /* axis_order: the notes' examples (sec. 4), every one of the 48 signed permutations round-trips, bad text refused */

@@ -941,6 +941,28 @@ enum ht_yost3_line ht_yost3_classify_line(const char *line, size_t n)
     return HT_YOST3_LINE_FIRMWARE;
 }
 
+int ht_yost3_usb_serial_is_v3(const char *s)
+{
+    if (!s || strlen(s) != 16)
+        return 0;
+    for (int i = 0; i < 16; i++) {
+        char c = s[i];
+        if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z')))
+            return 0;
+    }
+    return 1;
+}
+
+int ht_yost3_usb_port_generation(uint16_t vid, uint16_t pid, const char *iserial)
+{
+    int g = ht_yost3_usb_generation(vid, pid);
+    if (g < 0)
+        return 0;
+    if (g == 0 && ht_yost3_usb_serial_is_v3(iserial))
+        return 3; /* a 3.x unit in its bootloader still has its 16-digit serial */
+    return g;
+}
+
 int ht_yost3_usb_generation(uint16_t vid, uint16_t pid)
 {
     if (vid != HT_YOST3_USB_VID)

@@ -322,6 +322,12 @@ enum ht_yost3_line ht_yost3_classify_line(const char *line, size_t n);
  * 0 for the bootloader id 0x1000 (both generations), -1 not a Yost device. */
 #define HT_YOST3_USB_VID 0x2476
 int ht_yost3_usb_generation(uint16_t vid, uint16_t pid);
+/* 1 when a USB iSerial string is a 3.x serial number: 16 alphanumeric characters (the u64 serial
+ * as 16 hex digits; the API's own test is "16 alphanumeric"); 2.x units report 8 hex digits. */
+int ht_yost3_usb_serial_is_v3(const char *iserial);
+/* The generation of a Yost USB port from what the USB descriptors say: 3 or 2 when they tell,
+ * 0 when they do not (the bootloader id, an unknown id with a short serial): probe then. */
+int ht_yost3_usb_port_generation(uint16_t vid, uint16_t pid, const char *iserial);
 
 #ifdef __cplusplus
 }

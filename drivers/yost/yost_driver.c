@@ -24,6 +24,7 @@ struct drv {
     struct ht_yost_framer framer;
     struct ht_yost_slots slots;
     int proto;                     /* 2 or 3 once known (cfg->protocol, or detected), 0 not yet */
+    int usb_generation;            /* --port auto: what the USB ids say (2, 3), 0 nothing */
     struct ht_yost3_framer framer3; /* 3.x */
     struct ht_yost3_slots slots3;
     struct ht_yost3_axes axes3;    /* the sensor's axis_order */
@@ -678,12 +679,14 @@ static void sleep_ms(int ms)
 
 static int resolve_port(struct drv *d)
 {
+    d->usb_generation = 0;
     if (strcmp(d->cfg->port, "auto") != 0) {
         snprintf(d->port_path, sizeof d->port_path, "%s", d->cfg->port);
         return 0;
     }
     static char paths[16][512], serials[16][64];
-    int n = ht_serial_list_yost(paths, serials, 16);
+    static int gens[16];
+    int n = ht_serial_list_yost(paths, serials, gens, 16);
     if (n < 0) {
         set_error(d, "--port auto: cannot list the serial ports (libserialport)");
         return -1;
@@ -691,6 +694,7 @@ static int resolve_port(struct drv *d)
     int i = ht_serial_pick_yost(serials, n, d->cfg->serial_filter);
     if (i >= 0) {
         snprintf(d->port_path, sizeof d->port_path, "%s", paths[i]);
+        d->usb_generation = gens[i]; /* 2 or 3 when the USB ids tell (no probe then), else 0 */
         return 0;
     }
     char found[600] = "";
@@ -720,7 +724,9 @@ static int connect(struct drv *d, int first)
                 ht_yost_framer_init(&d->framer, HT_YOST_DRIVER_HEADER, -1);
                 ht_yost3_framer_init(&d->framer3, HT_YOST3_DRIVER_HEADER, -1);
                 d->fr_checksum0 = d->fr_resync0 = d->fr_dropped0 = 0;
-                d->proto = d->cfg->protocol; /* 0: probed again on every connection (a replug may be another sensor) */
+                /* auto: from the USB ids when they tell, else probed; again on every connection (a
+                 * replug may be another sensor) */
+                d->proto = d->cfg->protocol ? d->cfg->protocol : d->usb_generation;
                 e = configure(d);
                 if (e != HT_YOST_OK) {
                     if (!d->last_error[0] || e != HT_YOST_ERR_PROTO)

@@ -1,4 +1,5 @@
 #include "yost_serial.h"
+#include "yost3_proto.h"
 #include "yost_baud.h"
 
 #include <errno.h>
@@ -160,7 +161,7 @@ void ht_serial_close(struct ht_serial *s)
     s->fd = -1;
 }
 
-int ht_serial_list_yost(char (*paths)[512], char (*serials)[64], int max)
+int ht_serial_list_yost(char (*paths)[512], char (*serials)[64], int *generations, int max)
 {
     struct sp_port **ports = NULL;
     if (sp_list_ports(&ports) != SP_OK)
@@ -174,6 +175,8 @@ int ht_serial_list_yost(char (*paths)[512], char (*serials)[64], int max)
         snprintf(paths[n], 512, "%s", sp_get_port_name(ports[i]));
         const char *ser = sp_get_port_usb_serial(ports[i]);
         snprintf(serials[n], 64, "%s", ser ? ser : "");
+        if (generations)
+            generations[n] = ht_yost3_usb_port_generation((uint16_t)vid, (uint16_t)pid, serials[n]);
         n++;
     }
     sp_free_port_list(ports);

@@ -36,8 +36,10 @@ int ht_serial_write_all(struct ht_serial *s, const void *buf, size_t n, int time
 void ht_serial_close(struct ht_serial *s);
 
 /* Yost sensors by USB vendor id. Writes up to max port paths (each 512
- * bytes) and their USB serial strings; returns how many, -1 on error. */
-int ht_serial_list_yost(char (*paths)[512], char (*serials)[64], int max);
+ * bytes) and their USB serial strings; returns how many, -1 on error.
+ * generations (NULL: not wanted): 2 or 3 when the USB product id / serial tell
+ * the protocol generation, 0 when they do not (ht_yost3_usb_port_generation). */
+int ht_serial_list_yost(char (*paths)[512], char (*serials)[64], int *generations, int max);
 
 /* Which of n discovered sensors to open (pure): with filter, the one whose USB
  * serial string equals it, ignoring case, a 0x prefix and leading zeros on
