@@ -36,10 +36,12 @@ static void test_full_config(void **st)
                                "port = auto\n"
                                "serial = 1234ABCD\n"
                                "rate_hz = 200\n"
+                               "protocol = 3\n"
                                "[sensor INDEX]\n"
                                "port = emulator\n"
                                "emulator_source = sim\n"
-                               "emulator_seed = 7\n";
+                               "emulator_seed = 7\n"
+                               "protocol = auto\n";
     struct ht_session_cfg *c = new_cfg();
     char msg[256] = "";
     if (ht_session_cfg_parse(c, "lab.conf", text, msg, sizeof msg) != 0)
@@ -59,6 +61,8 @@ static void test_full_config(void **st)
     assert_string_equal(c->sensors[0].port, "auto");
     assert_string_equal(c->sensors[0].serial, "1234ABCD");
     assert_int_equal((int)c->sensors[0].rate_hz, 200);
+    assert_int_equal(c->sensors[0].protocol, 3);
+    assert_int_equal(c->sensors[1].protocol, 0);
     assert_int_equal(c->sensors[1].emu_seed, 7);
     assert_int_equal((int)c->sensors[1].rate_hz, 100); /* default */
     free(c);
@@ -148,6 +152,8 @@ static void test_refuses_what_a_child_would(void **st)
         {"[sensor A]\nport = /dev/ttyUSB0\nbaud = 1200\n", "x.conf:3: [sensor A] baud: invalid value '1200' (9600, 19200, "
                                                           "38400, 57600, 115200, 230400, 460800 or 921600)"},
         {"[sensor A]\nport = /dev/ttyUSB0\nbaud = 100000\n", "x.conf:3: [sensor A] baud: invalid value '100000'"},
+        {"[sensor A]\nport = /dev/ttyUSB0\nprotocol = 4\n", "x.conf:3: [sensor A] protocol: invalid value '4' (auto, 2 or 3)"},
+        {"[sensor A]\nport = auto\nprotocol = 3.0\n", "x.conf:3: [sensor A] protocol: invalid value '3.0' (auto, 2 or 3)"},
         {"[session]\nrotate_s = 0.05\n[sensor A]\nport = emulator\n", "x.conf:2: [session] rotate_s: invalid value '0.05'"},
         {"[session]\nrotate_mb = 0.0001\n[sensor A]\nport = emulator\n", "x.conf:2: [session] rotate_mb: invalid value"},
         {"[session]\nflush_ms = 1.5\n[sensor A]\nport = emulator\n", "x.conf:2: [session] flush_ms: invalid value '1.5'"},

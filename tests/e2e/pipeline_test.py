@@ -8,7 +8,7 @@ import glob, os, re, signal, subprocess, sys, tempfile, time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'pty'))
 from harness import BIN, Bus, Proc, check, fail, read_json
 import lcm
-from ht import imu_t, orient_t, session_t
+from ht import driver_status_t, imu_t, orient_t, session_t
 
 case, port = sys.argv[1], int(sys.argv[2])
 url = f'udpm://239.255.76.67:{port}?ttl=0'
@@ -73,6 +73,14 @@ if case == 'demo':
     check(meta and sorted(meta.sensors) == ['HAND', 'INDEX'] and all(x > 0 for x in meta.serial_numbers),
           f'session metadata names the sensors and their serial numbers: {meta.sensors if meta else None}')
     check('port = emulator' in meta.config and meta.version, 'session metadata holds the config and the version')
+    # one sensor of each generation (HAND 2.x, INDEX 3.x): each driver detected its own
+    st = {}
+    for ev in lcm.EventLog(log, 'r'):
+        if ev.channel.startswith('DRIVER_STATUS_'):
+            m = driver_status_t.decode(ev.data)
+            st[m.sensor] = m.protocol if m.protocol else st.get(m.sensor, 0)
+    check(st == {'HAND': 2, 'INDEX': 3}, f'the drivers report the generations they detected: {st}')
+    check('protocol = 3' in meta.config, 'the session metadata holds the generation configured per sensor')
     out = subprocess.run([sys.executable, os.path.join(src, 'tools', 'session_report.py'), log, '--out', tmp,
                           '--max-rmse-deg', '6', '--mode', 'robust'], capture_output=True, text=True, env=env)
     print(out.stdout)

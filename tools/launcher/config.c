@@ -172,10 +172,10 @@ static const char *const session_keys[S_N] = {"log_dir",    "modes",       "lcm_
 #define SESSION_KNOWN                                                                                                   \
     "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port filter_io filter_batch_us "     \
     "logger_io"
-enum { K_PORT, K_SERIAL, K_RATE_HZ, K_BAUD, K_EMU_SOURCE, K_EMU_SEED, K_EMU_PHASE, K_N };
+enum { K_PORT, K_SERIAL, K_RATE_HZ, K_BAUD, K_EMU_SOURCE, K_EMU_SEED, K_EMU_PHASE, K_PROTOCOL, K_N };
 static const char *const sensor_keys[K_N] = {"port", "serial", "rate_hz", "baud", "emulator_source", "emulator_seed",
-                                             "emulator_phase_s"};
-#define SENSOR_KNOWN "port serial rate_hz baud emulator_source emulator_seed emulator_phase_s"
+                                             "emulator_phase_s", "protocol"};
+#define SENSOR_KNOWN "port serial rate_hz baud emulator_source emulator_seed emulator_phase_s protocol"
 
 static int key_index(const char *const *keys, int n, const char *key)
 {
@@ -305,10 +305,19 @@ static void sensor_key(struct ht_sensor_cfg *s, struct errs *e, int line, int k,
             break;
         s->emu_phase_s = d;
         return;
+    case K_PROTOCOL:
+        if (strcmp(val, "auto") == 0)
+            s->protocol = 0;
+        else if (strcmp(val, "2") == 0 || strcmp(val, "3") == 0)
+            s->protocol = val[0] - '0';
+        else
+            break;
+        return;
     }
     static const char *const allowed[K_N] = {
         [K_RATE_HZ] = "1..1000 Hz", [K_BAUD] = HT_YOST_BAUD_TEXT, [K_EMU_SOURCE] = "sim or fiumargdb:FILE.csv",
-        [K_EMU_SEED] = "a whole number in 0..1000000000", [K_EMU_PHASE] = "0..1000000 s"};
+        [K_EMU_SEED] = "a whole number in 0..1000000000", [K_EMU_PHASE] = "0..1000000 s",
+        [K_PROTOCOL] = "auto, 2 or 3"};
     err(e, line, "%s %s: invalid value '%s' (%s)", sec, sensor_keys[k], val, allowed[k] ? allowed[k] : "?");
 }
 

@@ -20,6 +20,8 @@
  *   serial = 0012AB34           # with port = auto: pick by USB serial
  *   rate_hz = 100
  *   baud = 115200               # 9600, 19200, 38400, 57600, 115200, 230400, 460800 or 921600
+ *   protocol = auto             # the sensor's generation: auto (detected), 2 or 3 (docs/yost-v3.md);
+ *                               # with port = emulator: the emulator's (auto = 2); a session may mix them
  *   emulator_source = sim       # with port = emulator: sim or fiumargdb:FILE.csv
  *   emulator_seed = 1
  *   emulator_phase_s = 0
@@ -37,6 +39,7 @@ struct ht_sensor_cfg {
     char serial[64];
     double rate_hz;
     int baud;
+    int protocol; /* 0 auto, 2, 3 */
     char emu_source[512];
     int emu_seed;
     double emu_phase_s;

@@ -1,6 +1,6 @@
 /* ht-launch: starts every process of a session and supervises them.
  *   ht-launch run CONFIG       drivers (or emulators), filter, logger from a config file
- *   ht-launch demo [options]   the same with two emulated sensors, HAND and INDEX
+ *   ht-launch demo [options]   the same with two emulated sensors, HAND (2.x) and INDEX (3.x)
  *   ht-launch check CONFIG     validate a config and print the plan
  * A child that dies is restarted with backoff; Ctrl-C (SIGINT/SIGTERM) stops
  * all cleanly: drivers first, the logger last, so the log keeps everything.
@@ -198,6 +198,8 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
         arg(c, "--source"), arg(c, s->emu_source), arg(c, "--stats-file"), arg(c, stats);
         arg(c, "--seed"), argf(c, "%.0f", s->emu_seed), arg(c, "--phase"), argf(c, "%g", s->emu_phase_s);
         arg(c, "--serial"), argf(c, "%.0f", (double)(0x10000000u + (unsigned)i));
+        if (s->protocol == 3) /* auto: the emulator's default, 2.x */
+            arg(c, "--protocol"), arg(c, "3");
     }
     struct child *lg = add_child("logger", ROLE_LOGGER, "ht-logger");
     arg(lg, "--dir"), arg(lg, session_dir), arg(lg, "--session-id"), arg(lg, session_id);
@@ -241,6 +243,8 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
             argf(c, "%g", s->rate_hz), arg(c, "--baud"), argf(c, "%.0f", s->baud), arg(c, "--wait");
         if (s->serial[0])
             arg(c, "--serial"), arg(c, s->serial);
+        if (s->protocol)
+            arg(c, "--protocol"), argf(c, "%.0f", s->protocol);
     }
 }
 
@@ -450,9 +454,10 @@ int main(int argc, char **argv)
             return 2;
         }
         snprintf(demo_cfg, sizeof demo_cfg,
-                 "# the demo: two emulated Yost sensors on ptys\n[session]\nmodes = %s\nduration_s = %g\nviewer_port = %.0f\n"
-                 "[sensor HAND]\nport = emulator\nrate_hz = %g\nemulator_seed = 1\n"
-                 "[sensor INDEX]\nport = emulator\nrate_hz = %g\nemulator_seed = 2\nemulator_phase_s = 0.37\n",
+                 "# the demo: two emulated Yost sensors on ptys, one of each generation (HAND 2.x, INDEX 3.x)\n"
+                 "[session]\nmodes = %s\nduration_s = %g\nviewer_port = %.0f\n"
+                 "[sensor HAND]\nport = emulator\nrate_hz = %g\nemulator_seed = 1\nprotocol = 2\n"
+                 "[sensor INDEX]\nport = emulator\nrate_hz = %g\nemulator_seed = 2\nemulator_phase_s = 0.37\nprotocol = 3\n",
                  modes ? modes : "robust,gmv,gmv-d,gmvdmk", seconds, viewer_port, rate, rate);
         nerr = ht_session_cfg_parse(&cfg, "(demo)", demo_cfg, msg, sizeof msg);
     } else {
