@@ -42,7 +42,8 @@ for n in "${names[@]}"; do
       speed) HT_SPEED_ROUNDS=1 python "$root/bench/filter_speed.py" "$data/fiumargdb/rec11.csv" ;;
       accuracy) python "$root/bench/accuracy.py" --data "$data" --out "$root/out/accuracy" --only fiumargdb \
                   --modes robust,gmv --no-peers ;;
-      driver) netns bash "$root/bench/driver_latency.sh" 1000 ;;
+      driver) netns bash "$root/bench/driver_latency.sh" 1000 2
+              netns bash "$root/bench/driver_latency.sh" 1000 3 ;;
       pipeline) netns bash "$root/bench/pipeline_sensors.sh" 2 1000 2
                 netns bash "$root/bench/filter_cpu.sh" 4000 4 1 ;;
       logger) netns bash "$root/bench/logger_throughput.sh" 5000 2
@@ -54,7 +55,8 @@ for n in "${names[@]}"; do
   case "$n" in
     speed) python "$root/bench/filter_speed.py" ;;
     accuracy) python "$root/bench/accuracy.py" --data "$data" --out "$root/out/accuracy" ;;
-    driver) netns bash "$root/bench/driver_latency.sh" 10000 ;;
+    driver) netns bash "$root/bench/driver_latency.sh" 10000 2
+            netns bash "$root/bench/driver_latency.sh" 10000 3 ;;
     pipeline) netns bash "$root/bench/pipeline_sensors.sh" 2 1000 20
               netns bash "$root/bench/pipeline_sensors.sh" 16 1000 30
               netns bash "$root/bench/filter_cpu.sh" 16000 16 10 ;;
