@@ -148,6 +148,7 @@ def run(p):
     clean_in_window = sum(1 for k in window if not faulted[k])
     return dict(p=p, order_ok=order_ok, clean_in_window=clean_in_window, sent_in_window=len(window),
                 intact_unique=len(set(intact_ts)) == len(intact_ts), ts_violations=ts_violations, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
+                write_drops=s.get('write_drops', 0),
                 flipped=s['bits_flipped'], dropped=s['bytes_dropped'], published=len(imus), intact=intact,
                 ts_bad=ts_bad, val_bad=val_bad, ts_err=ts_err, bad=bad, rejected=st.n_rejected,
                 checksum=st.n_checksum_errors, resyncs=st.n_resyncs, log=drv.output())
@@ -173,9 +174,11 @@ for p in [float(x) for x in a.rates.split(',')]:
         check(clean - allowance <= r['intact'] <= r['sent_in_window'] and r['intact_unique'],
               f'flip {p}: the intact packets are published ({r["intact"]} of the {clean} sent clean while the '
               f'driver read, at most {allowance} missing), none twice')
-        check(r['flipped'] > 0 and (a.drop == 0 or r['dropped'] > 0) and r['faulted'] <= r['flipped'] + r['dropped'],
-              f'flip {p}: the emulator counts what it did: {r["faulted"]} packets faulted by {r["flipped"]} flipped bits '
-              f'and {r["dropped"]} dropped bytes')
+        # (a packet the emulator could not write because the host did not read for 100 ms counts as faulted)
+        check(r['flipped'] > 0 and (a.drop == 0 or r['dropped'] > 0) and
+              r['faulted'] <= r['flipped'] + r['dropped'] + r['write_drops'],
+              f'flip {p}: the emulator counts what it did: {r["faulted"]} packets faulted by {r["flipped"]} flipped bits, '
+              f'{r["dropped"]} dropped bytes and {r["write_drops"]} writes the host did not take')
         bound = RESIDUAL_BOUND.get(p)
         if bound is None:
             fail(f'no measured residual for flip rate {p}')

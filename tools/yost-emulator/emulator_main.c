@@ -211,10 +211,11 @@ static int next_sample(struct emu_run *r, struct ht_yost_data *d, ht_ground_trut
     return 1;
 }
 
-static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
+/* 1 when all n bytes went out */
+static int write_out(struct emu_run *r, const uint8_t *p, size_t n)
 {
     if (r->master < 0)
-        return;
+        return 0;
     while (n) {
         ssize_t k = write(r->master, p, n);
         if (k > 0) {
@@ -226,12 +227,13 @@ static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
             struct pollfd pf = {r->master, POLLOUT, 0};
             if (poll(&pf, 1, 100) <= 0) {
                 r->st.write_drops++;
-                return; /* nobody reads: drop, as a sensor whose host fell behind */
+                return 0; /* nobody reads: drop, as a sensor whose host fell behind */
             }
             continue;
         }
-        return;
+        return 0;
     }
+    return 1;
 }
 
 /* now_mono: when it goes out; due_mono: when the sample was due (its time stamp, as a sensor stamps
@@ -286,12 +288,15 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
         }
         n = k;
     }
+    if (!write_out(r, pkt, n)) { /* not (all) delivered: the host did not read for 100 ms */
+        faulted = 1;
+        ts_only = 0;
+    }
     if (faulted) {
         r->st.packets_faulted++;
         if (ts_only)
             r->st.ts_only_faults++;
     }
-    write_out(r, pkt, n);
     if (r->sent) /* what went on the wire, back in handtrack's frame: for tests */
         fprintf(r->sent, "%llu,%llu,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
                 (unsigned long long)r->st.packets_sent - 1, (unsigned long long)ts, faulted, -(double)d.gyro_rad_s[0],
