@@ -82,8 +82,11 @@ def run(p):
         drv = Proc([os.environ.get('HT_DRIVER_BIN', os.path.join(BIN, 'ht-yost-driver')), '--port', link, '--sensor', 'HAND', '--rate', str(a.hz)],
                    env=env)
         # the streaming time counts from STREAMING (the start-up, the generation probe included, is slower under load)
-        if bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 20) is None:
-            fail('the driver did not start streaming within 20 s')
+        end = time.monotonic() + 30
+        while not bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 0.2):
+            if drv.p.poll() is not None or time.monotonic() > end:
+                drv.stop()
+                fail(f'the driver did not start streaming (exit {drv.p.returncode}): {drv.output()[-1500:]}')
         time.sleep(a.seconds)
         rc = drv.stop()
         time.sleep(0.3)
