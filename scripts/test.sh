@@ -19,8 +19,11 @@ run_ctest() { # run_ctest PRESET [ctest args...]
   (cd "$root/build/$preset" && ctest --output-on-failure -j 2 --timeout 600 "$@")
 }
 
-# Yost's API for the yost-api tests, from PyPI, before the namespace (no network inside it)
+# Yost's APIs for the yost-api tests, from PyPI, before the namespace (no network inside it): the 2.x
+# threespace, and the 3.x yostlabs into each build tree (offline: those tests skip)
 "$root/.venv/bin/python" "$root/tests/vectors/yost_api.py" "$root/build/release/yost-api" "$root/build/asan/yost-api"
+"$root/.venv/bin/python" "$root/tests/yost3/yostlabs_pkg.py" "$root/build/release/pydeps/yostlabs" \
+  "$root/build/asan/pydeps/yostlabs" || true
 
 inner="$root/scripts/test-inner.sh"
 if [ "${HT_TEST_IN_NETNS:-}" = 1 ]; then

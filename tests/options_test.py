@@ -35,13 +35,16 @@ for opt, val, what in [('--flip-bits', 'nan', 'a probability in [0, 1]'), ('--fl
                        ('--seed', '1.5', 'an integer seed'), ('--seed', 'nan', 'an integer seed'),
                        ('--garbage-n', '300', 'a byte count'), ('--garbage-n', '2.5', 'a byte count'),
                        ('--serial', 'abc', 'a 32-bit serial number'), ('--serial', '0x1FFFFFFFF', 'a 32-bit serial number'),
-                       ('--serial', '-1', 'a 32-bit serial number'),
+                       ('--serial', '-1', 'a 32-bit serial number'), ('--protocol', '4', '2 or 3'),
+                       ('--protocol', '', '2 or 3'),
                        ('--filter-hz', '0', 'a rate in [10, 10000] Hz'), ('--filter-hz', 'nan', 'a rate'),
                        ('--filter-hz', '1e999', 'a rate'),
                        ('--axis-dir', '0x40', 'one of the 48 axis direction bytes'), ('--axis-dir', '6', 'one of the 48'),
                        ('--axis-dir', '0x3F', 'one of the 48'), ('--axis-dir', '-1', 'one of the 48'),
                        ('--axis-dir', 'x', 'one of the 48'), ('--axis-dir', '', 'one of the 48')]:
     run(E, ['--link', link, opt, val], 2, f"--{opt[2:]}: '{val}' is not {what}")
+run(E, ['--link', link, '--protocol', '3', '--serial', '0x1FFFFFFFFFFFFFFFF'], 2,
+    "--serial: '0x1FFFFFFFFFFFFFFFF' is not a 64-bit serial number")
 run(E, [opt for opt in ['--flip-bits', '0.5']], 2, 'need --link')
 run(E, ['--link', link, 'extra'], 2, "unexpected argument 'extra'")
 run(E, ['--link', link, '--bogus'], 2, 'usage:')
@@ -51,7 +54,8 @@ run(E, ['--help'], 0, 'usage: ht-yost-emulator', 'stdout')
 D = 'ht-yost-driver'
 for opt, val in [('--rate', 'nan'), ('--rate', '1e999'), ('--rate', 'inf'), ('--rate', '0'), ('--rate', '2000'),
                  ('--rate', 'fast'), ('--baud', '12345'), ('--baud', '115200.5'), ('--baud', 'nan'), ('--baud', '1e999'),
-                 ('--stall-timeout', 'inf'), ('--stall-timeout', '-1'), ('--stall-timeout', 'nan')]:
+                 ('--stall-timeout', 'inf'), ('--stall-timeout', '-1'), ('--stall-timeout', 'nan'),
+                 ('--protocol', '4'), ('--protocol', 'Auto'), ('--protocol', '')]:
     run(D, ['--port', link, opt, val], 2, f"{opt}: '{val}' is not")
 run(D, ['--port', link, 'extra'], 2, "unexpected argument 'extra'")
 run(D, ['--bogus'], 2, 'usage:')

@@ -6,6 +6,11 @@
 # (space-separated NAME=ACTION): exit:N  exit N at every start; once:N  exit N at the first start
 # only; runs:S1,S2,..:N  at the k-th start run Sk seconds, then exit N (after the list: as nothing);
 # nothing: run until SIGTERM/SIGINT and log the stop.
+# SIGTERM/SIGINT are caught from the first line: one that comes while this starts (the launcher stopping
+# a session a moment after it started a child, on a loaded machine) is not lost or half-handled
+got=0
+sp=
+trap 'got=1; [ -n "$sp" ] && kill "$sp" 2>/dev/null' TERM INT
 me=$(basename "$0")
 name=$me
 prev=
@@ -39,12 +44,26 @@ runs:*)
     code=${list##*:}
     s=$(echo "${list%:*}" | awk -F, -v k="$k" '{ print $k }')
     if [ -n "$s" ]; then
-        sleep "$s"
+        sleep "$s" </dev/null >/dev/null 2>&1 &
+        sp=$!
+        [ "$got" = 1 ] && kill "$sp" 2>/dev/null
+        wait "$sp"
+        if [ "$got" = 1 ]; then # stopped while it ran
+            echo "$(now) stop $name $$" >> "$HT_FAKE_LOG"
+            exit 0
+        fi
         echo "$me: error: a fake failure after $s s (exit $code)" >&2
         exit "$code"
     fi ;;
 esac
-trap 'kill $sp 2>/dev/null; echo "$(now) stop $name $$" >> "$HT_FAKE_LOG"; exit 0' TERM INT
-sleep 600 &
-sp=$!
-wait $sp
+# the sleep does not hold the launcher's stdout/stderr: were it left behind, a reader of those pipes
+# (the test) would wait for it for 600 s (launch_usage_exit hung so once: the signal came between
+# "sleep &" and "sp=$!", and the old trap killed nothing)
+if [ "$got" = 0 ]; then
+    sleep 600 </dev/null >/dev/null 2>&1 &
+    sp=$!
+    [ "$got" = 1 ] && kill "$sp" 2>/dev/null
+    wait "$sp"
+fi
+echo "$(now) stop $name $$" >> "$HT_FAKE_LOG"
+exit 0

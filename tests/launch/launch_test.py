@@ -225,7 +225,10 @@ else:
             out, err = p.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
             p.kill()
-            out, err = p.communicate()
+            try:
+                out, err = p.communicate(timeout=10)
+            except subprocess.TimeoutExpired:  # a child left behind still holds the pipes: say so, do not hang
+                out, err = '', '(ht-launch killed; a process it started still holds its stdout/stderr)'
             return 'timeout', out, err
         return p.returncode, out, err
 

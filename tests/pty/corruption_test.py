@@ -81,6 +81,12 @@ def run(p):
             fail('emulator did not create its pty link')
         drv = Proc([os.environ.get('HT_DRIVER_BIN', os.path.join(BIN, 'ht-yost-driver')), '--port', link, '--sensor', 'HAND', '--rate', str(a.hz)],
                    env=env)
+        # the streaming time counts from STREAMING (the start-up, the generation probe included, is slower under load)
+        end = time.monotonic() + 30
+        while not bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 0.2):
+            if drv.p.poll() is not None or time.monotonic() > end:
+                drv.stop()
+                fail(f'the driver did not start streaming (exit {drv.p.returncode}): {drv.output()[-1500:]}')
         time.sleep(a.seconds)
         rc = drv.stop()
         time.sleep(0.3)
@@ -154,6 +160,7 @@ def run(p):
                    and any(a < ts[k] <= b for a, b in shadows))
     return dict(p=p, order_ok=order_ok, clean_in_window=clean_in_window, sent_in_window=len(window), shadowed=shadowed,
                 intact_unique=len(set(intact_ts)) == len(intact_ts), ts_violations=ts_violations, sent=s['packets_sent'], faulted=s['packets_faulted'], ts_only=s['ts_only_faults'],
+                write_drops=s.get('write_drops', 0),
                 flipped=s['bits_flipped'], dropped=s['bytes_dropped'], published=len(imus), intact=intact,
                 ts_bad=ts_bad, val_bad=val_bad, ts_err=ts_err, bad=bad, rejected=st.n_rejected,
                 checksum=st.n_checksum_errors, resyncs=st.n_resyncs, log=drv.output())
@@ -182,9 +189,11 @@ for p in [float(x) for x in a.rates.split(',')]:
               f'flip {p}: the intact packets are published ({r["intact"]} of the {clean} sent clean while the '
               f'driver read, at most {allowance} missing: 1 % or 5, + {r["shadowed"]} behind a time stamp moved '
               f'forward), none twice')
-        check(r['flipped'] > 0 and (a.drop == 0 or r['dropped'] > 0) and r['faulted'] <= r['flipped'] + r['dropped'],
-              f'flip {p}: the emulator counts what it did: {r["faulted"]} packets faulted by {r["flipped"]} flipped bits '
-              f'and {r["dropped"]} dropped bytes')
+        # (a packet the emulator could not write because the host did not read for 100 ms counts as faulted)
+        check(r['flipped'] > 0 and (a.drop == 0 or r['dropped'] > 0) and
+              r['faulted'] <= r['flipped'] + r['dropped'] + r['write_drops'],
+              f'flip {p}: the emulator counts what it did: {r["faulted"]} packets faulted by {r["flipped"]} flipped bits, '
+              f'{r["dropped"]} dropped bytes and {r["write_drops"]} writes the host did not take')
         bound = RESIDUAL_BOUND.get(p)
         if bound is None:
             fail(f'no measured residual for flip rate {p}')

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The real driver process against the emulator on a pty, over real LCM.
 
-usage: driver_test.py CASE PORT      (CASE: clean, faults, replug, stall, notyost, replay, axes, filterrate)
+usage: driver_test.py CASE PORT [PROTOCOL]     (CASE: clean, faults, replug, stall, notyost, replay, axes,
+filterrate; PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
 HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
 """
 import csv, math, os, sys, tempfile, time
@@ -11,6 +12,8 @@ from harness import BIN, Bus, Proc, check, fail, read_json, wait_file
 from ht import driver_status_t, ground_truth_t, imu_t
 
 case, port = sys.argv[1], int(sys.argv[2])
+proto = int(sys.argv[3]) if len(sys.argv) > 3 else 2
+SERIAL = 0x12345678 if proto == 2 else 0x1100000012345678  # the emulator's default (3.x: family USB on top)
 url = f'udpm://239.255.76.67:{port}?ttl=0'
 env = dict(os.environ, LCM_DEFAULT_URL=url)
 tmp = tempfile.mkdtemp(prefix=f'ht-{case}-')
@@ -22,7 +25,7 @@ RATE = 200.0
 
 def emulator(*extra):
     e = Proc([os.path.join(BIN, 'ht-yost-emulator'), '--link', link, '--sensor', 'HAND', '--stats-file', stats,
-              '--sent-csv', sent_csv, '--seed', '3', *extra], env=env)
+              '--sent-csv', sent_csv, '--seed', '3', '--protocol', str(proto), *extra], env=env)
     if not wait_file(link):
         fail('emulator did not create its pty link')
     return e
@@ -60,6 +63,7 @@ def stream_for(seconds, *emu_args, rate=RATE):
     (it must exit 0); returns the emulator's stats."""
     emu = emulator(*emu_args)
     drv = driver(rate=rate)
+    wait_streaming()
     time.sleep(seconds)
     rc = drv.stop()
     check(rc == 0, 'driver exits 0 on SIGTERM' + ('' if rc == 0 else f' (exit {rc}; its last lines:\n'
@@ -74,6 +78,13 @@ def stream_for(seconds, *emu_args, rate=RATE):
     return s
 
 
+def wait_streaming(timeout=20):
+    """until the driver says STREAMING (its start-up, the generation probe included, takes longer
+    under load: the streaming time is counted from here)"""
+    if bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, timeout) is None:
+        fail(f'the driver did not start streaming within {timeout} s')
+
+
 def status_last(bus):
     st = bus.get('DRIVER_STATUS_HAND')
     return st[-1][1] if st else None
@@ -86,8 +97,11 @@ try:
         imus = [m for _, m in bus.get('IMU_HAND')]
         check(s['streaming'] == 0, 'the driver stopped the stream on exit')
         check(s['commits'] == 0, 'the driver never wrote the sensor flash (0 commits)')
-        check(len(imus) == s['packets_sent'] and len(imus) > 400,
-              f'every sample arrives: {len(imus)} published of {s["packets_sent"]} sent')
+        # nothing is injected here: a packet counted faulted is one the emulator could not write (the driver
+        # did not read the pty for 100 ms: a loaded host); every packet delivered must be published
+        check(len(imus) == s['packets_sent'] - s['packets_faulted'] and len(imus) > 400,
+              f'every sample arrives: {len(imus)} published of {s["packets_sent"]} sent '
+              f'({s["packets_faulted"]} not delivered: the host did not read for 100 ms)')
         check(all(b.seq == a.seq + 1 for a, b in zip(imus, imus[1:])), 'seq increases by one')
         check(all(b.device_utime > a.device_utime for a, b in zip(imus, imus[1:])), 'device time increases')
         err = compare_values(imus, load_sent())
@@ -115,7 +129,9 @@ try:
               f'{mean:.1f} Hz ~ {RATE} ({", ".join(f"{r:.1f}" for r in rates)})')
         st = status_last(bus)
         check(st.state == driver_status_t.STATE_STOPPED, 'last status: STOPPED')
-        check(st.serial_number == 0x12345678 and st.firmware == '25Apr2016A00', 'serial and firmware read')
+        check(st.serial_number == SERIAL and st.firmware == ('25Apr2016A00' if proto == 2 else
+              'handtrack emulator 3.x (tss3 protocol of yostlabs 2026.8.26)'), 'serial and firmware read')
+        check(st.protocol == proto, f'the generation detected and reported: protocol {st.protocol}')
         check(st.n_checksum_errors == 0 and st.n_resyncs == 0 and st.n_rejected == 0, 'no fault counted')
         g = imus[-1].accel_m_s2
         check(abs(math.sqrt(sum(x * x for x in g)) - 9.81) < 1.0, 'accel in m/s^2')
@@ -177,6 +193,7 @@ try:
                                 d['ss_qw'], -d['ss_qx'], -d['ss_qy'], d['ss_qz'], d['stillness']])
         emu = emulator('--source', f'fiumargdb:{data}')
         drv = driver()
+        wait_streaming()
         # 3 s of the recording (a fixed sleep gave fewer under load: the driver's start takes longer then)
         end = time.monotonic() + 60
         while len(bus.get('IMU_HAND')) < 360 and time.monotonic() < end and drv.p.poll() is None:

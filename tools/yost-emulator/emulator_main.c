@@ -25,13 +25,15 @@
 #include "ht_proc.h"
 #include "ht_sim.h"
 #include "ht_time.h"
+#include "yost3_emu.h"
 #include "yost_emu.h"
 
 
 struct opts {
-    const char *link, *sensor, *source, *lcm_url, *stats_file, *sent_csv;
-    uint32_t serial;
+    const char *link, *sensor, *source, *lcm_url, *stats_file, *sent_csv, *rx_log;
+    uint64_t serial;
     uint64_t seed;
+    int protocol; /* 2: firmware 2.x (yost_emu.c), 3: 3.x (yost3_emu.c) */
     double drop_p, flip_p;
     double stall_at, stall_for, disc_at, disc_for, garbage_at, duration;
     int garbage_n;
@@ -45,22 +47,27 @@ struct stats {
     uint64_t disconnects, stall_windows, samples, truths;
     uint64_t repeated; /* streamed packets that carried the previous packet's sample again (the stream
                           outran the filter loop: same time stamp, same values) */
+    uint64_t write_drops; /* writes given up on: nobody read the pty for 100 ms */
 };
 
 struct emu_run {
     struct opts o;
     struct stats st;
     struct ht_yost_emu emu;
+    struct ht_yost3_emu emu3; /* --protocol 3: mirrored into emu's streaming state (emu3_mirror) */
     int master, slave;
     char slave_name[128];
     lcm_t *lcm;
     FILE *sent;
+    FILE *rx; /* --rx-log: every byte the host wrote, as read */
     char truth_chan[96];
     struct ht_sim sim;
     struct ht_dataset_row *rows;
     int64_t n_rows, row;
     uint64_t rng;
     int64_t start_mono, stream_start_mono;
+    int streaming3;   /* 3.x: the schedule below runs (2.x: the protocol state's, ht_yost_emu_stream_due) */
+    int64_t next_due; /* 3.x: when the next packet is due (host clock) */
     /* the filter loop's current output: sample index (tick), its model sample and truth */
     int64_t tick, truth_tick, sent_tick;
     int64_t period_us;
@@ -122,7 +129,8 @@ static void write_stats(struct emu_run *r)
             "{\"packets_sent\": %llu, \"packets_faulted\": %llu, \"ts_only_faults\": %llu, \"bytes_dropped\": %llu, "
             "\"bits_flipped\": %llu, \"garbage_bytes\": %llu, \"disconnects\": %llu, \"stall_windows\": %llu, "
             "\"commands\": %llu, \"bad_checksum\": %llu, \"unsupported\": %llu, \"commits\": %llu, "
-            "\"resets\": %llu, \"truths\": %llu, \"streaming\": %d, \"interval_us\": %u, \"repeated\": %llu}\n",
+            "\"resets\": %llu, \"truths\": %llu, \"streaming\": %d, \"interval_us\": %u, \"repeated\": %llu, "
+            "\"write_drops\": %llu}\n",
             (unsigned long long)r->st.packets_sent, (unsigned long long)r->st.packets_faulted,
             (unsigned long long)r->st.ts_only_faults, (unsigned long long)r->st.bytes_dropped,
             (unsigned long long)r->st.bits_flipped, (unsigned long long)r->st.garbage_bytes,
@@ -130,9 +138,29 @@ static void write_stats(struct emu_run *r)
             (unsigned long long)r->emu.n_commands, (unsigned long long)r->emu.n_bad_checksum,
             (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits,
             (unsigned long long)r->emu.n_resets, (unsigned long long)r->st.truths, r->emu.streaming,
-            r->emu.interval_us, (unsigned long long)r->st.repeated);
+            r->emu.interval_us, (unsigned long long)r->st.repeated, (unsigned long long)r->st.write_drops);
     fclose(f);
     rename(tmp, r->o.stats_file);
+}
+
+/* 3.x: the 64-bit clock (us since power-up), with the `timestamp` setting's offset */
+static uint64_t sensor_clock64(struct emu_run *r, int64_t mono)
+{
+    return r->o.clock_mono ? (uint64_t)mono : (uint64_t)(mono - r->start_mono);
+}
+
+/* 3.x: the main loop and the stats read emu's streaming state and counters; emu3 sets them */
+static void emu3_mirror(struct emu_run *r)
+{
+    if (r->o.protocol != 3)
+        return;
+    r->emu.streaming = r->emu3.streaming;
+    r->emu.interval_us = r->emu3.interval_us;
+    r->emu.delay_us = r->emu3.delay_us;
+    r->emu.n_commands = r->emu3.n_commands + r->emu3.n_settings_reads + r->emu3.n_settings_writes + r->emu3.n_ascii;
+    r->emu.n_bad_checksum = r->emu3.n_bad_checksum;
+    r->emu.n_unsupported = r->emu3.n_unsupported;
+    r->emu.n_commits = r->emu3.n_commits;
 }
 
 /* right-handed SI (handtrack) -> the sensor's natural left-handed axes and units */
@@ -209,7 +237,7 @@ static int model_at(struct emu_run *r, int64_t mono, int next)
 }
 
 /* TRUTH_<SENSOR> of the current sample, once per sample, stamped as the sensor stamped it */
-static void publish_truth(struct emu_run *r, uint32_t ts)
+static void publish_truth(struct emu_run *r, uint64_t ts)
 {
     if (!r->lcm || !r->o.truth || r->tick == r->truth_tick)
         return;
@@ -217,16 +245,17 @@ static void publish_truth(struct emu_run *r, uint32_t ts)
     ht_ground_truth_t g = r->cur_truth;
     g.utime = ht_now_us();
     g.seq = (int64_t)r->st.truths++;
-    g.device_utime = ts;
+    g.device_utime = (int64_t)ts;
     g.sensor = (char *)r->o.sensor;
     memcpy(g.q_wxyz, r->cur_q, sizeof g.q_wxyz);
     ht_ground_truth_t_publish(r->lcm, r->truth_chan, &g);
 }
 
-static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
+/* 1 when all n bytes went out */
+static int write_out(struct emu_run *r, const uint8_t *p, size_t n)
 {
     if (r->master < 0)
-        return;
+        return 0;
     while (n) {
         ssize_t k = write(r->master, p, n);
         if (k > 0) {
@@ -236,12 +265,15 @@ static void write_out(struct emu_run *r, const uint8_t *p, size_t n)
         }
         if (k < 0 && errno == EAGAIN) {
             struct pollfd pf = {r->master, POLLOUT, 0};
-            if (poll(&pf, 1, 100) <= 0)
-                return; /* nobody reads: drop, as a sensor whose host fell behind */
+            if (poll(&pf, 1, 100) <= 0) {
+                r->st.write_drops++;
+                return 0; /* nobody reads: drop, as a sensor whose host fell behind */
+            }
             continue;
         }
-        return;
+        return 0;
     }
+    return 1;
 }
 
 /* now_mono: when it goes out; due_mono: when the sample was due (its time stamp is that of the
@@ -256,12 +288,21 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
     }
     if (r->rows)
         r->cur.t_us = (uint64_t)(due_mono - r->start_mono);
-    ht_yost_emu_set_sample(&r->emu, &r->cur);
     const struct ht_yost_data d = r->cur.d;
-    uint32_t ts = r->o.clock_mono ? ht_yost_emu_stamp(&r->emu, (uint64_t)now_mono)
-                                  : ht_yost_emu_stamp(&r->emu, r->cur.t_us);
-    uint8_t pkt[512];
-    size_t n = ht_yost_emu_packet(&r->emu, &d, ts, pkt, sizeof pkt);
+    uint64_t ts;
+    uint8_t pkt[2200];
+    size_t n;
+    if (r->o.protocol == 3) {
+        uint64_t c = sensor_clock64(r, r->o.clock_mono ? now_mono : r->start_mono + (int64_t)r->cur.t_us);
+        ts = ht_yost3_emu_time(&r->emu3, c);
+        ht_yost3_emu_set_sample(&r->emu3, &d);
+        n = ht_yost3_emu_packet(&r->emu3, &d, c, pkt, sizeof pkt);
+        emu3_mirror(r);
+    } else {
+        ht_yost_emu_set_sample(&r->emu, &r->cur);
+        ts = r->o.clock_mono ? ht_yost_emu_stamp(&r->emu, (uint64_t)now_mono) : ht_yost_emu_stamp(&r->emu, r->cur.t_us);
+        n = ht_yost_emu_packet(&r->emu, &d, (uint32_t)ts, pkt, sizeof pkt);
+    }
     if (!n)
         return;
     r->st.packets_sent++;
@@ -294,15 +335,18 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
         }
         n = k;
     }
+    if (!write_out(r, pkt, n)) { /* not (all) delivered: the host did not read for 100 ms */
+        faulted = 1;
+        ts_only = 0;
+    }
     if (faulted) {
         r->st.packets_faulted++;
         if (ts_only)
             r->st.ts_only_faults++;
     }
-    write_out(r, pkt, n);
     if (r->sent) /* what went on the wire, back in handtrack's frame: for tests */
-        fprintf(r->sent, "%llu,%u,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
-                (unsigned long long)r->st.packets_sent - 1, ts, faulted, -(double)d.gyro_rad_s[0],
+        fprintf(r->sent, "%llu,%llu,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                (unsigned long long)r->st.packets_sent - 1, (unsigned long long)ts, faulted, -(double)d.gyro_rad_s[0],
                 -(double)d.gyro_rad_s[1], (double)d.gyro_rad_s[2], d.accel_g[0] * 9.80665, d.accel_g[1] * 9.80665,
                 -(double)d.accel_g[2] * 9.80665, d.mag_gauss[0] * 100.0, d.mag_gauss[1] * 100.0,
                 -(double)d.mag_gauss[2] * 100.0, (double)d.quat_xyzw[3], -(double)d.quat_xyzw[0],
@@ -310,12 +354,55 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
     publish_truth(r, ts);
 }
 
+/* Streaming schedule: 2.x's is the protocol state's (interval, delay, duration); 3.x streams at its
+ * interval from the start (+ delay), at most 100 ms behind (a sensor whose host fell behind skips). */
+static int64_t stream_wait(struct emu_run *r, int64_t now)
+{
+    if (r->o.protocol != 3)
+        return ht_yost_emu_stream_wait(&r->emu, (uint64_t)now);
+    if (!r->emu3.streaming)
+        return -1;
+    if (!r->streaming3)
+        return 0;
+    return r->next_due > now ? r->next_due - now : 0;
+}
+
+static int stream_due(struct emu_run *r, int64_t now, uint64_t *due)
+{
+    if (r->o.protocol != 3)
+        return ht_yost_emu_stream_due(&r->emu, (uint64_t)now, due);
+    if (!r->emu3.streaming) {
+        r->streaming3 = 0;
+        return 0;
+    }
+    if (!r->streaming3) { /* just started: the first sample is due now (+ delay) */
+        r->streaming3 = 1;
+        r->next_due = now + r->emu3.delay_us;
+    }
+    if (now < r->next_due)
+        return 0;
+    *due = (uint64_t)r->next_due;
+    int64_t period = r->rows ? llround(1e6 / 120.0) : r->emu3.interval_us > 0 ? (int64_t)r->emu3.interval_us
+                                                                              : r->period_us;
+    r->next_due += period;
+    if (now - r->next_due > 100000)
+        r->next_due = now; /* fell far behind: do not burst */
+    return 1;
+}
+
 /* a sensor at power-up: the protocol state, the filter loop's rate, the source's global frame */
 static void emu_setup(struct emu_run *r)
 {
-    ht_yost_emu_init(&r->emu, r->o.serial);
-    r->emu.filter_period_us = (uint32_t)r->period_us;
-    r->emu.axis = r->emu.committed.axis = (uint8_t)r->o.axis_dir; /* committed: a reset (0xE2) keeps them */
+    if (r->o.protocol == 3) {
+        ht_yost3_emu_init(&r->emu3, r->o.serial);
+        memset(&r->emu, 0, sizeof r->emu);
+        emu3_mirror(r);
+        r->streaming3 = 0;
+    } else {
+        ht_yost_emu_init(&r->emu, (uint32_t)r->o.serial);
+        r->emu.filter_period_us = (uint32_t)r->period_us;
+        r->emu.axis = r->emu.committed.axis = (uint8_t)r->o.axis_dir; /* committed: a reset (0xE2) keeps them */
+    }
     r->sent_tick = -1;
 }
 
@@ -327,7 +414,9 @@ static void usage(FILE *f)
             "  -L, --link PATH        symlink to the pty slave (required)\n"
             "  -s, --sensor NAME      name for TRUTH_<NAME> (default HAND)\n"
             "      --source SRC       sim (motion + sensor model, default) or fiumargdb:FILE.csv (replay at 120 Hz)\n"
-            "      --serial N         serial number (default 0x12345678)\n"
+            "      --serial N         serial number (default 0x12345678; 3.x: 64-bit, a 32-bit N becomes\n"
+            "                         0x11000000xxxxxxxx, family USB)\n"
+            "      --protocol 2|3     firmware 2.x (default) or the 3.x protocol (docs/yost-v3.md)\n"
             "      --seed N           noise / fault seed (default 1)\n"
             "      --phase S          sim: start the motion script S seconds in\n"
             "      --drop-bytes P     drop each streamed byte with probability P\n"
@@ -347,6 +436,7 @@ static void usage(FILE *f)
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --stats-file F     write counters (JSON) to F every second and at exit\n"
             "      --sent-csv F       log every streamed sample (index, time stamp, faulted, values) to F\n"
+            "      --rx-log F         write every byte the host sends to F (raw, unbuffered)\n"
             "      --lcm-url URL\n"
             "  -v, -q, -h\n");
 }
@@ -359,6 +449,7 @@ int main(int argc, char **argv)
     r->o.sensor = "HAND";
     r->o.source = "sim";
     r->o.serial = 0x12345678u;
+    r->o.protocol = 2;
     r->o.seed = 1;
     r->o.stall_at = r->o.disc_at = r->o.garbage_at = -1;
     r->o.stall_for = 2;
@@ -367,6 +458,7 @@ int main(int argc, char **argv)
     r->o.truth = 1;
     r->o.filter_hz = 1000;
     double phase = 0;
+    const char *serial_arg = NULL;
     static const struct option lo[] = {
         {"link", required_argument, 0, 'L'},       {"sensor", required_argument, 0, 's'},
         {"source", required_argument, 0, 'S'},     {"serial", required_argument, 0, 'n'},
@@ -379,7 +471,8 @@ int main(int argc, char **argv)
         {"no-truth", no_argument, 0, 'N'},         {"stats-file", required_argument, 0, 'F'},
         {"lcm-url", required_argument, 0, 'U'},    {"help", no_argument, 0, 'h'},
         {"sent-csv", required_argument, 0, 'W'},  {"filter-hz", required_argument, 0, 'H'},
-        {"axis-dir", required_argument, 0, 'X'},
+        {"axis-dir", required_argument, 0, 'X'},   {"protocol", required_argument, 0, 'R'},
+        {"rx-log", required_argument, 0, 'x'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -420,17 +513,14 @@ int main(int argc, char **argv)
         case 'L': r->o.link = optarg; break;
         case 's': r->o.sensor = optarg; break;
         case 'S': r->o.source = optarg; break;
-        case 'n': {
-            char *end = NULL;
-            errno = 0;
-            unsigned long long n = strtoull(optarg, &end, 0);
-            if (!*optarg || *end || errno || n > 0xFFFFFFFFull || optarg[0] == '-') {
-                HT_ERROR("option --serial: '%s' is not a 32-bit serial number (decimal or 0x hex)", optarg);
+        case 'n': serial_arg = optarg; break; /* its width depends on --protocol */
+        case 'R':
+            if (strcmp(optarg, "2") != 0 && strcmp(optarg, "3") != 0) {
+                HT_ERROR("option --protocol: '%s' is not 2 or 3", optarg);
                 return 2;
             }
-            r->o.serial = (uint32_t)n;
+            r->o.protocol = optarg[0] - '0';
             break;
-        }
         case 'e': r->o.seed = (uint64_t)v; break;
         case 'P': phase = v; break;
         case 'd': r->o.drop_p = v; break;
@@ -466,6 +556,7 @@ int main(int argc, char **argv)
             r->o.axis_dir = (int)a;
             break;
         }
+        case 'x': r->o.rx_log = optarg; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -480,6 +571,19 @@ int main(int argc, char **argv)
         HT_ERROR("need --link PATH (try --help)");
         return 2;
     }
+    if (serial_arg) {
+        char *end = NULL;
+        errno = 0;
+        unsigned long long n = strtoull(serial_arg, &end, 0);
+        if (!*serial_arg || *end || errno || (r->o.protocol == 2 && n > 0xFFFFFFFFull) || serial_arg[0] == '-') {
+            HT_ERROR("option --serial: '%s' is not a %d-bit serial number (decimal or 0x hex)", serial_arg,
+                     r->o.protocol == 2 ? 32 : 64);
+            return 2;
+        }
+        r->o.serial = n;
+    }
+    if (r->o.protocol == 3 && r->o.serial <= 0xFFFFFFFFull)
+        r->o.serial |= 0x11ull << 56; /* family USB: the top byte of a 3.x serial number */
     if (ht_lcm_url_usage(r->o.lcm_url, "--lcm-url"))
         return 2;
     if (strncmp(r->o.source, "fiumargdb:", 10) == 0) {
@@ -513,6 +617,12 @@ int main(int argc, char **argv)
     }
     if (r->sent)
         setvbuf(r->sent, NULL, _IOLBF, 0);
+    if (r->o.rx_log && !(r->rx = fopen(r->o.rx_log, "wb"))) {
+        HT_ERROR("%s: %s", r->o.rx_log, strerror(errno));
+        return 1;
+    }
+    if (r->rx)
+        setvbuf(r->rx, NULL, _IONBF, 0);
     ht_install_stop_handler();
     r->period_us = (int64_t)llround(1e6 / r->o.filter_hz);
     emu_setup(r);
@@ -534,7 +644,7 @@ int main(int argc, char **argv)
             reconnect_at = -1;
         }
         int64_t wait_us = 100000;
-        int64_t w = r->master >= 0 ? ht_yost_emu_stream_wait(&r->emu, (uint64_t)now) : -1;
+        int64_t w = r->master >= 0 ? stream_wait(r, now) : -1;
         if (w >= 0)
             wait_us = w < wait_us ? w : wait_us;
         struct pollfd pf = {r->master, POLLIN, 0};
@@ -542,13 +652,21 @@ int main(int argc, char **argv)
         int pr = r->master >= 0 ? ppoll(&pf, 1, &to, NULL) : (nanosleep(&to, NULL), 0);
         now = ht_mono_us();
         if (pr > 0 && (pf.revents & POLLIN)) {
-            uint8_t in[512], out[4096];
+            uint8_t in[512], out[8192];
             ssize_t k = read(r->master, in, sizeof in);
             if (k > 0) {
-                model_at(r, now, 0); /* gets answer from the filter's latest output */
-                ht_yost_emu_set_sample(&r->emu, &r->cur);
-                r->emu.cur_used = 0;
-                size_t m = ht_yost_emu_input(&r->emu, in, (size_t)k, (uint64_t)now, out, sizeof out);
+                size_t m;
+                if (r->rx)
+                    fwrite(in, 1, (size_t)k, r->rx);
+                if (r->o.protocol == 3) { /* its gets answer from the last streamed sample (yost3_emu.c) */
+                    m = ht_yost3_emu_input(&r->emu3, in, (size_t)k, sensor_clock64(r, now), out, sizeof out);
+                    emu3_mirror(r);
+                } else {
+                    model_at(r, now, 0); /* gets answer from the filter's latest output */
+                    ht_yost_emu_set_sample(&r->emu, &r->cur);
+                    r->emu.cur_used = 0;
+                    m = ht_yost_emu_input(&r->emu, in, (size_t)k, (uint64_t)now, out, sizeof out);
+                }
                 write_out(r, out, m);
                 if (r->emu.cur_used)
                     publish_truth(r, ht_yost_emu_stamp(&r->emu, r->cur.t_us));
@@ -562,8 +680,8 @@ int main(int argc, char **argv)
             was_streaming = 0;
         double since = r->stream_start_mono ? (double)(now - r->stream_start_mono) * 1e-6 : -1;
         uint64_t due;
-        while (r->master >= 0 && ht_yost_emu_stream_due(&r->emu, (uint64_t)now, &due)) {
-            if (r->rows) /* a replay streams its rows at their own rate */
+        while (r->master >= 0 && stream_due(r, now, &due)) {
+            if (r->rows && r->o.protocol != 3) /* a replay streams its rows at their own rate */
                 r->emu.stream_next_us = due + (uint64_t)llround(1e6 / 120.0);
             int stalled = r->o.stall_at >= 0 && since >= r->o.stall_at && since < r->o.stall_at + r->o.stall_for;
             if (stalled && !stall_counted) {
@@ -605,6 +723,8 @@ int main(int argc, char **argv)
     free(r->rows);
     if (r->sent)
         fclose(r->sent);
+    if (r->rx)
+        fclose(r->rx);
     HT_INFO("sent %llu packets (%llu with injected faults)", (unsigned long long)r->st.packets_sent,
             (unsigned long long)r->st.packets_faulted);
     return 0;
