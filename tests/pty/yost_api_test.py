@@ -22,7 +22,7 @@ It counts the commands answered as a real sensor would (the target: >= 125 of th
 rest, and fails when one is not in EXPECTED_NOT (each failed check of a command counts against it).
 Skips (exit 77) when PyPI is unreachable.
 """
-import math, os, sys, tempfile, time
+import math, os, sys, tempfile, threading, time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -493,23 +493,39 @@ try:
     check(not fb, 'answers after the reset')
 finally:
     if sensor is not None:
-        try:
-            sensor.close()
-        except Exception:
-            pass
+        # the API's close() joins its reader thread, which can stay blocked in a read of the port it
+        # closed under it (seen once: the test hung in close() for 10 min): bounded, then on
+        closer = threading.Thread(target=sensor.close, daemon=True)
+        closer.start()
+        closer.join(5)
+        if closer.is_alive():
+            print('note: the API\'s close() did not return within 5 s (its reader thread is blocked); going on')
     bus.close()
     emu.stop()
+    exc = sys.exc_info()[1]
+    if exc is not None:  # a failed check (SystemExit) or an error: end now, not when the API's threads do
+        if not isinstance(exc, SystemExit):
+            import traceback
+            traceback.print_exc()
+        sys.stdout.flush()
+        os._exit(exc.code if isinstance(exc, SystemExit) and isinstance(exc.code, int) else 1)
 
-answered = sorted(n for n in cmds if results.get(n, (False,))[0])
-missing = sorted(n for n in cmds if n not in results)
-refused = sorted((n, results[n][1]) for n in cmds if n in results and not results[n][0])
-print(f'answered as a real sensor would: {len(answered)} of {len(cmds)}')
-for n, why in refused:
-    print(f'  not: {n} (0x{cmds[n][0]:02X}): {why}')
-for n in missing:
-    print(f'  not tried: {n} (0x{cmds[n][0]:02X})')
-check(len(answered) >= 125, f'{len(answered)} >= 125 of the API\'s {len(cmds)} USB commands answered as a real sensor would')
-# the ones docs/yost-protocol.md lists, and no other: any other failed check fails the test
-check(not missing and {n for n, _ in refused} <= EXPECTED_NOT,
-      f'every command but {sorted(EXPECTED_NOT)} (docs/yost-protocol.md) answered as a real sensor would')
+try:  # (exits below with os._exit: the API's reader thread may still block in a read)
+    answered = sorted(n for n in cmds if results.get(n, (False,))[0])
+    missing = sorted(n for n in cmds if n not in results)
+    refused = sorted((n, results[n][1]) for n in cmds if n in results and not results[n][0])
+    print(f'answered as a real sensor would: {len(answered)} of {len(cmds)}')
+    for n, why in refused:
+        print(f'  not: {n} (0x{cmds[n][0]:02X}): {why}')
+    for n in missing:
+        print(f'  not tried: {n} (0x{cmds[n][0]:02X})')
+    check(len(answered) >= 125, f'{len(answered)} >= 125 of the API\'s {len(cmds)} USB commands answered as a real sensor would')
+    # the ones docs/yost-protocol.md lists, and no other: any other failed check fails the test
+    check(not missing and {n for n, _ in refused} <= EXPECTED_NOT,
+          f'every command but {sorted(EXPECTED_NOT)} (docs/yost-protocol.md) answered as a real sensor would')
+except SystemExit as e:
+    sys.stdout.flush()
+    os._exit(e.code if isinstance(e.code, int) else 1)
 print('PASS')
+sys.stdout.flush()
+os._exit(0)  # not waiting for the API's threads (non-daemon) to end
