@@ -12,7 +12,7 @@ tmp=$(mktemp -d); trap 'kill $drv 2>/dev/null || true; wait $drv 2>/dev/null || 
 "$bin/ht-yost-emulator" --link "$tmp/tty" --protocol "$proto" --clock mono --no-truth -q & emu=$!
 for i in $(seq 50); do [ -e "$tmp/tty" ] && break; sleep 0.05; done
 "$bin/latency_probe" IMU_BENCH imu "$n" > "$tmp/out.json" & probe=$!
-"$bin/ht-yost-driver" --port "$tmp/tty" --sensor BENCH --rate 1000 -q & drv=$!
+"$bin/ht-yost-driver" --port "$tmp/tty" --sensor BENCH --rate 1000 --wait -q & drv=$!  # --wait: as ht-launch runs it
 wait $probe
 echo "driver latency at 1 kHz, a $proto.x sensor (emulator frame written -> IMU_* received), $n samples:"
 cat "$tmp/out.json"

@@ -24,7 +24,7 @@ done
 for i in $(seq 0 $((n - 1))); do for k in $(seq 50); do [ -e "$tmp/tty$i" ] && break; sleep 0.05; done; done
 drivers=()
 for i in $(seq 0 $((n - 1))); do
-  "$bin/ht-yost-driver" --port "$tmp/tty$i" --sensor S$i --rate "$rate" -q & drivers+=($!)
+  "$bin/ht-yost-driver" --port "$tmp/tty$i" --sensor S$i --rate "$rate" --wait -q & drivers+=($!)  # --wait: as ht-launch runs it (a configuration timed out under load)
 done
 sleep 2
 "$bin/latency_probe" ORIENT_S0 orient $((rate * 10)) > "$tmp/lat.json" & probe=$!

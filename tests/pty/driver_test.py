@@ -158,9 +158,12 @@ try:
         t_disc = None
         m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_DISCONNECTED, 6)
         check(m is not None, 'driver reports DISCONNECTED')
-        imu_t_last = bus.get('IMU_HAND')[-1][0]
-        t_disc = [t for t, m in bus.get('DRIVER_STATUS_HAND') if m.state == driver_status_t.STATE_DISCONNECTED][0]
-        check(t_disc - imu_t_last < 1.0, f'unplug noticed within 1 s ({t_disc - imu_t_last:.3f} s after the last sample)')
+        # on the driver's own clock (the utime it stamps): when this test's receiver got them is not what the
+        # driver noticed (a starved receiver made 1.025 s of it once)
+        imu_t_last = bus.get('IMU_HAND')[-1][1].utime
+        t_disc = [m.utime for _, m in bus.get('DRIVER_STATUS_HAND') if m.state == driver_status_t.STATE_DISCONNECTED][0]
+        check((t_disc - imu_t_last) * 1e-6 < 1.0,
+              f'unplug noticed within 1 s ({(t_disc - imu_t_last) * 1e-6:.3f} s after the last sample, driver clock)')
         m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.n_reconnects == 1 and m.state == 2, 8)
         check(m is not None, 'reconnected after replug (n_reconnects = 1, STREAMING)')
         n_before = len(bus.get('IMU_HAND'))
