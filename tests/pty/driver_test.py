@@ -79,10 +79,15 @@ def stream_for(seconds, *emu_args, rate=RATE):
 
 
 def wait_streaming(timeout=20):
-    """until the driver says STREAMING (its start-up, the generation probe included, takes longer
-    under load: the streaming time is counted from here)"""
-    if bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, timeout) is None:
-        fail(f'the driver did not start streaming within {timeout} s')
+    """until the driver just started says STREAMING (its start-up, the generation probe included, takes
+    longer under load: the streaming time is counted from here); statuses of earlier runs do not count"""
+    n0 = len(bus.get('DRIVER_STATUS_HAND'))
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if any(m.state == driver_status_t.STATE_STREAMING for _, m in bus.get('DRIVER_STATUS_HAND')[n0:]):
+            return
+        time.sleep(0.02)
+    fail(f'the driver did not start streaming within {timeout} s')
 
 
 def status_last(bus):
@@ -258,7 +263,10 @@ try:
         new = s['packets_sent'] - s['repeated']
         print(f'sent {s["packets_sent"]} packets, {s["repeated"]} of them repeats; published {len(imus)}')
         check(s['repeated'] > 0.4 * s['packets_sent'], 'the emulator repeated samples between filter updates')
-        check(len(imus) == new and len(imus) > 300, f'every new sample published once ({len(imus)} of {new})')
+        # (a packet the emulator could not write, the host not reading for 100 ms under load, is not received)
+        lost = s.get('write_drops', 0)
+        check(new - lost <= len(imus) <= new and len(imus) > 300,
+              f'every new sample published once ({len(imus)} of {new}; {lost} writes the host did not take)')
         check(all(b.device_utime > a.device_utime for a, b in zip(imus, imus[1:])), 'device time increases')
         err = compare_values(imus, load_sent())
         check(err < 1e-6, f'values equal the emulator\'s (worst rel. {err:.2e})')
