@@ -343,6 +343,93 @@ static void test_modes_track_truth(void **st)
     }
 }
 
+/* robust's windows are in seconds (issue 13, item 4): the same script at 60 Hz, 100 Hz, 1 kHz, and
+ * 1 kHz with a random two thirds of the samples dropped (irregular dt, 1-10 ms), gives the same
+ * stillness periods (each rest detected and left at the same time within 40 ms), the end of the
+ * reference averaging at the same time, the same accuracy and the same gyro bias. With sample-counted
+ * windows (the paper's 50/25) rests are found 5x sooner at 1 kHz than at 100 Hz and these differ. */
+struct rate_run {
+    int n_edges;
+    double edge_s[64];  /* times the STATIC flag rises or falls */
+    double init_end_s;  /* first sample without INITIALIZING */
+    double rmse_deg;
+    double bias[3];
+};
+
+static void run_robust_at(double rate_hz, unsigned keep_one_in, struct rate_run *r)
+{
+    ht_filter *f = make(HT_MODE_ROBUST);
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.rate_hz = rate_hz;
+    struct ht_sim sim;
+    ht_sim_init(&sim, &sp);
+    memset(r, 0, sizeof *r);
+    r->init_end_s = -1;
+    ht_filter_output o;
+    ht_filter_diag d;
+    double se = 0;
+    long n = 0;
+    int was_static = 0;
+    unsigned seed = 99;
+    const long total = (long)(60.0 * rate_hz);
+    for (long i = 0; i < total; i++) {
+        struct ht_sim_sample ss;
+        ht_sim_next(&sim, &ss);
+        seed = seed * 1103515245u + 12345u;
+        if (keep_one_in > 1 && i > 0 && (seed >> 16) % keep_one_in != 0)
+            continue;
+        ht_filter_sample s;
+        ht_test_sim_to_sample(&ss, &s);
+        assert_int_equal(ht_filter_step(f, &s, &o, &d), HT_FILTER_OK);
+        const double t = (double)ss.t_us * 1e-6;
+        if (r->init_end_s < 0 && !(o.flags & HT_FILTER_FLAG_INITIALIZING))
+            r->init_end_s = t;
+        const int is_static = (o.flags & HT_FILTER_FLAG_STATIC) != 0;
+        if (is_static != was_static && r->n_edges < 64)
+            r->edge_s[r->n_edges++] = t;
+        was_static = is_static;
+        if (t > 1.0) {
+            const double e = qangle(o.q_wxyz, ss.q_true_wxyz) * 57.29577951308232;
+            se += e * e;
+            n++;
+        }
+    }
+    r->rmse_deg = sqrt(se / (double)n);
+    memcpy(r->bias, d.gyro_bias_rad_s, sizeof r->bias);
+    ht_filter_destroy(f);
+}
+
+static void test_robust_rate_independent(void **st)
+{
+    (void)st;
+    struct rate_run ref, r;
+    run_robust_at(100.0, 1, &ref);
+    print_message("robust 100 Hz: %d stillness edges, init end %.3f s, rmse %.3f deg\n", ref.n_edges,
+                  ref.init_end_s, ref.rmse_deg);
+    assert_true(ref.n_edges >= 8); /* the script has rests: at least 4 found and left */
+    const struct {
+        double rate_hz;
+        unsigned keep_one_in;
+    } cases[] = {{60.0, 1}, {1000.0, 1}, {1000.0, 3}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        run_robust_at(cases[c].rate_hz, cases[c].keep_one_in, &r);
+        double worst_edge = 0;
+        for (int i = 0; i < r.n_edges && i < ref.n_edges; i++)
+            worst_edge = fmax(worst_edge, fabs(r.edge_s[i] - ref.edge_s[i]));
+        print_message("robust %4.0f Hz (1 in %u kept): %d edges (worst %.3f s off), init end %.3f s, "
+                      "rmse %.3f deg, bias diff %.2g rad/s\n",
+                      cases[c].rate_hz, cases[c].keep_one_in, r.n_edges, worst_edge, r.init_end_s, r.rmse_deg,
+                      fmax(fabs(r.bias[0] - ref.bias[0]), fmax(fabs(r.bias[1] - ref.bias[1]), fabs(r.bias[2] - ref.bias[2]))));
+        assert_int_equal(r.n_edges, ref.n_edges);
+        assert_true(worst_edge < 0.04);
+        assert_true(fabs(r.init_end_s - ref.init_end_s) < 0.03);
+        assert_true(fabs(r.rmse_deg - ref.rmse_deg) < 0.25 * ref.rmse_deg + 0.1);
+        for (int j = 0; j < 3; j++)
+            assert_near(r.bias[j], ref.bias[j], 1.5e-3);
+    }
+}
+
 /* Golden outputs: each mode on the simulator's synthetic input reproduces the
  * committed tests/golden/filter_<mode>.csv (every 50th sample, 1e-9 tolerance;
  * the files hold %.17g, which reads back to the same double, so a
@@ -505,6 +592,7 @@ int main(void)
         cmocka_unit_test(test_random_never_nan),
         cmocka_unit_test(test_split_run_bit_identical),
         cmocka_unit_test(test_modes_track_truth),
+        cmocka_unit_test(test_robust_rate_independent),
         cmocka_unit_test(test_golden_outputs),
     };
     return cmocka_run_group_tests_name("filter_api", tests, NULL, NULL);

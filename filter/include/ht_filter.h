@@ -111,6 +111,12 @@ typedef struct ht_filter_params {
     double mag_reaccept_s;          /* a new, steady field is accepted as reference after this long
                                        disturbed, s; 0 = never; default 0 */
     double bias_motion_tau_s;       /* in-motion bias update time constant, s (0 = off); default 0 */
+    /* robust's windows are times, not sample counts (the same behaviour at 60 Hz and 1 kHz; irregular dt):
+       it ignores gyro_avg_window, static_count and ref_init_samples and uses these. */
+    double still_avg_tau_s;         /* time constant of the low-passed gyro rate that is compared with
+                                       gyro_threshold_rad_s, s; default 0.05 */
+    double still_min_s;             /* static once below the threshold this long, s; default 0.25 */
+    double ref_init_s;              /* A_int and M_int averaged over the first ref_init_s, s; default 0.25 */
 } ht_filter_params;
 
 /* Fills *p with the documented defaults for mode. */

@@ -31,6 +31,8 @@ struct ht_filter {
 
     double q[4];                 // q_OUT (w,x,y,z), fed back as q0
     Stillness still;
+    StillnessTime still_t;       // robust: stillness in seconds
+    double init_s;               // robust: time averaged into A_int / M_int so far
     BiasRegression bias;
     double bias_motion[3];       // robust: in-motion bias correction, rad/s
     AlphaSeed alpha_seed;
@@ -54,8 +56,7 @@ struct ht_filter {
     double mag_disturbed_s;
     double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
     bool have_acc_lp;
-    double lp_s1[3], lp_s2[3];   // robust, tilt_lp_order 2: Butterworth state (transposed direct form II)
-    double lp_b0, lp_b1, lp_b2, lp_a1, lp_a2, lp_dt, lp_tau; // its coefficients, for lp_dt and lp_tau
+    double lp_s1[3], lp_s2[3];   // robust, tilt_lp_order 2: low-pass state (value, rate) in the reference frame
     double last_mag[3];          // for the lazily computed diagnostics
     int last_has_mag;
     double dqA[4], dqM[4];       // last corrections, for the diagnostics' angles
@@ -97,6 +98,7 @@ void reset_state(ht_filter *f)
     f->p = p;
     putq(f->q, Quaterniond::Identity());
     f->still.init(p.gyro_avg_window, p.static_count, p.gyro_threshold_rad_s);
+    f->still_t.init(p.still_avg_tau_s, p.still_min_s, p.gyro_threshold_rad_s);
     f->bias.init(p.bias_forget_tau_s, p.bias_min_span_s, p.bias_extrapolate != 0, p.bias_max_extrapolate_s);
     f->last_good_dt_s = p.nominal_dt_s;
     f->last_diag.mu = 1.0;
@@ -174,31 +176,22 @@ double compute_alpha(ht_filter *f, const ht_filter_sample &s, const Vector3d &ac
     return f->p.mode == HT_MODE_GMV_D ? f->alpha_gamma.update(c) : f->alpha_seed.update(c);
 }
 
-// Second-order Butterworth low-pass (cut-off sqrt(2)/(2 pi tau), bilinear
-// transform), per axis; coefficients recomputed only when dt or tau change.
+// Second-order Butterworth low-pass (natural frequency sqrt(2)/tau, damping 1/sqrt(2)), per axis,
+// in physical state form (value y, its rate v) stepped by backward Euler with this sample's dt:
+// unconditionally stable and exact to first order in dt for any dt sequence, so irregular or
+// changing rates leave no transient (a recursive filter with per-dt coefficients would).
 Vector3d lowpass2(ht_filter *f, const Vector3d &x, double dt, double tau)
 {
-    if (std::fabs(dt - f->lp_dt) > 1e-3 * dt || tau != f->lp_tau) {
-        const double fc = std::sqrt(2.0) / (2.0 * M_PI * tau);
-        const double K = std::tan(M_PI * std::fmin(fc * dt, 0.45));
-        const double norm = 1.0 / (1.0 + std::sqrt(2.0) * K + K * K);
-        f->lp_b0 = K * K * norm;
-        f->lp_b1 = 2.0 * f->lp_b0;
-        f->lp_b2 = f->lp_b0;
-        f->lp_a1 = 2.0 * (K * K - 1.0) * norm;
-        f->lp_a2 = (1.0 - std::sqrt(2.0) * K + K * K) * norm;
-        f->lp_dt = dt;
-        f->lp_tau = tau;
-    }
     if (!f->have_acc_lp) { // start at the steady state of a constant input
-        put3(f->lp_s1, (1.0 - f->lp_b0) * x);
-        put3(f->lp_s2, (f->lp_b2 - f->lp_a2) * x);
+        put3(f->lp_s1, x);
+        put3(f->lp_s2, Vector3d::Zero());
     }
-    const Vector3d s1 = v3(f->lp_s1), s2 = v3(f->lp_s2);
-    const Vector3d y = f->lp_b0 * x + s1;
-    put3(f->lp_s1, f->lp_b1 * x - f->lp_a1 * y + s2);
-    put3(f->lp_s2, f->lp_b2 * x - f->lp_a2 * y);
-    return y;
+    const double w = std::sqrt(2.0) / tau, zeta = std::sqrt(0.5);
+    const Vector3d y = v3(f->lp_s1);
+    const Vector3d v = (v3(f->lp_s2) + dt * w * w * (x - y)) / (1.0 + 2.0 * zeta * w * dt + w * w * dt * dt);
+    put3(f->lp_s2, v);
+    put3(f->lp_s1, y + dt * v);
+    return v3(f->lp_s1);
 }
 
 void set_reference_derived(ht_filter *f)
@@ -236,7 +229,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
         // robust: detect stillness on the bias-corrected rate (a large bias cannot hide rest)
         g_still[j] = robust ? s.gyro_rad_s[j] - bias_now[j] - f->bias_motion[j] : s.gyro_rad_s[j];
     }
-    const bool is_static = f->still.push(g_still);
+    const bool is_static = robust ? f->still_t.push(g_still, dt) : f->still.push(g_still);
     if (is_static) {
         f->bias.add(t, s.gyro_rad_s);
         f->bias.predict(t, bias_now);
@@ -270,15 +263,16 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
     putq(f->dqM, Quaterniond::Identity());
 
     if (!f->initialized) {
-        // Reference vectors: the first ref_init_samples, each rotated into the
+        // Reference vectors: the first ref_init_samples (robust: ref_init_s), each rotated into the
         // reference frame with the gyro-only orientation, averaged.
         put3(f->A_sum, v3(f->A_sum) + to_ref(qG, acc));
         f->init_n++;
+        f->init_s += dt;
         if (s.has_mag) {
             put3(f->M_sum, v3(f->M_sum) + to_ref(qG, mag));
             f->init_mag_n++;
         }
-        if (f->init_n >= p.ref_init_samples) {
+        if (robust ? f->init_s >= p.ref_init_s * (1.0 - 1e-9) : f->init_n >= p.ref_init_samples) {
             put3(f->A_int, v3(f->A_sum) / f->init_n);
             if (f->init_mag_n > 0) {
                 put3(f->M_int, v3(f->M_sum) / f->init_mag_n);
@@ -428,7 +422,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
         dg.gyro_bias_slope_rad_s2[j] = slope[j];
     }
     dg.bias_n_samples = f->bias.n;
-    dg.gyro_max_avg_rad_s = f->still.max_avg;
+    dg.gyro_max_avg_rad_s = robust ? f->still_t.max_avg : f->still.max_avg;
     dg.is_static = is_static;
     dg.alpha = p.mode == HT_MODE_ROBUST ? (flags & HT_FILTER_FLAG_ACC_REJECTED ? 0.0 : 1.0) : alpha;
     dg.mu = mu;

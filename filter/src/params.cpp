@@ -79,6 +79,9 @@ extern "C" void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mod
     p->mag_dip_tol_rad = 0.15;
     p->mag_reaccept_s = 0.0;
     p->bias_motion_tau_s = 0.0;
+    p->still_avg_tau_s = 0.05;
+    p->still_min_s = 0.25;
+    p->ref_init_s = 0.25;
     if (mode == HT_MODE_ROBUST) {
         // Robust mode: bias from recent rests only, held (not extrapolated) in motion.
         p->bias_forget_tau_s = 120.0;
@@ -140,6 +143,10 @@ extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, ch
           p->mag_dip_tol_rad);
     CHECK(nonneg(p->mag_reaccept_s), "mag_reaccept_s: %g must be >= 0", p->mag_reaccept_s);
     CHECK(nonneg(p->bias_motion_tau_s), "bias_motion_tau_s: %g must be >= 0", p->bias_motion_tau_s);
+    CHECK(pos(p->still_avg_tau_s) && p->still_avg_tau_s <= 60.0, "still_avg_tau_s: %g not in (0, 60] s",
+          p->still_avg_tau_s);
+    CHECK(pos(p->still_min_s) && p->still_min_s <= 60.0, "still_min_s: %g not in (0, 60] s", p->still_min_s);
+    CHECK(pos(p->ref_init_s) && p->ref_init_s <= 60.0, "ref_init_s: %g not in (0, 60] s", p->ref_init_s);
     if (msg && msglen) {
         msg[0] = 0;
     }
@@ -159,6 +166,7 @@ const Field kFields[] = {
     I(bias_extrapolate), D(bias_max_extrapolate_s), I(ref_init_samples), D(nominal_dt_s), D(max_dt_s),
     D(clock_jump_s), D(max_gyro_rad_s), D(max_accel_m_s2), D(max_mag_ut), D(tilt_tau_s), I(tilt_lp_order), D(heading_tau_s),
     D(acc_reject_m_s2), D(mag_norm_tol), D(mag_dip_tol_rad), D(mag_reaccept_s), D(bias_motion_tau_s),
+    D(still_avg_tau_s), D(still_min_s), D(ref_init_s),
 };
 #undef D
 #undef I

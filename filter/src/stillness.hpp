@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "quat.hpp"
 
@@ -65,6 +66,49 @@ struct Stillness {
             run = 0;
         }
         is_static = run >= static_count;
+        return is_static;
+    }
+};
+
+// robust's stillness, in seconds (any rate, irregular dt): gyroMaxAvg from a
+// first-order low-pass of the (bias-corrected) rate with time constant tau_s,
+// static once it has stayed below the threshold for min_s.
+struct StillnessTime {
+    double lp[3];
+    double below_s;     // time below the threshold so far (capped at min_s)
+    double tau_s, min_s, threshold;
+    double max_avg;     // last gyroMaxAvg, rad/s
+    bool started;
+    bool is_static;
+
+    void init(double tau, double min_time, double threshold_rad_s)
+    {
+        std::memset(this, 0, sizeof *this);
+        tau_s = tau;
+        min_s = min_time;
+        threshold = threshold_rad_s;
+    }
+    bool push(const double g[3], double dt)
+    {
+        if (!started) {
+            for (int j = 0; j < 3; j++) {
+                lp[j] = g[j];
+            }
+            started = true;
+        } else {
+            const double k = 1.0 - std::exp(-dt / tau_s);
+            for (int j = 0; j < 3; j++) {
+                lp[j] += k * (g[j] - lp[j]);
+            }
+        }
+        max_avg = max2(std::fabs(lp[0]), max2(std::fabs(lp[1]), std::fabs(lp[2])));
+        if (max_avg < threshold) {
+            below_s = below_s + dt < min_s ? below_s + dt : min_s;
+        } else {
+            below_s = 0.0;
+        }
+        // the first sample below counts as dt; static once min_s is covered (1e-9: rounding)
+        is_static = below_s >= min_s * (1.0 - 1e-9);
         return is_static;
     }
 };
