@@ -430,6 +430,116 @@ static void test_robust_rate_independent(void **st)
     }
 }
 
+/* robust on the simulator with its parameters changed by name (key=value pairs, NULL-terminated);
+ * the field (reference frame) is turned about the vertical by rot_deg from t0_s to t1_s (norm and dip
+ * unchanged: a distortion only the heading can tell). Returns the RMS error (deg) from 1 s on; the max
+ * error inside [t0_s, t1_s], the error at t_probe_s and the last bias estimate are stored. */
+struct field_run {
+    double rmse_deg, max_in_deg, at_probe_deg, rms_late_deg;
+    double bias[3];
+};
+
+static void run_robust_field(const char *const *kv, const struct ht_sim_params *sp, double seconds, double rot_deg,
+                             double t0_s, double t1_s, double t_probe_s, struct field_run *r)
+{
+    ht_filter_params p;
+    ht_filter_params_default(&p, HT_MODE_ROBUST);
+    for (; kv && kv[0]; kv += 2)
+        assert_int_equal(ht_filter_params_set(&p, kv[0], kv[1], NULL, 0), HT_FILTER_OK);
+    ht_filter *f = ht_filter_create(&p, NULL, NULL, 0);
+    assert_non_null(f);
+    struct ht_sim sim;
+    ht_sim_init(&sim, sp);
+    memset(r, 0, sizeof *r);
+    ht_filter_output o;
+    ht_filter_diag d;
+    double se = 0, se_late = 0;
+    long n = 0, n_late = 0;
+    const double c = cos(rot_deg * M_PI / 180), sn = sin(rot_deg * M_PI / 180);
+    const long total = (long)(seconds * sp->rate_hz);
+    for (long i = 0; i < total; i++) {
+        struct ht_sim_sample ss;
+        ht_sim_next(&sim, &ss);
+        ht_filter_sample s;
+        ht_test_sim_to_sample(&ss, &s);
+        const double t = (double)ss.t_us * 1e-6;
+        if (t >= t0_s && t < t1_s) {
+            const double *F = sp->field_ut;
+            const double m_ref[3] = {c * F[0] - sn * F[1], sn * F[0] + c * F[1], F[2]};
+            ht_qrotate_inv(ss.q_true_wxyz, m_ref, s.mag_ut);
+        }
+        assert_int_equal(ht_filter_step(f, &s, &o, &d), HT_FILTER_OK);
+        const double e = qangle(o.q_wxyz, ss.q_true_wxyz) * 57.29577951308232;
+        if (t > 1.0) {
+            se += e * e;
+            n++;
+        }
+        if (t >= seconds - 20.0) {
+            se_late += e * e;
+            n_late++;
+        }
+        if (t >= t0_s && t < t1_s && e > r->max_in_deg)
+            r->max_in_deg = e;
+        if (fabs(t - t_probe_s) < 0.5 / sp->rate_hz)
+            r->at_probe_deg = e;
+    }
+    r->rmse_deg = sqrt(se / (double)n);
+    r->rms_late_deg = sqrt(se_late / (double)n_late);
+    memcpy(r->bias, d.gyro_bias_rad_s, sizeof r->bias);
+    ht_filter_destroy(f);
+}
+
+/* Heading that comes back, bounded while it cannot (issue 13, item 3): for 30 s the field keeps the
+ * reference's norm and dip but points 60 deg away. robust's check of the field against the heading the
+ * gyro allows rejects it (the error stays a few degrees: gyro drift only), and 10 s after the field
+ * is the reference again the heading has converged. Without that check (tolerance pi) the same run
+ * follows the distortion. */
+static void test_robust_heading_distortion(void **st)
+{
+    (void)st;
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.disturbance = 0;
+    struct field_run on, off;
+    run_robust_field(NULL, &sp, 90.0, 60.0, 15.0, 45.0, 55.0, &on);
+    const char *const no_check[] = {"mag_heading_tol_rad", "3.14159", NULL};
+    run_robust_field(no_check, &sp, 90.0, 60.0, 15.0, 45.0, 55.0, &off);
+    print_message("robust, field turned 60 deg for 30 s: max error inside %.2f deg (no heading check %.2f), "
+                  "10 s after %.2f deg (%.2f), rmse %.2f (%.2f)\n",
+                  on.max_in_deg, off.max_in_deg, on.at_probe_deg, off.at_probe_deg, on.rmse_deg, off.rmse_deg);
+    assert_true(on.max_in_deg < 8.0);
+    assert_true(off.max_in_deg > 30.0);
+    assert_true(on.at_probe_deg < 3.0);
+}
+
+/* Gyro bias found in motion (issue 13, item 3): 6 deg/s about z and 1.7 about x and y, on a sensor
+ * whose rests the bias hides. With the in-motion estimate from the heading and the tilt corrections
+ * (bias_tilt_tau_s = 100 s; off by default, where it costs on the real data: docs/accuracy.md) every
+ * axis is found within 0.01 rad/s and the error stays small; without it (the defaults with
+ * bias_motion_tau_s = 0) the heading runs away. */
+static void test_robust_motion_bias(void **st)
+{
+    (void)st;
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.disturbance = 0;
+    const double b[3] = {0.03, -0.03, 0.105};
+    memcpy(sp.gyro_bias_rad_s, b, sizeof b);
+    memset(sp.gyro_bias_drift_rad_s2, 0, sizeof sp.gyro_bias_drift_rad_s2);
+    struct field_run on, off;
+    const char *const tl[] = {"bias_tilt_tau_s", "100", NULL};
+    run_robust_field(tl, &sp, 240.0, 0.0, -1.0, -1.0, -1.0, &on);
+    const char *const off_kv[] = {"bias_motion_tau_s", "0", NULL};
+    run_robust_field(off_kv, &sp, 240.0, 0.0, -1.0, -1.0, -1.0, &off);
+    print_message("robust, bias (%.3f %.3f %.3f) rad/s: rms error over the last 20 s %.2f deg (no in-motion "
+                  "bias %.2f), bias found (%.3f %.3f %.3f)\n",
+                  b[0], b[1], b[2], on.rms_late_deg, off.rms_late_deg, on.bias[0], on.bias[1], on.bias[2]);
+    assert_true(on.rms_late_deg < 5.0);
+    assert_true(off.rms_late_deg > 3.0 * on.rms_late_deg);
+    for (int j = 0; j < 3; j++)
+        assert_near(on.bias[j], b[j], 0.01);
+}
+
 /* Golden outputs: each mode on the simulator's synthetic input reproduces the
  * committed tests/golden/filter_<mode>.csv (every 50th sample, 1e-9 tolerance;
  * the files hold %.17g, which reads back to the same double, so a
@@ -593,6 +703,8 @@ int main(void)
         cmocka_unit_test(test_split_run_bit_identical),
         cmocka_unit_test(test_modes_track_truth),
         cmocka_unit_test(test_robust_rate_independent),
+        cmocka_unit_test(test_robust_heading_distortion),
+        cmocka_unit_test(test_robust_motion_bias),
         cmocka_unit_test(test_golden_outputs),
     };
     return cmocka_run_group_tests_name("filter_api", tests, NULL, NULL);

@@ -17,8 +17,13 @@
  *   gyro    - bias-corrected gyro integration only (a baseline).
  *   robust  - handtrack's own mode: the accelerometer low-passed in the
  *             reference frame levels the estimate; heading-only magnetic
- *             correction whose trust fades as the field leaves the reference
- *             (README "Accuracy on real data").
+ *             correction whose trust fades as the field's norm or dip leave
+ *             the reference (tolerances that follow the sensor's own scatter)
+ *             or its heading leaves what the gyro can have drifted; gyro bias
+ *             from rests and, in motion, from the heading corrections. Every
+ *             window in seconds (60 Hz - 1 kHz, irregular dt). One parameter
+ *             set (the defaults below) for every dataset, chosen by
+ *             cross-validation (docs/accuracy.md).
  */
 #ifndef HT_FILTER_H
 #define HT_FILTER_H
@@ -108,9 +113,29 @@ typedef struct ht_filter_params {
                                        this; default 0.08 */
     double mag_dip_tol_rad;         /* ... and when the dip differs from the reference's by this, rad;
                                        default 0.15 (8.6 deg) */
+    double mag_norm_tol_max;        /* the norm and dip tolerances grow to mag_tol_sigmas times the RMS
+                                       deviation of the trusted samples (time constant mag_adapt_tau_s), from
+                                       mag_norm_tol / mag_dip_tol_rad up to these; default 0.3 */
+    double mag_dip_tol_max_rad;     /* default 0.4 */
+    double mag_tol_sigmas;          /* default 4 */
+    double mag_adapt_tau_s;         /* default 30 */
+    double mag_heading_tol_rad;     /* ... and when the heading the field asks for differs from the estimate's
+                                       by more than 2 (this + its drift bound) (full trust within this + the
+                                       bound), rad; default 0.2 */
+    double heading_drift_rad_s;     /* how fast that drift bound grows while the field is not trusted, rad/s,
+                                       times the in-motion bias gain (at least 0.1: slower after a rest);
+                                       default 0.05 */
     double mag_reaccept_s;          /* a new, steady field is accepted as reference after this long
                                        disturbed, s; 0 = never; default 0 */
-    double bias_motion_tau_s;       /* in-motion bias update time constant, s (0 = off); default 0 */
+    double bias_motion_tau_s;       /* robust: the gyro bias is also estimated in motion, from the heading
+                                       corrections (the bias about the vertical), with this time
+                                       constant, s (0 = off); default 20 */
+    double bias_tilt_tau_s;         /* ... and from the tilt corrections (the horizontal axes), s (0 = off);
+                                       default 0 */
+    double bias_motion_rest_s;      /* ... with a gain t/(t + this) where t is the time since the last rest
+                                       (right after a rest the rests' bias is trusted), s; default 30 */
+    double bias_motion_max_rad_s;   /* ... each axis of the bias estimate bounded to +- this, rad/s;
+                                       default 0.15 (8.6 deg/s) */
     /* robust's windows are times, not sample counts (the same behaviour at 60 Hz and 1 kHz; irregular dt):
        it ignores gyro_avg_window, static_count and ref_init_samples and uses these. */
     double still_avg_tau_s;         /* time constant of the low-passed gyro rate that is compared with

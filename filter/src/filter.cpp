@@ -35,6 +35,7 @@ struct ht_filter {
     double init_s;               // robust: time averaged into A_int / M_int so far
     BiasRegression bias;
     double bias_motion[3];       // robust: in-motion bias correction, rad/s
+    double since_rest_s;         // robust: time since the last static sample (large before the first)
     AlphaSeed alpha_seed;
     AlphaGamma alpha_gamma;
     AlphaAccel alpha_accel;
@@ -54,6 +55,8 @@ struct ht_filter {
     bool have_t;
     double last_good_dt_s;
     double mag_disturbed_s;
+    double mag_norm_var, mag_dip_var; // robust: mean square of the trusted field's norm (ratio) and dip deviations
+    double heading_unc_rad;      // robust: how far the heading may have drifted since the field last corrected it
     double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
     bool have_acc_lp;
     double lp_s1[3], lp_s2[3];   // robust, tilt_lp_order 2: low-pass state (value, rate) in the reference frame
@@ -101,6 +104,7 @@ void reset_state(ht_filter *f)
     f->still_t.init(p.still_avg_tau_s, p.still_min_s, p.gyro_threshold_rad_s);
     f->bias.init(p.bias_forget_tau_s, p.bias_min_span_s, p.bias_extrapolate != 0, p.bias_max_extrapolate_s);
     f->last_good_dt_s = p.nominal_dt_s;
+    f->since_rest_s = 1e9;
     f->last_diag.mu = 1.0;
     putq(f->last_out.q_wxyz, Quaterniond::Identity());
     f->last_out.flags = HT_FILTER_FLAG_INITIALIZING;
@@ -194,6 +198,26 @@ Vector3d lowpass2(ht_filter *f, const Vector3d &x, double dt, double tau)
     return v3(f->lp_s1);
 }
 
+// robust: the in-motion bias integrates the corrections (rotation vector e, sensor frame, rad) with
+// time constant bias_motion_tau_s: a bias b makes the corrections average -b dt per step, so the
+// estimate converges to b in about that time whatever the rate. Each axis of the total estimate
+// (rests + motion) stays within +-bias_motion_max_rad_s: the corrections also carry the errors of a
+// distorted field or a long acceleration, and no error may grow the bias without bound.
+void bias_motion_update(ht_filter *f, const Vector3d &e, double tau_s)
+{
+    double rest[3];
+    f->bias.predict(f->filter_time_s, rest);
+    const double lim = f->p.bias_motion_max_rad_s;
+    // the rests' bias is better than the corrections' (which also carry the tilt filter's lag and
+    // field errors): just after a rest they count little, after bias_motion_rest_s of motion half,
+    // before any rest fully
+    const double g = f->since_rest_s / (f->since_rest_s + f->p.bias_motion_rest_s);
+    for (int j = 0; j < 3; j++) {
+        const double b = f->bias_motion[j] - g * e[j] / tau_s;
+        f->bias_motion[j] = max2(-lim - rest[j], min2(lim - rest[j], b));
+    }
+}
+
 void set_reference_derived(ht_filter *f)
 {
     const Vector3d up = v3(f->A_int).normalized();
@@ -235,8 +259,12 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
         f->bias.predict(t, bias_now);
         if (robust) {
             f->bias_motion[0] = f->bias_motion[1] = f->bias_motion[2] = 0.0;
+            f->since_rest_s = 0.0;
         }
         flags |= HT_FILTER_FLAG_STATIC;
+    }
+    if (robust && !is_static) {
+        f->since_rest_s = min2(1e9, f->since_rest_s + dt);
     }
     Vector3d omega = v3(s.gyro_rad_s) - v3(bias_now) - v3(f->bias_motion);
 
@@ -351,10 +379,10 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 put3(f->lp_s1, to_ref(r, v3(f->lp_s1))); // the filter's memory turns with the frame
                 put3(f->lp_s2, to_ref(r, v3(f->lp_s2)));
                 f->have_acc_lp = true;
-                if (p.bias_motion_tau_s > 0.0 && !is_static) {
+                if (p.bias_tilt_tau_s > 0.0 && !is_static) {
                     // integral action on the tilt correction: the bias that is observable in motion
-                    const Vector3d e = to_sensor(qG, rotvec(r));
-                    put3(f->bias_motion, v3(f->bias_motion) - e / p.bias_motion_tau_s);
+                    // (the horizontal axes of the reference frame), in the sensor frame
+                    bias_motion_update(f, to_sensor(qG, rotvec(r)), p.bias_tilt_tau_s);
                 }
             } else {
                 flags |= HT_FILTER_FLAG_ACC_REJECTED; // a shock: the filtered vector is kept as it is
@@ -366,16 +394,41 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 const double mn = m_ref.norm(), Mn = f->M_norm;
                 const double dip = mn > 0 ? std::asin(max2(-1.0, min2(1.0, -m_ref.dot(up) / mn))) : 0.0;
                 // trust falls linearly to 0 as the norm or the dip leave the reference
-                const double w_norm = 1.0 - std::fabs(mn / Mn - 1.0) / p.mag_norm_tol;
-                const double w_dip = 1.0 - std::fabs(dip - f->dip_ref) / p.mag_dip_tol_rad;
-                const double w = w_norm > 0.0 && w_dip > 0.0 ? w_norm * w_dip : 0.0;
+                // The tolerances follow this sensor's own scatter in a field it trusts (a phone's
+                // magnetometer wanders by +-10 %, a calibrated Yost's by 1 %): mag_tol_sigmas times
+                // the RMS deviation of the trusted samples, within [tol, tol_max].
+                const double d_norm = mn / Mn - 1.0, d_dip = dip - f->dip_ref;
+                const double tol_norm =
+                    max2(p.mag_norm_tol, min2(p.mag_norm_tol_max, p.mag_tol_sigmas * std::sqrt(f->mag_norm_var)));
+                const double tol_dip = max2(p.mag_dip_tol_rad,
+                                            min2(p.mag_dip_tol_max_rad, p.mag_tol_sigmas * std::sqrt(f->mag_dip_var)));
+                const double w_norm = 1.0 - std::fabs(d_norm) / tol_norm;
+                const double w_dip = 1.0 - std::fabs(d_dip) / tol_dip;
+                const Vector3d mh = m_ref - m_ref.dot(up) * up;
+                const Vector3d Mh = v3(f->M_h);
+                const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
+                // ... and as the heading it asks for leaves what the gyro can have drifted since the
+                // field was last trusted: a field with the reference's norm and dip that points
+                // elsewhere is a distortion, not the reference
+                // (the bound grows as fast as the bias is uncertain: fully before any rest, a tenth
+                // of it right after one, as the in-motion bias gain)
+                const double g_unc = max2(0.1, f->since_rest_s / (f->since_rest_s + p.bias_motion_rest_s));
+                f->heading_unc_rad = min2(M_PI, f->heading_unc_rad + g_unc * p.heading_drift_rad_s * dt);
+                const double psi_ok = p.mag_heading_tol_rad + 2.0 * f->heading_unc_rad;
+                const double w_head = 1.0 - max2(0.0, std::fabs(psi) - psi_ok) / p.mag_heading_tol_rad;
+                const double w = w_norm > 0.0 && w_dip > 0.0 && w_head > 0.0 ? w_norm * w_dip * w_head : 0.0;
                 if (w > 0.0) {
                     f->mag_disturbed_s = 0.0;
-                    const Vector3d mh = m_ref - m_ref.dot(up) * up;
-                    const Vector3d Mh = v3(f->M_h);
-                    const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
+                    const double ka = min2(1.0, dt / p.mag_adapt_tau_s);
+                    f->mag_norm_var += ka * (d_norm * d_norm - f->mag_norm_var);
+                    f->mag_dip_var += ka * (d_dip * d_dip - f->mag_dip_var);
                     const double k = min2(1.0, w * dt / p.heading_tau_s);
+                    f->heading_unc_rad *= 1.0 - k;
                     const Quaterniond r(Eigen::AngleAxisd(k * psi, up));
+                    if (p.bias_motion_tau_s > 0.0 && !is_static) {
+                        // ... and on the heading correction: the bias about the vertical
+                        bias_motion_update(f, to_sensor(q, (k * psi) * up), p.bias_motion_tau_s);
+                    }
                     q = normalized_or_identity(r * q);
                     mu = w;
                     if (w < 0.5) {

@@ -77,8 +77,17 @@ extern "C" void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mod
     p->acc_reject_m_s2 = 100.0;
     p->mag_norm_tol = 0.08;
     p->mag_dip_tol_rad = 0.15;
+    p->mag_norm_tol_max = 0.3;
+    p->mag_dip_tol_max_rad = 0.4;
+    p->mag_tol_sigmas = 4.0;
+    p->mag_adapt_tau_s = 30.0;
+    p->mag_heading_tol_rad = 0.2;
+    p->heading_drift_rad_s = 0.05;
     p->mag_reaccept_s = 0.0;
     p->bias_motion_tau_s = 0.0;
+    p->bias_motion_max_rad_s = 0.15;
+    p->bias_motion_rest_s = 30.0;
+    p->bias_tilt_tau_s = 0.0;
     p->still_avg_tau_s = 0.05;
     p->still_min_s = 0.25;
     p->ref_init_s = 0.25;
@@ -86,6 +95,7 @@ extern "C" void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mod
         // Robust mode: bias from recent rests only, held (not extrapolated) in motion.
         p->bias_forget_tau_s = 120.0;
         p->bias_extrapolate = 0;
+        p->bias_motion_tau_s = 20.0;
     }
 }
 
@@ -141,8 +151,20 @@ extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, ch
     CHECK(pos(p->mag_norm_tol) && p->mag_norm_tol < 1.0, "mag_norm_tol: %g not in (0, 1)", p->mag_norm_tol);
     CHECK(pos(p->mag_dip_tol_rad) && p->mag_dip_tol_rad < 1.6, "mag_dip_tol_rad: %g not in (0, 1.6) rad",
           p->mag_dip_tol_rad);
+    CHECK(p->mag_norm_tol_max >= p->mag_norm_tol && p->mag_norm_tol_max < 1.0,
+          "mag_norm_tol_max: %g not in [mag_norm_tol, 1)", p->mag_norm_tol_max);
+    CHECK(p->mag_dip_tol_max_rad >= p->mag_dip_tol_rad && p->mag_dip_tol_max_rad < 1.6,
+          "mag_dip_tol_max_rad: %g not in [mag_dip_tol_rad, 1.6) rad", p->mag_dip_tol_max_rad);
+    CHECK(nonneg(p->mag_tol_sigmas), "mag_tol_sigmas: %g must be >= 0", p->mag_tol_sigmas);
+    CHECK(pos(p->mag_adapt_tau_s), "mag_adapt_tau_s: %g must be > 0", p->mag_adapt_tau_s);
+    CHECK(pos(p->mag_heading_tol_rad) && p->mag_heading_tol_rad <= M_PI, "mag_heading_tol_rad: %g not in (0, pi] rad",
+          p->mag_heading_tol_rad);
+    CHECK(nonneg(p->heading_drift_rad_s), "heading_drift_rad_s: %g must be >= 0", p->heading_drift_rad_s);
     CHECK(nonneg(p->mag_reaccept_s), "mag_reaccept_s: %g must be >= 0", p->mag_reaccept_s);
     CHECK(nonneg(p->bias_motion_tau_s), "bias_motion_tau_s: %g must be >= 0", p->bias_motion_tau_s);
+    CHECK(nonneg(p->bias_tilt_tau_s), "bias_tilt_tau_s: %g must be >= 0", p->bias_tilt_tau_s);
+    CHECK(pos(p->bias_motion_rest_s), "bias_motion_rest_s: %g must be > 0", p->bias_motion_rest_s);
+    CHECK(pos(p->bias_motion_max_rad_s), "bias_motion_max_rad_s: %g must be > 0", p->bias_motion_max_rad_s);
     CHECK(pos(p->still_avg_tau_s) && p->still_avg_tau_s <= 60.0, "still_avg_tau_s: %g not in (0, 60] s",
           p->still_avg_tau_s);
     CHECK(pos(p->still_min_s) && p->still_min_s <= 60.0, "still_min_s: %g not in (0, 60] s", p->still_min_s);
@@ -165,7 +187,7 @@ const Field kFields[] = {
     I(gyro_avg_window), I(static_count), D(gyro_threshold_rad_s), D(bias_forget_tau_s), D(bias_min_span_s),
     I(bias_extrapolate), D(bias_max_extrapolate_s), I(ref_init_samples), D(nominal_dt_s), D(max_dt_s),
     D(clock_jump_s), D(max_gyro_rad_s), D(max_accel_m_s2), D(max_mag_ut), D(tilt_tau_s), I(tilt_lp_order), D(heading_tau_s),
-    D(acc_reject_m_s2), D(mag_norm_tol), D(mag_dip_tol_rad), D(mag_reaccept_s), D(bias_motion_tau_s),
+    D(acc_reject_m_s2), D(mag_norm_tol), D(mag_dip_tol_rad), D(mag_reaccept_s), D(bias_motion_tau_s), D(bias_motion_max_rad_s), D(bias_motion_rest_s), D(bias_tilt_tau_s), D(mag_heading_tol_rad), D(mag_norm_tol_max), D(mag_dip_tol_max_rad), D(mag_tol_sigmas), D(mag_adapt_tau_s), D(heading_drift_rad_s),
     D(still_avg_tau_s), D(still_min_s), D(ref_init_s),
 };
 #undef D
