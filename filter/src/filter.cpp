@@ -31,8 +31,11 @@ struct ht_filter {
 
     double q[4];                 // q_OUT (w,x,y,z), fed back as q0
     Stillness still;
+    StillnessTime still_t;       // robust: stillness in seconds
+    double init_s;               // robust: time averaged into A_int / M_int so far
     BiasRegression bias;
     double bias_motion[3];       // robust: in-motion bias correction, rad/s
+    double since_rest_s;         // robust: time since the last static sample (large before the first)
     AlphaSeed alpha_seed;
     AlphaGamma alpha_gamma;
     AlphaAccel alpha_accel;
@@ -52,10 +55,11 @@ struct ht_filter {
     bool have_t;
     double last_good_dt_s;
     double mag_disturbed_s;
+    double mag_norm_var, mag_dip_var; // robust: mean square of the trusted field's norm (ratio) and dip deviations
+    double heading_unc_rad;      // robust: how far the heading may have drifted since the field last corrected it
     double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
     bool have_acc_lp;
-    double lp_s1[3], lp_s2[3];   // robust, tilt_lp_order 2: Butterworth state (transposed direct form II)
-    double lp_b0, lp_b1, lp_b2, lp_a1, lp_a2, lp_dt, lp_tau; // its coefficients, for lp_dt and lp_tau
+    double lp_s1[3], lp_s2[3];   // robust, tilt_lp_order 2: low-pass state (value, rate) in the reference frame
     double last_mag[3];          // for the lazily computed diagnostics
     int last_has_mag;
     double dqA[4], dqM[4];       // last corrections, for the diagnostics' angles
@@ -97,8 +101,10 @@ void reset_state(ht_filter *f)
     f->p = p;
     putq(f->q, Quaterniond::Identity());
     f->still.init(p.gyro_avg_window, p.static_count, p.gyro_threshold_rad_s);
+    f->still_t.init(p.still_avg_tau_s, p.still_min_s, p.gyro_threshold_rad_s);
     f->bias.init(p.bias_forget_tau_s, p.bias_min_span_s, p.bias_extrapolate != 0, p.bias_max_extrapolate_s);
     f->last_good_dt_s = p.nominal_dt_s;
+    f->since_rest_s = 1e9;
     f->last_diag.mu = 1.0;
     putq(f->last_out.q_wxyz, Quaterniond::Identity());
     f->last_out.flags = HT_FILTER_FLAG_INITIALIZING;
@@ -174,31 +180,42 @@ double compute_alpha(ht_filter *f, const ht_filter_sample &s, const Vector3d &ac
     return f->p.mode == HT_MODE_GMV_D ? f->alpha_gamma.update(c) : f->alpha_seed.update(c);
 }
 
-// Second-order Butterworth low-pass (cut-off sqrt(2)/(2 pi tau), bilinear
-// transform), per axis; coefficients recomputed only when dt or tau change.
+// Second-order Butterworth low-pass (natural frequency sqrt(2)/tau, damping 1/sqrt(2)), per axis,
+// in physical state form (value y, its rate v) stepped by backward Euler with this sample's dt:
+// unconditionally stable and exact to first order in dt for any dt sequence, so irregular or
+// changing rates leave no transient (a recursive filter with per-dt coefficients would).
 Vector3d lowpass2(ht_filter *f, const Vector3d &x, double dt, double tau)
 {
-    if (std::fabs(dt - f->lp_dt) > 1e-3 * dt || tau != f->lp_tau) {
-        const double fc = std::sqrt(2.0) / (2.0 * M_PI * tau);
-        const double K = std::tan(M_PI * std::fmin(fc * dt, 0.45));
-        const double norm = 1.0 / (1.0 + std::sqrt(2.0) * K + K * K);
-        f->lp_b0 = K * K * norm;
-        f->lp_b1 = 2.0 * f->lp_b0;
-        f->lp_b2 = f->lp_b0;
-        f->lp_a1 = 2.0 * (K * K - 1.0) * norm;
-        f->lp_a2 = (1.0 - std::sqrt(2.0) * K + K * K) * norm;
-        f->lp_dt = dt;
-        f->lp_tau = tau;
-    }
     if (!f->have_acc_lp) { // start at the steady state of a constant input
-        put3(f->lp_s1, (1.0 - f->lp_b0) * x);
-        put3(f->lp_s2, (f->lp_b2 - f->lp_a2) * x);
+        put3(f->lp_s1, x);
+        put3(f->lp_s2, Vector3d::Zero());
     }
-    const Vector3d s1 = v3(f->lp_s1), s2 = v3(f->lp_s2);
-    const Vector3d y = f->lp_b0 * x + s1;
-    put3(f->lp_s1, f->lp_b1 * x - f->lp_a1 * y + s2);
-    put3(f->lp_s2, f->lp_b2 * x - f->lp_a2 * y);
-    return y;
+    const double w = std::sqrt(2.0) / tau, zeta = std::sqrt(0.5);
+    const Vector3d y = v3(f->lp_s1);
+    const Vector3d v = (v3(f->lp_s2) + dt * w * w * (x - y)) / (1.0 + 2.0 * zeta * w * dt + w * w * dt * dt);
+    put3(f->lp_s2, v);
+    put3(f->lp_s1, y + dt * v);
+    return v3(f->lp_s1);
+}
+
+// robust: the in-motion bias integrates the corrections (rotation vector e, sensor frame, rad) with
+// time constant bias_motion_tau_s: a bias b makes the corrections average -b dt per step, so the
+// estimate converges to b in about that time whatever the rate. Each axis of the total estimate
+// (rests + motion) stays within +-bias_motion_max_rad_s: the corrections also carry the errors of a
+// distorted field or a long acceleration, and no error may grow the bias without bound.
+void bias_motion_update(ht_filter *f, const Vector3d &e, double tau_s)
+{
+    double rest[3];
+    f->bias.predict(f->filter_time_s, rest);
+    const double lim = f->p.bias_motion_max_rad_s;
+    // the rests' bias is better than the corrections' (which also carry the tilt filter's lag and
+    // field errors): just after a rest they count little, after bias_motion_rest_s of motion half,
+    // before any rest fully
+    const double g = f->since_rest_s / (f->since_rest_s + f->p.bias_motion_rest_s);
+    for (int j = 0; j < 3; j++) {
+        const double b = f->bias_motion[j] - g * e[j] / tau_s;
+        f->bias_motion[j] = max2(-lim - rest[j], min2(lim - rest[j], b));
+    }
 }
 
 void set_reference_derived(ht_filter *f)
@@ -236,14 +253,18 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
         // robust: detect stillness on the bias-corrected rate (a large bias cannot hide rest)
         g_still[j] = robust ? s.gyro_rad_s[j] - bias_now[j] - f->bias_motion[j] : s.gyro_rad_s[j];
     }
-    const bool is_static = f->still.push(g_still);
+    const bool is_static = robust ? f->still_t.push(g_still, dt) : f->still.push(g_still);
     if (is_static) {
         f->bias.add(t, s.gyro_rad_s);
         f->bias.predict(t, bias_now);
         if (robust) {
             f->bias_motion[0] = f->bias_motion[1] = f->bias_motion[2] = 0.0;
+            f->since_rest_s = 0.0;
         }
         flags |= HT_FILTER_FLAG_STATIC;
+    }
+    if (robust && !is_static) {
+        f->since_rest_s = min2(1e9, f->since_rest_s + dt);
     }
     Vector3d omega = v3(s.gyro_rad_s) - v3(bias_now) - v3(f->bias_motion);
 
@@ -270,15 +291,16 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
     putq(f->dqM, Quaterniond::Identity());
 
     if (!f->initialized) {
-        // Reference vectors: the first ref_init_samples, each rotated into the
+        // Reference vectors: the first ref_init_samples (robust: ref_init_s), each rotated into the
         // reference frame with the gyro-only orientation, averaged.
         put3(f->A_sum, v3(f->A_sum) + to_ref(qG, acc));
         f->init_n++;
+        f->init_s += dt;
         if (s.has_mag) {
             put3(f->M_sum, v3(f->M_sum) + to_ref(qG, mag));
             f->init_mag_n++;
         }
-        if (f->init_n >= p.ref_init_samples) {
+        if (robust ? f->init_s >= p.ref_init_s * (1.0 - 1e-9) : f->init_n >= p.ref_init_samples) {
             put3(f->A_int, v3(f->A_sum) / f->init_n);
             if (f->init_mag_n > 0) {
                 put3(f->M_int, v3(f->M_sum) / f->init_mag_n);
@@ -357,10 +379,10 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 put3(f->lp_s1, to_ref(r, v3(f->lp_s1))); // the filter's memory turns with the frame
                 put3(f->lp_s2, to_ref(r, v3(f->lp_s2)));
                 f->have_acc_lp = true;
-                if (p.bias_motion_tau_s > 0.0 && !is_static) {
+                if (p.bias_tilt_tau_s > 0.0 && !is_static) {
                     // integral action on the tilt correction: the bias that is observable in motion
-                    const Vector3d e = to_sensor(qG, rotvec(r));
-                    put3(f->bias_motion, v3(f->bias_motion) - e / p.bias_motion_tau_s);
+                    // (the horizontal axes of the reference frame), in the sensor frame
+                    bias_motion_update(f, to_sensor(qG, rotvec(r)), p.bias_tilt_tau_s);
                 }
             } else {
                 flags |= HT_FILTER_FLAG_ACC_REJECTED; // a shock: the filtered vector is kept as it is
@@ -372,16 +394,41 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 const double mn = m_ref.norm(), Mn = f->M_norm;
                 const double dip = mn > 0 ? std::asin(max2(-1.0, min2(1.0, -m_ref.dot(up) / mn))) : 0.0;
                 // trust falls linearly to 0 as the norm or the dip leave the reference
-                const double w_norm = 1.0 - std::fabs(mn / Mn - 1.0) / p.mag_norm_tol;
-                const double w_dip = 1.0 - std::fabs(dip - f->dip_ref) / p.mag_dip_tol_rad;
-                const double w = w_norm > 0.0 && w_dip > 0.0 ? w_norm * w_dip : 0.0;
+                // The tolerances follow this sensor's own scatter in a field it trusts (a phone's
+                // magnetometer wanders by +-10 %, a calibrated Yost's by 1 %): mag_tol_sigmas times
+                // the RMS deviation of the trusted samples, within [tol, tol_max].
+                const double d_norm = mn / Mn - 1.0, d_dip = dip - f->dip_ref;
+                const double tol_norm =
+                    max2(p.mag_norm_tol, min2(p.mag_norm_tol_max, p.mag_tol_sigmas * std::sqrt(f->mag_norm_var)));
+                const double tol_dip = max2(p.mag_dip_tol_rad,
+                                            min2(p.mag_dip_tol_max_rad, p.mag_tol_sigmas * std::sqrt(f->mag_dip_var)));
+                const double w_norm = 1.0 - std::fabs(d_norm) / tol_norm;
+                const double w_dip = 1.0 - std::fabs(d_dip) / tol_dip;
+                const Vector3d mh = m_ref - m_ref.dot(up) * up;
+                const Vector3d Mh = v3(f->M_h);
+                const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
+                // ... and as the heading it asks for leaves what the gyro can have drifted since the
+                // field was last trusted: a field with the reference's norm and dip that points
+                // elsewhere is a distortion, not the reference
+                // (the bound grows as fast as the bias is uncertain: fully before any rest, a tenth
+                // of it right after one, as the in-motion bias gain)
+                const double g_unc = max2(0.1, f->since_rest_s / (f->since_rest_s + p.bias_motion_rest_s));
+                f->heading_unc_rad = min2(M_PI, f->heading_unc_rad + g_unc * p.heading_drift_rad_s * dt);
+                const double psi_ok = p.mag_heading_tol_rad + 2.0 * f->heading_unc_rad;
+                const double w_head = 1.0 - max2(0.0, std::fabs(psi) - psi_ok) / p.mag_heading_tol_rad;
+                const double w = w_norm > 0.0 && w_dip > 0.0 && w_head > 0.0 ? w_norm * w_dip * w_head : 0.0;
                 if (w > 0.0) {
                     f->mag_disturbed_s = 0.0;
-                    const Vector3d mh = m_ref - m_ref.dot(up) * up;
-                    const Vector3d Mh = v3(f->M_h);
-                    const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
+                    const double ka = min2(1.0, dt / p.mag_adapt_tau_s);
+                    f->mag_norm_var += ka * (d_norm * d_norm - f->mag_norm_var);
+                    f->mag_dip_var += ka * (d_dip * d_dip - f->mag_dip_var);
                     const double k = min2(1.0, w * dt / p.heading_tau_s);
+                    f->heading_unc_rad *= 1.0 - k;
                     const Quaterniond r(Eigen::AngleAxisd(k * psi, up));
+                    if (p.bias_motion_tau_s > 0.0 && !is_static) {
+                        // ... and on the heading correction: the bias about the vertical
+                        bias_motion_update(f, to_sensor(q, (k * psi) * up), p.bias_motion_tau_s);
+                    }
                     q = normalized_or_identity(r * q);
                     mu = w;
                     if (w < 0.5) {
@@ -428,7 +475,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
         dg.gyro_bias_slope_rad_s2[j] = slope[j];
     }
     dg.bias_n_samples = f->bias.n;
-    dg.gyro_max_avg_rad_s = f->still.max_avg;
+    dg.gyro_max_avg_rad_s = robust ? f->still_t.max_avg : f->still.max_avg;
     dg.is_static = is_static;
     dg.alpha = p.mode == HT_MODE_ROBUST ? (flags & HT_FILTER_FLAG_ACC_REJECTED ? 0.0 : 1.0) : alpha;
     dg.mu = mu;
