@@ -195,13 +195,19 @@ static ht_yost_err txn(struct drv *d, uint8_t cmd, const uint8_t *params, size_t
     d->framer.expect_stream_len = -1;
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
     uint8_t buf[256];
+    int late_reads = 0;
     while (!*d->stop) {
+        /* past the deadline, what already arrived is still read (a driver kept off the CPU past its
+         * deadline must not call a reply that is waiting in the buffer a timeout) */
         int left = (int)((end - ht_mono_us()) / 1000);
-        if (left <= 0)
+        int late = left <= 0;
+        if (late && late_reads++ >= 64)
             return HT_YOST_ERR_TIMEOUT;
-        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, left);
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, late ? 0 : left);
         if (k < 0)
             return HT_YOST_ERR_IO;
+        if (late && k == 0)
+            return HT_YOST_ERR_TIMEOUT;
         for (ssize_t off = 0; off < k;) {
             off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
             struct ht_yost_frame fr;
@@ -329,6 +335,7 @@ static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsign
         return HT_YOST_ERR_IO;
     size_t have = 0;
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
+    int late_reads = 0;
     while (!*d->stop) {
         while (have) {
             size_t used;
@@ -354,12 +361,15 @@ static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsign
                 break;
             memmove(d->rx3, d->rx3 + 1, --have); /* not a reply here: one byte on */
         }
-        int left = (int)((end - ht_mono_us()) / 1000);
-        if (left <= 0)
+        int left = (int)((end - ht_mono_us()) / 1000); /* past it: what already arrived, as in txn() */
+        int late = left <= 0;
+        if (late && late_reads++ >= 64)
             return HT_YOST_ERR_TIMEOUT;
-        ssize_t k = ht_serial_read(&d->port, d->rx3 + have, sizeof d->rx3 - have, left);
+        ssize_t k = ht_serial_read(&d->port, d->rx3 + have, sizeof d->rx3 - have, late ? 0 : left);
         if (k < 0)
             return HT_YOST_ERR_IO;
+        if (late && k == 0)
+            return HT_YOST_ERR_TIMEOUT;
         have += (size_t)k;
     }
     return HT_YOST_ERR_TIMEOUT;
@@ -376,13 +386,19 @@ static ht_yost_err txn3(struct drv *d, uint8_t cmd, int timeout_ms)
     d->framer3.expect_stream_len = -1;
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
     uint8_t buf[256];
+    int late_reads = 0;
     while (!*d->stop) {
+        /* past the deadline, what already arrived is still read (a driver kept off the CPU past its
+         * deadline must not call a reply that is waiting in the buffer a timeout) */
         int left = (int)((end - ht_mono_us()) / 1000);
-        if (left <= 0)
+        int late = left <= 0;
+        if (late && late_reads++ >= 64)
             return HT_YOST_ERR_TIMEOUT;
-        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, left);
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, late ? 0 : left);
         if (k < 0)
             return HT_YOST_ERR_IO;
+        if (late && k == 0)
+            return HT_YOST_ERR_TIMEOUT;
         for (ssize_t off = 0; off < k;) {
             off += (ssize_t)ht_yost3_framer_feed(&d->framer3, buf + off, (size_t)(k - off));
             struct ht_yost3_frame fr;

@@ -33,7 +33,7 @@ if not wait_file(link, 10):
     fail('the emulator did not create its pty link')
 drv = Proc([os.path.join(BIN, 'ht-yost-driver'), '--port', link, '--sensor', 'HAND', '--rate', '200'], env=env)
 m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 20)
-check(m is not None, 'the driver streams')
+check(m is not None, 'the driver streams' + ('' if m is not None else '; its output:\n' + drv.output()[-1500:]))
 check(m.protocol == gen, f'DRIVER_STATUS reports protocol {m.protocol}')
 time.sleep(0.3)
 check(drv.stop() == 0, 'the driver exits 0')
