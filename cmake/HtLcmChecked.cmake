@@ -45,8 +45,25 @@ function(ht_lcm_checked_coretypes in out)
     endif()
     _ht_replace_once(h
       "static inline int __${t}_decode_array(const void *_buf, int offset, int maxlen, ${ct} *p, int elements)\n{\n"
-      "static inline int __${t}_decode_array(const void *_buf, int offset, int maxlen, ${ct} *p, int elements)\n{\n    /* handtrack: checked (cmake/HtLcmChecked.cmake) */\n    if (elements < 0 || maxlen < 0 || offset < 0 || (int64_t) sizeof(${ct}) * elements > maxlen || (elements > 0 && (p == NULL || _buf == NULL)))\n        return -1;\n"
+      "static inline int __${t}_decode_array(const void *_buf, int offset, int maxlen, ${ct} *p, int elements)\n{\n    /* handtrack: checked (cmake/HtLcmChecked.cmake) */\n    if (elements < 0 || maxlen < 0 || offset < 0 || (int64_t) sizeof(${ct}) * elements > maxlen || (elements > 0 && (p == NULL || _buf == NULL)))\n        return -1;\n    if (elements == 0) /* an empty array: nothing to read (and p may be NULL: no memcpy(NULL, ., 0)) */\n        return 0;\n"
       "__${t}_decode_array")
+  endforeach()
+  # the arrays copied with memcpy: an empty one may have p == NULL (a decoded empty array), and
+  # memcpy(., NULL, 0) is undefined behaviour (UBSan says so for an HT_SESSION with no sensors)
+  foreach(t byte int8_t)
+    if(t STREQUAL "byte")
+      set(ct uint8_t)
+    else()
+      set(ct ${t})
+    endif()
+    _ht_replace_once(h
+      "static inline int __${t}_encode_array(void *_buf, int offset, int maxlen, const ${ct} *p, int elements)\n{\n"
+      "static inline int __${t}_encode_array(void *_buf, int offset, int maxlen, const ${ct} *p, int elements)\n{\n    if (elements == 0) /* handtrack: empty, p may be NULL */\n        return 0;\n"
+      "__${t}_encode_array")
+    _ht_replace_once(h
+      "static inline int __${t}_clone_array(const ${ct} *p, ${ct} *q, int elements)\n{\n"
+      "static inline int __${t}_clone_array(const ${ct} *p, ${ct} *q, int elements)\n{\n    if (elements == 0) /* handtrack: empty, p and q may be NULL */\n        return 0;\n"
+      "__${t}_clone_array")
   endforeach()
   _ht_replace_once(h
     "static inline int __string_decode_array_cleanup(char **s, int elements)\n{\n"

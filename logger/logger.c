@@ -52,6 +52,7 @@ struct ht_logger {
     int n_streams;
     char sensors[MAX_SENSORS][64];
     int64_t serials[MAX_SENSORS];
+    int8_t protocols[MAX_SENSORS]; /* DRIVER_STATUS.protocol: 2, 3, 0 not known */
     int n_sensors;
     int meta_dirty;
     char config_copy[8192];
@@ -93,6 +94,7 @@ static void write_session(struct ht_logger *l)
     m.n_sensors = l->n_sensors;
     m.sensors = names;
     m.serial_numbers = l->serials;
+    m.protocols = l->protocols;
     m.file_index = l->file_index;
     m.run_first_index = l->first_index;
     int n = ht_session_t_encoded_size(&m);
@@ -205,11 +207,16 @@ static void track_seq(struct ht_logger *l, const char *chan, const void *data, i
         if (i == l->n_sensors && i < MAX_SENSORS) {
             snprintf(l->sensors[i], 64, "%s", m.sensor);
             l->serials[i] = -1;
+            l->protocols[i] = 0;
             l->n_sensors++;
             l->meta_dirty = 1;
         }
         if (i < l->n_sensors && m.serial_number >= 0 && l->serials[i] != m.serial_number) {
             l->serials[i] = m.serial_number;
+            l->meta_dirty = 1;
+        }
+        if (i < l->n_sensors && (m.protocol == 2 || m.protocol == 3) && l->protocols[i] != m.protocol) {
+            l->protocols[i] = m.protocol;
             l->meta_dirty = 1;
         }
         ht_driver_status_t_decode_cleanup(&m);

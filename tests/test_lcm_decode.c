@@ -124,8 +124,9 @@ static void test_session_counts(void **st)
     (void)st;
     char *names[2] = {"HAND", "INDEX"};
     int64_t serials[2] = {1, 2};
+    int8_t protocols[2] = {2, 3};
     ht_session_t s = {.session_id = "id", .version = "v", .config = "c", .n_sensors = 2, .sensors = names,
-                      .serial_numbers = serials, .file_index = 0};
+                      .serial_numbers = serials, .protocols = protocols, .file_index = 0};
     int n = ht_session_t_encoded_size(&s);
     uint8_t *b = malloc((size_t)n);
     assert_int_equal(ht_session_t_encode(b, 0, n, &s), n);
@@ -164,8 +165,9 @@ static void test_every_type(void **st)
     HOSTILE(ht_ground_truth_t, gt);
     char *names[3] = {"HAND", "INDEX", ""};
     int64_t serials[3] = {1, -1, 3};
+    int8_t protocols[3] = {2, 3, 0};
     ht_session_t s = {.session_id = "id", .version = "v1", .config = "[session]\n", .n_sensors = 3,
-                      .sensors = names, .serial_numbers = serials};
+                      .sensors = names, .serial_numbers = serials, .protocols = protocols};
     HOSTILE(ht_session_t, s);
     ht_logger_status_t ls = {.session_id = "id", .file = "x.lcm", .write_error = ""};
     HOSTILE(ht_logger_status_t, ls);

@@ -129,10 +129,13 @@ static void test_status_pose_truth_session(void **st)
     se.n_sensors = 3;
     se.sensors = names;
     se.serial_numbers = serials;
+    int8_t protocols[3] = {2, 3, 0};
+    se.protocols = protocols;
     ROUND_TRIP(ht_session_t, se, {
         assert_int_equal(out.n_sensors, 3);
         assert_string_equal(out.sensors[1], "INDEX");
         assert_true(out.serial_numbers[2] == INT64_MAX);
+        assert_true(out.protocols[0] == 2 && out.protocols[1] == 3 && out.protocols[2] == 0);
     });
     se.n_sensors = 0; /* empty arrays */
     ROUND_TRIP(ht_session_t, se, { assert_int_equal(out.n_sensors, 0); });

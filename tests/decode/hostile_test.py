@@ -165,6 +165,7 @@ elif case.startswith('logger-'):
     hostile_ds = g[:16] + struct.pack('>i', -5) + g[20:]
     s = session_t()
     s.session_id, s.version, s.config, s.n_sensors, s.sensors, s.serial_numbers = 'i', 'v', 'c', 1, ['HAND'], [1]
+    s.protocols = [2]
     g = s.encode()
     at = 8 + 8 + 6 + 6 + 6
     extra = [('DRIVER_STATUS_HAND', hostile_ds),

@@ -81,6 +81,8 @@ if case == 'demo':
             st[m.sensor] = m.protocol if m.protocol else st.get(m.sensor, 0)
     check(st == {'HAND': 2, 'INDEX': 3}, f'the drivers report the generations they detected: {st}')
     check('protocol = 3' in meta.config, 'the session metadata holds the generation configured per sensor')
+    got = dict(zip(meta.sensors, meta.protocols))
+    check(got == {'HAND': 2, 'INDEX': 3}, f'and the generation each driver detected (HT_SESSION.protocols): {got}')
     out = subprocess.run([sys.executable, os.path.join(src, 'tools', 'session_report.py'), log, '--out', tmp,
                           '--max-rmse-deg', '6', '--mode', 'robust'], capture_output=True, text=True, env=env)
     print(out.stdout)
