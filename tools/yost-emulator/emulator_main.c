@@ -68,6 +68,7 @@ struct emu_run {
     int64_t start_mono, stream_start_mono;
     int streaming3;   /* 3.x: the schedule below runs (2.x: the protocol state's, ht_yost_emu_stream_due) */
     int64_t next_due; /* 3.x: when the next packet is due (host clock) */
+    int64_t last_mono_stamp; /* --clock mono: the last packet's stamp (host clock) */
     /* the filter loop's current output: sample index (tick), its model sample and truth */
     int64_t tick, truth_tick, sent_tick;
     int64_t period_us;
@@ -292,6 +293,11 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
     uint64_t ts;
     uint8_t pkt[2200];
     size_t n;
+    if (r->o.clock_mono) { /* the transmission's time, strictly increasing: packets sent in one burst (the
+                              emulator catching up) got the same stamp and the driver refused them as out of order */
+        now_mono = now_mono > r->last_mono_stamp ? now_mono : r->last_mono_stamp + 1;
+        r->last_mono_stamp = now_mono;
+    }
     if (r->o.protocol == 3) {
         uint64_t c = sensor_clock64(r, r->o.clock_mono ? now_mono : r->start_mono + (int64_t)r->cur.t_us);
         ts = ht_yost3_emu_time(&r->emu3, c);
