@@ -185,6 +185,20 @@ static int drain(struct drv *d, int quiet_ms, int max_ms)
     return 1; /* still talking */
 }
 
+/* Reply bytes before the deadline end (host clock): > 0 bytes read, 0 none yet, -1 the port failed,
+ * -2 timed out. Past the deadline, what already arrived is still read (a driver kept off the CPU past
+ * its deadline must not call a reply that is waiting in the buffer a timeout); *late counts those reads. */
+static ssize_t read_reply(struct drv *d, uint8_t *buf, size_t cap, int64_t end, int *late)
+{
+    int left = (int)((end - ht_mono_us()) / 1000);
+    if (left <= 0 && (*late)++ >= 64)
+        return -2;
+    ssize_t k = ht_serial_read(&d->port, buf, cap, left > 0 ? left : 0);
+    if (k < 0)
+        return -1;
+    return left <= 0 && k == 0 ? -2 : k;
+}
+
 /* One F9 transaction: the reply frame with echo == cmd. */
 static ht_yost_err txn(struct drv *d, uint8_t cmd, const uint8_t *params, size_t np, uint8_t *out, size_t want,
                        int timeout_ms)
@@ -197,17 +211,9 @@ static ht_yost_err txn(struct drv *d, uint8_t cmd, const uint8_t *params, size_t
     uint8_t buf[256];
     int late_reads = 0;
     while (!*d->stop) {
-        /* past the deadline, what already arrived is still read (a driver kept off the CPU past its
-         * deadline must not call a reply that is waiting in the buffer a timeout) */
-        int left = (int)((end - ht_mono_us()) / 1000);
-        int late = left <= 0;
-        if (late && late_reads++ >= 64)
-            return HT_YOST_ERR_TIMEOUT;
-        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, late ? 0 : left);
+        ssize_t k = read_reply(d, buf, sizeof buf, end, &late_reads);
         if (k < 0)
-            return HT_YOST_ERR_IO;
-        if (late && k == 0)
-            return HT_YOST_ERR_TIMEOUT;
+            return k == -1 ? HT_YOST_ERR_IO : HT_YOST_ERR_TIMEOUT;
         for (ssize_t off = 0; off < k;) {
             off += (ssize_t)ht_yost_framer_feed(&d->framer, buf + off, (size_t)(k - off));
             struct ht_yost_frame fr;
@@ -361,15 +367,9 @@ static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsign
                 break;
             memmove(d->rx3, d->rx3 + 1, --have); /* not a reply here: one byte on */
         }
-        int left = (int)((end - ht_mono_us()) / 1000); /* past it: what already arrived, as in txn() */
-        int late = left <= 0;
-        if (late && late_reads++ >= 64)
-            return HT_YOST_ERR_TIMEOUT;
-        ssize_t k = ht_serial_read(&d->port, d->rx3 + have, sizeof d->rx3 - have, late ? 0 : left);
+        ssize_t k = read_reply(d, d->rx3 + have, sizeof d->rx3 - have, end, &late_reads);
         if (k < 0)
-            return HT_YOST_ERR_IO;
-        if (late && k == 0)
-            return HT_YOST_ERR_TIMEOUT;
+            return k == -1 ? HT_YOST_ERR_IO : HT_YOST_ERR_TIMEOUT;
         have += (size_t)k;
     }
     return HT_YOST_ERR_TIMEOUT;
@@ -388,17 +388,9 @@ static ht_yost_err txn3(struct drv *d, uint8_t cmd, int timeout_ms)
     uint8_t buf[256];
     int late_reads = 0;
     while (!*d->stop) {
-        /* past the deadline, what already arrived is still read (a driver kept off the CPU past its
-         * deadline must not call a reply that is waiting in the buffer a timeout) */
-        int left = (int)((end - ht_mono_us()) / 1000);
-        int late = left <= 0;
-        if (late && late_reads++ >= 64)
-            return HT_YOST_ERR_TIMEOUT;
-        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, late ? 0 : left);
+        ssize_t k = read_reply(d, buf, sizeof buf, end, &late_reads);
         if (k < 0)
-            return HT_YOST_ERR_IO;
-        if (late && k == 0)
-            return HT_YOST_ERR_TIMEOUT;
+            return k == -1 ? HT_YOST_ERR_IO : HT_YOST_ERR_TIMEOUT;
         for (ssize_t off = 0; off < k;) {
             off += (ssize_t)ht_yost3_framer_feed(&d->framer3, buf + off, (size_t)(k - off));
             struct ht_yost3_frame fr;
