@@ -447,12 +447,66 @@ static void test_uncalibrated(void **st_)
     free_stream(&st);
 }
 
+/* The reference pose must be held still: a pose taken while the hand moves fails, names a sensor
+ * that moved and leaves the node uncalibrated; the same pose window over the simulator's still start
+ * passes (the limits are not so tight that a resting hand fails). Catches a stillness check that is
+ * missing, inverted, or computed without removing the gyro's bias (the simulated sensors have one). */
+static void test_pose_must_be_still(void **st_)
+{
+    (void)st_;
+    struct stream st;
+    make_stream(&st, 2, 24.0, 11);
+    for (int64_t j = 0; j < st.n; j++) /* a cheap gyro's bias, 0.1 rad/s on each axis: still is still */
+        for (int i = 0; i < 2; i++)
+            for (int a = 0; a < 3; a++)
+                st.s[j].imu[i].gyro_rad_s[a] += 0.1;
+    for (int still = 1; still >= 0; still--) {
+        static struct sink k;
+        memset(&k, 0, sizeof k);
+        struct ht_hand_node *n = new_node(2, &k);
+        uint8_t buf[1024];
+        double cmd_s = still ? 0.3 : 18.0; /* the simulator: flat 0-3 s; moving from 14 s */
+        int sent = 0;
+        for (int64_t j = 0; j < st.n; j++) {
+            if (!sent && st.s[j].t_us >= (int64_t)(cmd_s * 1e6)) {
+                feed_cmd(n, 0, 2.0);
+                sent = 1;
+            }
+            for (int i = 0; i < 2; i++) {
+                int len = encode_imu(&st, j, i, BASE_US + st.s[j].t_us + 1, buf, sizeof buf);
+                ht_hand_node_feed(n, i ? "IMU_INDEX" : "IMU_HAND", buf, len);
+            }
+        }
+        assert_int_equal(k.n_cal, 1);
+        ht_hand_calibration_t cal;
+        assert_true(ht_hand_calibration_t_decode(k.cal, 0, k.cal_len, &cal) >= 0);
+        if (still) {
+            assert_int_equal(cal.status, HT_HAND_CALIBRATION_T_STATUS_OK);
+            assert_null(strstr(cal.message, "moved"));
+            assert_true(ht_hand_node_calibrated(n));
+        } else {
+            assert_int_equal(cal.status, HT_HAND_CALIBRATION_T_STATUS_FAILED);
+            assert_non_null(strstr(cal.message, "moved during the pose"));
+            assert_true(strstr(cal.message, "HAND") || strstr(cal.message, "INDEX"));
+            assert_false(ht_hand_node_calibrated(n));
+            assert_int_equal(k.n_joints, 0);
+        }
+        struct ht_hand_node_stats s;
+        ht_hand_node_get_stats(n, &s);
+        assert_int_equal(s.n_calibration_failures, still ? 0 : 1);
+        ht_hand_calibration_t_decode_cleanup(&cal);
+        ht_hand_node_destroy(n);
+    }
+    free_stream(&st);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_paper_live_angles), cmocka_unit_test(test_glove_live_angles),
         cmocka_unit_test(test_replay_and_hostile), cmocka_unit_test(test_stale_sensor),
         cmocka_unit_test(test_uncalibrated),  cmocka_unit_test(test_clock_jump),
+        cmocka_unit_test(test_pose_must_be_still),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -58,7 +58,10 @@ struct ht_hand_node {
     int phase_pending; /* the command came before the first step: the window starts at it */
     double (*gyro)[HT_HAND_MAX_SEGMENTS][3]; /* [step][segment] during the flexing */
     size_t n_gyro, cap_gyro;
-    double acc_sum[HT_HAND_MAX_SEGMENTS][3];
+    double acc_sum[HT_HAND_MAX_SEGMENTS][3]; /* over the pose: sums and sums of squares (the stillness check) */
+    double acc_sq[HT_HAND_MAX_SEGMENTS][3];
+    double gyr_sum[HT_HAND_MAX_SEGMENTS][3];
+    double gyr_sq[HT_HAND_MAX_SEGMENTS][3];
     int64_t n_acc;
     struct ht_hand_node_stats st;
     uint8_t *buf;
@@ -75,6 +78,8 @@ void ht_hand_node_cfg_default(struct ht_hand_node_cfg *c)
     c->step_s = 0.01;
     c->max_wait_s = 0.1;
     c->stale_s = 0.25;
+    c->pose_max_gyro_std_rad_s = 0.15;
+    c->pose_max_accel_std_m_s2 = 1.0;
 }
 
 struct ht_hand_node *ht_hand_node_create(const struct ht_hand_node_cfg *c, ht_hand_node_publish_fn pub, void *ctx,
@@ -85,8 +90,10 @@ struct ht_hand_node *ht_hand_node_create(const struct ht_hand_node_cfg *c, ht_ha
         return NULL;
     }
     if (!(c->step_s >= 0.001 && c->step_s <= 1) || !(c->max_wait_s >= 0 && c->max_wait_s <= 10) ||
-        !(c->stale_s > 0 && c->stale_s <= 60)) {
-        snprintf(msg, (size_t)msglen, "hand node: step_s 0.001..1, max_wait_s 0..10, stale_s 0..60 s");
+        !(c->stale_s > 0 && c->stale_s <= 60) || !(c->pose_max_gyro_std_rad_s > 0) ||
+        !(c->pose_max_accel_std_m_s2 > 0)) {
+        snprintf(msg, (size_t)msglen, "hand node: step_s 0.001..1, max_wait_s 0..10, stale_s 0..60 s, "
+                                      "pose_max_gyro_std_rad_s and pose_max_accel_std_m_s2 > 0");
         return NULL;
     }
     struct ht_hand_node *n = calloc(1, sizeof *n);
@@ -240,15 +247,37 @@ static void finish_calibration(struct ht_hand_node *n, int64_t t)
         for (int j = 0; j < 3; j++)
             acc[3 * i + j] = n->n_acc ? n->acc_sum[i][j] / (double)n->n_acc : 0;
     }
-    ht_hand_err e = ht_hand_calibrate_pose(n->hand, (const double(*)[4])q, n->n_acc ? (const double(*)[3])acc : NULL,
-                                           n->n);
+    /* the pose must be still: a sensor that moved gives a wrong up (its mean accelerometer) and heading */
+    int moved = 0;
+    for (int i = 0; i < n->n && n->n_acc > 1; i++) {
+        double gv = 0, av = 0, k = (double)n->n_acc;
+        for (int j = 0; j < 3; j++) {
+            double gm = n->gyr_sum[i][j] / k, am = n->acc_sum[i][j] / k;
+            gv += fmax(0, n->gyr_sq[i][j] / k - gm * gm);
+            av += fmax(0, n->acc_sq[i][j] / k - am * am);
+        }
+        double gs = sqrt(gv), as = sqrt(av);
+        if (!(gs <= n->c.pose_max_gyro_std_rad_s && as <= n->c.pose_max_accel_std_m_s2)) {
+            moved++;
+            int w = snprintf(text + used, sizeof text - used,
+                             "%s%s moved during the pose (gyro std %.3f rad/s, accel std %.2f m/s^2; limits %.3f, %.2f)",
+                             used ? "; " : "", ht_hand_segment(n->hand, i)->sensor, gs, as,
+                             n->c.pose_max_gyro_std_rad_s, n->c.pose_max_accel_std_m_s2);
+            if (w > 0 && (size_t)w < sizeof text - used)
+                used += (size_t)w;
+        }
+    }
+    ht_hand_err e = moved ? HT_HAND_ERR_DATA
+                          : ht_hand_calibrate_pose(n->hand, (const double(*)[4])q,
+                                                   n->n_acc ? (const double(*)[3])acc : NULL, n->n);
     int ok = e == HT_HAND_OK;
     if (ok) {
         n->calibrated = 1;
         n->st.n_calibrations++;
     } else {
         n->st.n_calibration_failures++;
-        snprintf(text + used, sizeof text - used, "%spose: %s", used ? "; " : "", ht_hand_strerror(e));
+        if (!moved)
+            snprintf(text + used, sizeof text - used, "%spose: %s", used ? "; " : "", ht_hand_strerror(e));
     }
     publish_calibration(n, t, ok, text, has_axis, jp, jc, rms, acc, q);
     n->phase = CAL_IDLE;
@@ -283,8 +312,12 @@ static void take_step(struct ht_hand_node *n, int64_t t)
         }
     } else if (n->phase == CAL_POSE) {
         for (int i = 0; i < n->n; i++)
-            for (int j = 0; j < 3; j++)
+            for (int j = 0; j < 3; j++) {
                 n->acc_sum[i][j] += e[i]->accel[j];
+                n->acc_sq[i][j] += e[i]->accel[j] * e[i]->accel[j];
+                n->gyr_sum[i][j] += e[i]->gyro[j];
+                n->gyr_sq[i][j] += e[i]->gyro[j] * e[i]->gyro[j];
+            }
         n->n_acc++;
         if (t >= n->phase_end)
             finish_calibration(n, t);
@@ -441,6 +474,9 @@ static void feed_command(struct ht_hand_node *n, const void *data, int len)
     n->n_gyro = 0;
     n->n_acc = 0;
     memset(n->acc_sum, 0, sizeof n->acc_sum);
+    memset(n->acc_sq, 0, sizeof n->acc_sq);
+    memset(n->gyr_sum, 0, sizeof n->gyr_sum);
+    memset(n->gyr_sq, 0, sizeof n->gyr_sq);
     int64_t t = n->next_t;
     n->phase_pending = t == 0;
     if (m.flex_s > 0) {

@@ -39,6 +39,12 @@ struct ht_hand_node_cfg {
     double step_s;              /* HAND_JOINTS period; default 0.01 */
     double max_wait_s;          /* default 0.1 */
     double stale_s;             /* default 0.25 */
+    double pose_max_gyro_std_rad_s; /* a sensor whose angular rate varies more than this (standard deviation of
+                                       the gyro over the reference pose, bias removed) moved: the calibration fails;
+                                       default 0.15 (8.6 deg/s). Measured on the simulated glove (test_hand_node):
+                                       still with its tremor 0.05-0.07 rad/s, 0.1-0.2 m/s^2; the index moving
+                                       0.31 rad/s, 4.1 m/s^2 */
+    double pose_max_accel_std_m_s2; /* ... or whose accelerometer does; default 1.0 */
 };
 
 struct ht_hand_node_stats {

@@ -428,7 +428,7 @@ static int supervise(double duration_s, const char *session_dir)
         }
         if (g_calibrate_at_s >= 0 && ht_mono_us() - t0 >= (int64_t)(g_calibrate_at_s * 1e6)) {
             g_calibrate_at_s = -1;
-            send_calibrate(8.0, 2.5);
+            send_calibrate(8.0, 2.0); /* the pose 11-13 s: 1 s for the command's delay before the motion at 14 s */
         }
         usleep(20000);
     }
