@@ -103,7 +103,7 @@ def status_last(bus):
 bus = Bus(url, {'IMU_.*': imu_t, 'DRIVER_STATUS_.*': driver_status_t, 'TRUTH_.*': ground_truth_t})
 try:
     if case == 'clean':
-        s = stream_for(3.0)
+        s = stream_for(3.0, min_published=401)  # a starved emulator sends fewer than 600 in 3 s
         imus = [m for _, m in bus.get('IMU_HAND')]
         check(s['streaming'] == 0, 'the driver stopped the stream on exit')
         check(s['commits'] == 0, 'the driver never wrote the sensor flash (0 commits)')
@@ -263,7 +263,7 @@ try:
     elif case == 'filterrate':
         # 500 Hz streamed from a sensor whose filter runs at 250 Hz: every second packet repeats the last
         # sample (its time stamp is that of the most recent sample): published once, no fault counted
-        s = stream_for(3.0, '--filter-hz', '250', rate=500.0)
+        s = stream_for(3.0, '--filter-hz', '250', rate=500.0, min_published=301)
         imus = [m for _, m in bus.get('IMU_HAND')]
         new = s['packets_sent'] - s['repeated']
         print(f'sent {s["packets_sent"]} packets, {s["repeated"]} of them repeats; published {len(imus)}')
