@@ -12,7 +12,7 @@ add_library(ht_hand_run STATIC hand_run.c)
 target_include_directories(ht_hand_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(ht_hand_run PUBLIC ht_hand_core ht_filter_core ht_hand_sim PRIVATE ht_warnings m)
 add_executable(hand_bench hand_bench.c)
-target_link_libraries(hand_bench PRIVATE ht_hand_run ht_common ht_warnings)
+target_link_libraries(hand_bench PRIVATE ht_hand_run ht_hand_node ht_common ht_warnings)
 # The glove's filter parameters by cross-validation (./ht bench hand-cv; docs/hand.md).
 add_executable(hand_cv hand_cv.c)
 target_link_libraries(hand_cv PRIVATE ht_hand_run ht_common ht_warnings m)

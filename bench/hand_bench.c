@@ -1,13 +1,15 @@
 /* ./ht bench hand: the emulated 16-sensor glove (tools/sim/ht_hand_sim.h) through the filter core and
  * the hand library (bench/hand_run.h), three relative-heading variants (constraint, the baseline without
- * it, the magnetometer), twice: with the filter's robust-mode parameters for a glove (tilt_tau_s 1,
- * bias_tilt_tau_s 20: a worn glove is never at rest, so the gyro bias must come from the tilt
- * corrections) and with the robust mode's defaults. Prints one JSON object (docs/hand.md).
+ * it, the magnetometer), twice: with the filter parameters ht-hand runs (ht_hand_node_cfg_default: the
+ * glove's, chosen by cross-validation in bench/hand_cv.c; a worn glove is never at rest, so the gyro
+ * bias must come from the tilt corrections) and with the robust mode's defaults. Prints one JSON
+ * object (docs/hand.md).
  * Usage: hand_bench [DURATION_S [SENSORS [SEED]]]   (defaults 600 16 1; 200 Hz, disturbance zones) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "hand_node.h"
 #include "hand_run.h"
 #include "ht_args.h"
 
@@ -67,11 +69,16 @@ int main(int argc, char **argv)
     }
     struct hand_run_result glove, dflt;
     char msg[256];
+    struct ht_hand_node_cfg node; /* what ht-hand runs: the bench measures that, not a copy of its numbers */
+    ht_hand_node_cfg_default(&node);
+    char tilt[32], bias[32];
+    snprintf(tilt, sizeof tilt, "%.17g", node.tilt_tau_s);
+    snprintf(bias, sizeof bias, "%.17g", node.bias_tilt_tau_s);
     cfg.n_filter_set = 2;
     cfg.filter_set[0][0] = "tilt_tau_s";
-    cfg.filter_set[0][1] = "1.0";
+    cfg.filter_set[0][1] = tilt;
     cfg.filter_set[1][0] = "bias_tilt_tau_s";
-    cfg.filter_set[1][1] = "20";
+    cfg.filter_set[1][1] = bias;
     if (hand_run(&cfg, &glove, msg, sizeof msg) != 0) {
         fprintf(stderr, "hand_bench: %s\n", msg);
         return 1;
@@ -85,6 +92,7 @@ int main(int argc, char **argv)
            "\"disturbance\": true,\n",
            cfg.n_segments, cfg.rate_hz, cfg.duration_s, (unsigned long long)cfg.seed);
     printf(" \"targets\": {\"hinge_deg\": 2, \"2dof_deg\": 3, \"filter_cpu_core_fraction\": 0.10},\n");
+    printf(" \"glove_filter_param_values\": {\"tilt_tau_s\": %s, \"bias_tilt_tau_s\": %s},\n", tilt, bias);
     printf(" \"filter_cpu_note\": \"CPU time of the %d 6D filters + the hand (constraint) over the simulated time\",\n",
            cfg.n_segments);
     print_run("glove_filter_params", &glove, ",");
