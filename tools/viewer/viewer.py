@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """ht-viewer: the glove in 3D in a browser, live from LCM or replaying a log.
 
-usage: ht-viewer [--port 8642] [--host 127.0.0.1] [--lcm-url URL] [--stale-s 1.0]
+usage: ht-viewer [--port 8642] [--host 127.0.0.1] [--lcm-url URL] [--stale-s 1.0] [--config SESSION.conf]
                  [--allow-origin ORIGIN ...] [--log FILE [--speed S] [--loop] [--max-gap-s 5]]
 
 Serves http://HOST:PORT/ (the page, three.js from the local npm install) and a
@@ -9,8 +9,13 @@ WebSocket at /ws that streams the state ~30 times a second: per sensor the
 primary ORIENT_* quaternion and flags, FILTER_DIAG_* (stillness, alpha, mu),
 DRIVER_STATUS_* (rate, state), HAND_POSE, the age of each sensor's last
 estimate (stale past --stale-s) and the messages it could not use (counted,
-by channel). GET /state returns the same JSON; GET /sent the
-time and quaternions of the states sent in the last ~10 s (for the tests).
+by channel). With HAND_JOINTS (ht-hand) the page draws the hand's skeleton
+and lists the joint angles; HAND_JOINTS_TRUTH (the emulated glove) is the
+faint second skeleton. The segments' lengths (HAND_JOINTS has none) come from
+--config, else the log's session config (HT_SESSION), else the shipped
+configs/*.conf of the same [hand] model, else 0.04 m. GET /state returns the
+same JSON; GET /sent the time and quaternions of the states sent in the last
+~10 s (for the tests).
 
 The WebSocket and the HTTP server answer only the viewer's own origin
 (http://127.0.0.1:PORT, http://localhost:PORT, http://HOST:PORT, and with a
@@ -20,15 +25,23 @@ same browser cannot read the stream. --allow-origin adds others ('*': any).
 import argparse, asyncio, ipaddress, json, math, mimetypes, os, socket, sys, threading, time, urllib.parse
 
 import lcm
-from ht import driver_status_t, filter_diag_t, hand_pose_t, orient_t
+from ht import driver_status_t, filter_diag_t, hand_joints_t, hand_pose_t, orient_t, session_t
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 STATIC = os.path.join(HERE, 'static')
 THREE_DIR = os.path.join(HERE, 'node_modules', 'three', 'build')
 THREE = os.path.join(THREE_DIR, 'three.module.js')
 STATE_NAMES = {0: 'starting', 1: 'configuring', 2: 'streaming', 3: 'disconnected', 4: 'stalled', 5: 'stopped', 6: 'error'}
-CHANNELS = 'ORIENT_.*|FILTER_DIAG_.*|DRIVER_STATUS_.*|HAND_POSE'
+CHANNELS = 'ORIENT_.*|FILTER_DIAG_.*|DRIVER_STATUS_.*|HAND_POSE|HAND_JOINTS|HAND_JOINTS_TRUTH|HT_SESSION'
 MAX_SENSORS = 64      # a flood of made-up sensor names cannot grow the state without bound
+MAX_SEGMENTS = 64     # a hand model larger than this is not drawn (counted bad)
+MAX_NAME = 64         # segment, sensor, model names longer than this: a bad message
+DEFAULT_LENGTH_M = 0.04  # a segment's length when no config names it (the config's own default, docs/hand.md)
+HAND_LATE_WINDOW_US = 5_000_000  # a HAND_JOINTS this much older than the one shown is a new session, not a late one
+CONFIGS = os.path.normpath(os.path.join(HERE, '..', '..', 'configs'))
+JOINT_NAMES = {0: 'free', 1: 'hinge', 2: '2dof', 3: '3dof'}
+JOINT_DOF = {0: 0, 1: 1, 2: 2, 3: 3}
+DEG = 57.29577951308232
 REORDER_WINDOW = 1000  # an ORIENT this many seqs behind the last shown is a restarted filter, not a late one
 
 
@@ -40,8 +53,99 @@ def finite(*v):
     return all(isinstance(x, (int, float)) and math.isfinite(x) for x in v)
 
 
+def config_hand(text):
+    """The hand model's name and segment lengths of a session config's text (the launcher's format:
+    [hand] model =, [segment NAME] length_m =; '#' comments). Returns (model or None, {segment: m});
+    a length that is not a positive number is left out (the launcher would refuse the config)."""
+    model, lengths, section = None, {}, None
+    for line in text.splitlines():
+        line = line.split('#', 1)[0].strip()
+        if not line:
+            continue
+        if line.startswith('[') and line.endswith(']'):
+            section = line[1:-1].split()
+            continue
+        key, sep, val = line.partition('=')
+        if not sep or not section:
+            continue
+        key, val = key.strip(), val.strip()
+        if section == ['hand'] and key == 'model':
+            model = val
+        elif len(section) == 2 and section[0] == 'segment':
+            lengths.setdefault(section[1], DEFAULT_LENGTH_M)
+            if key == 'length_m':
+                try:
+                    v = float(val)
+                except ValueError:
+                    continue
+                if math.isfinite(v) and v > 0:
+                    lengths[section[1]] = v
+    return model, lengths
+
+
+def shipped_models(folder=CONFIGS):
+    """{model name: (config file name, {segment: length_m})} from the shipped configs/*.conf (the first
+    file, by name, of each model)."""
+    out = {}
+    try:
+        names = sorted(f for f in os.listdir(folder) if f.endswith('.conf'))
+    except OSError:
+        return out
+    for f in names:
+        try:
+            with open(os.path.join(folder, f), encoding='utf-8', errors='replace') as fh:
+                model, lengths = config_hand(fh.read())
+        except OSError:
+            continue
+        if model and lengths and model not in out:
+            out[model] = (f'configs/{f}', lengths)
+    return out
+
+
+def check_hand(m):
+    """HAND_JOINTS as the page draws it, or BadMessage: the flat arrays' lengths, one root, parents in
+    range without a cycle, known joint types, unit quaternions, finite numbers, bounded names."""
+    n = m.n_segments
+    if not 1 <= n <= MAX_SEGMENTS:
+        raise BadMessage(f'n_segments {n} not in 1..{MAX_SEGMENTS}')
+    if m.n_q != 4 * n or len(m.q_wxyz) != 4 * n:
+        raise BadMessage(f'n_q {m.n_q} != 4 n_segments ({4 * n})')
+    if m.n_angles != 3 * n or len(m.angle_rad) != 3 * n:
+        raise BadMessage(f'n_angles {m.n_angles} != 3 n_segments ({3 * n})')
+    for what in ('segment', 'sensor', 'parent', 'joint', 'residual_rad', 'heading_offset_rad', 'flags'):
+        if len(getattr(m, what)) != n:
+            raise BadMessage(f'{what}: {len(getattr(m, what))} entries for {n} segments')
+    for v in [m.model, m.heading] + list(m.segment) + list(m.sensor):
+        if not isinstance(v, str) or len(v) > MAX_NAME:
+            raise BadMessage(f'a name longer than {MAX_NAME} characters')
+    if len(set(m.segment)) != n:
+        raise BadMessage('a segment name used twice')
+    roots = [i for i in range(n) if m.parent[i] == -1]
+    if len(roots) != 1:
+        raise BadMessage(f'{len(roots)} root segments (parent -1), not one')
+    for i in range(n):
+        p = m.parent[i]
+        if p != -1 and not 0 <= p < n or p == i:
+            raise BadMessage(f'segment {i}: parent {p} out of range')
+        if m.joint[i] not in JOINT_NAMES:
+            raise BadMessage(f'segment {i}: unknown joint type {m.joint[i]}')
+    for i in range(n):  # every chain reaches the root within n steps, or there is a cycle
+        j, k = i, 0
+        while m.parent[j] != -1:
+            j, k = m.parent[j], k + 1
+            if k > n:
+                raise BadMessage(f'segment {i}: its parents form a cycle')
+    q = list(m.q_wxyz)
+    if not finite(*q, *m.angle_rad, *m.residual_rad, *m.heading_offset_rad):
+        raise BadMessage('a quaternion, angle or residual not finite')
+    for i in range(n):
+        qn = math.sqrt(sum(x * x for x in q[4 * i:4 * i + 4]))
+        if abs(qn - 1.0) > 1e-3:
+            raise BadMessage(f'segment {i}: orientation not a unit quaternion (norm {qn:.4g})')
+
+
 class State:
-    def __init__(self, stale_s=1.0):
+    def __init__(self, stale_s=1.0, config=None, shipped=None):
         self.lock = threading.Lock()
         self.sensors = {}
         self.last_rx = {}  # sensor -> time.monotonic() of its last estimate shown
@@ -57,6 +161,15 @@ class State:
         self.late = 0        # estimates older than the one shown (out of order): skipped
         self.receiver = {'running': False, 'errors': 0, 'restarts': 0, 'last_error': ''}
         self.child = None
+        self.hands = {}      # 'HAND_JOINTS' / 'HAND_JOINTS_TRUTH' -> the last message shown (dict)
+        self.hand_n = {}     # channel -> messages shown
+        # the segments' lengths: --config (path, text), the log's HT_SESSION config, the shipped configs
+        self.config = None
+        if config is not None:
+            with open(config, encoding='utf-8', errors='replace') as fh:
+                self.config = (config, config_hand(fh.read()))
+        self.session_config = None  # (session id, (model, lengths)) of the last HT_SESSION
+        self.shipped = shipped_models() if shipped is None else shipped
 
     def sensor(self, name):
         if name not in self.sensors and len(self.sensors) >= MAX_SENSORS:
@@ -71,6 +184,8 @@ class State:
             for s in self.sensors.values():
                 s['seq'] = -1
                 s.pop('diag_seq', None)
+            for h in self.hands.values():
+                h['utime'] = None
 
     def handle(self, channel, data):
         """One message from LCM or a log. Never raises: what cannot be used is counted and skipped."""
@@ -125,6 +240,45 @@ class State:
             if not finite(p.flexion_rad):
                 raise BadMessage('flexion not finite')
             self.pose = {'flexion_deg': p.flexion_rad * 57.29577951308232, 'valid': bool(p.valid)}
+        elif channel in ('HAND_JOINTS', 'HAND_JOINTS_TRUTH'):
+            m = hand_joints_t.decode(data)
+            check_hand(m)
+            last = self.hands.get(channel)
+            if last and last['utime'] is not None and last['utime'] - HAND_LATE_WINDOW_US < m.utime <= last['utime']:
+                self.late += 1  # an older step after a newer one (a multicast log need not be in order)
+                return
+            n = m.n_segments
+            self.hands[channel] = {
+                'utime': m.utime, 'model': m.model, 'heading': m.heading,
+                'segments': [{'name': m.segment[i], 'sensor': m.sensor[i], 'parent': m.parent[i],
+                              'joint': JOINT_NAMES[m.joint[i]], 'q': list(m.q_wxyz[4 * i:4 * i + 4]),
+                              'angles_deg': [a * DEG for a in m.angle_rad[3 * i:3 * i + JOINT_DOF[m.joint[i]]]],
+                              'residual_deg': m.residual_rad[i] * DEG, 'flags': m.flags[i],
+                              'valid': bool(m.flags[i] & hand_joints_t.FLAG_VALID),
+                              'low_quality': bool(m.flags[i] & hand_joints_t.FLAG_LOW_QUALITY),
+                              'heading_weak': bool(m.flags[i] & hand_joints_t.FLAG_HEADING_WEAK)} for i in range(n)]}
+            self.hand_n[channel] = self.hand_n.get(channel, 0) + 1
+        elif channel == 'HT_SESSION':
+            m = session_t.decode(data)
+            model, lengths = config_hand(m.config)
+            if lengths:
+                self.session_config = (m.session_id[:MAX_NAME], (model, lengths))
+
+    def lengths(self, hand):
+        """Each segment's length (m) and where the lengths came from."""
+        names = [s['name'] for s in hand['segments']]
+        cands = []
+        if self.config:
+            cands.append((f'--config {os.path.basename(self.config[0])}', self.config[1][1]))
+        if self.session_config:
+            cands.append((f'the session config (HT_SESSION {self.session_config[0]})', self.session_config[1][1]))
+        if hand['model'] in self.shipped:
+            f, lens = self.shipped[hand['model']]
+            cands.append((f'{f} (model {hand["model"]})', lens))
+        for src, lens in cands:
+            if any(x in lens for x in names):  # a config of another hand names none of these segments
+                return [lens.get(x, DEFAULT_LENGTH_M) for x in names], src
+        return [DEFAULT_LENGTH_M] * len(names), f'the default {DEFAULT_LENGTH_M} m (no config names these segments)'
 
     def snapshot(self):
         with self.lock:
@@ -134,15 +288,22 @@ class State:
                 t = self.last_rx.get(name)
                 s['age_s'] = None if t is None else round(now - t, 3)
                 s['stale'] = t is None or now - t > self.stale_s
+            hands = {}
+            for ch, h in self.hands.items():
+                h = json.loads(json.dumps(h))
+                h['lengths_m'], h['lengths_from'] = self.lengths(h)
+                h['n'] = self.hand_n.get(ch, 0)
+                hands['truth' if ch == 'HAND_JOINTS_TRUTH' else 'hand'] = h
             return {'t': time.time() - self.t0, 'source': self.source, 'sensors': sensors, 'pose': self.pose,
-                    'stale_s': self.stale_s, 'received': self.received, 'bad': self.bad,
+                    'hand': hands.get('hand'), 'hand_truth': hands.get('truth'), 'stale_s': self.stale_s, 'received': self.received, 'bad': self.bad,
                     'bad_by_channel': dict(self.bad_by_channel), 'last_bad': self.last_bad, 'late': self.late,
                     'receiver': dict(self.receiver), 'replay': dict(self.replay) if self.replay else None}
 
     def export(self):
         """The receiver child's state for the viewer process (one JSON line)."""
         with self.lock:
-            return {'sensors': self.sensors, 'last_rx': self.last_rx, 'pose': self.pose, 'received': self.received,
+            return {'sensors': self.sensors, 'last_rx': self.last_rx, 'pose': self.pose, 'hands': self.hands,
+                    'hand_n': self.hand_n, 'session_config': self.session_config, 'received': self.received,
                     'bad': self.bad, 'bad_by_channel': self.bad_by_channel, 'last_bad': self.last_bad,
                     'late': self.late, 'receiver': self.receiver}
 
@@ -156,6 +317,11 @@ class State:
             self.last_rx.update(child['last_rx'])
             if child['pose'] is not None:
                 self.pose = child['pose']
+            self.hands.update(child['hands'])
+            for ch, n in child['hand_n'].items():
+                self.hand_n[ch] = base.get('hand_n', {}).get(ch, 0) + n
+            if child['session_config']:
+                self.session_config = child['session_config']
             for k in ('received', 'bad', 'late'):
                 setattr(self, k, base.get(k, 0) + child[k])
             for ch, n in child['bad_by_channel'].items():
@@ -252,6 +418,9 @@ def live(state, url, stale_s, stop):
             bb = base.setdefault('bad_by_channel', {})
             for ch, n in last['bad_by_channel'].items():
                 bb[ch] = bb.get(ch, 0) + n
+            bh = base.setdefault('hand_n', {})
+            for ch, n in last['hand_n'].items():
+                bh[ch] = bh.get(ch, 0) + n
         why = f'signal {sig.Signals(-rc).name}' if rc < 0 else f'exit code {rc}'
         if time.monotonic() - t_start > 10:
             backoff = 0.2
@@ -409,7 +578,7 @@ async def serve(state, host, port, access):
             snap['refused_requests'] = access.refused
             body, ctype = json.dumps(snap).encode(), 'application/json'
         elif path == '/sent':
-            body, ctype = json.dumps([{'t': t, 'q': q} for t, q in sent]).encode(), 'application/json'
+            body, ctype = json.dumps([{'t': t, 'q': q, **h} for t, q, h in sent]).encode(), 'application/json'
         else:
             if path == '/':
                 path = '/index.html'
@@ -443,7 +612,9 @@ async def serve(state, host, port, access):
                 snap = state.snapshot()
                 snap['refused_requests'] = access.refused
                 msg = json.dumps(snap)
-                sent.append((snap['t'], {name: s['q'] for name, s in snap['sensors'].items()}))
+                sent.append((snap['t'], {name: s['q'] for name, s in snap['sensors'].items()},
+                             {k: {'utime': h['utime'], 'q': [x['q'] for x in h['segments']], 'lengths_m': h['lengths_m']}
+                              for k, h in (('hand', snap['hand']), ('hand_truth', snap['hand_truth'])) if h}))
                 for ws in ready:
                     c = clients.get(ws)
                     if c is None:
@@ -471,6 +642,8 @@ def main():
                     help='replay: a jump of the log\'s time stamps larger than this is not waited for (default 5)')
     ap.add_argument('--stale-s', type=float, default=1.0,
                     help='a sensor with no estimate for this long is shown as stale (default 1.0)')
+    ap.add_argument('--config', metavar='SESSION.conf',
+                    help='the session config: the hand\'s segment lengths for the skeleton ([segment NAME] length_m)')
     ap.add_argument('--receiver-child', action='store_true', help=argparse.SUPPRESS)
     ap.add_argument('--allow-origin', action='append', default=[], metavar='ORIGIN',
                     help='also let pages of ORIGIN (e.g. http://lab-pc:8642) read the stream; "*": any page')
@@ -484,7 +657,10 @@ def main():
     if not (0 < a.port < 65536) or a.speed <= 0 or a.stale_s <= 0 or a.max_gap_s <= 0:
         print('ht-viewer: error: --port must be 1..65535 and --speed, --stale-s, --max-gap-s > 0', file=sys.stderr)
         sys.exit(2)
-    state = State(a.stale_s)
+    try:
+        state = State(a.stale_s, a.config)
+    except OSError as e:
+        sys.exit(f'ht-viewer: error: --config {a.config}: {e.strerror}')
     stop = threading.Event()
     if a.log:
         state.source = os.path.basename(a.log)
