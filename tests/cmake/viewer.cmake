@@ -17,3 +17,7 @@ add_test(NAME udpm_ttl0_local_only_netns COMMAND ${PROJECT_SOURCE_DIR}/tests/vie
          $<TARGET_FILE:udpm_rx_probe> ${PROJECT_SOURCE_DIR}/.venv/bin/python 8005)
 set_tests_properties(udpm_ttl0_local_only_netns PROPERTIES LABELS "lcm;e2e" TIMEOUT 60 SKIP_RETURN_CODE 77
                      ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
+
+# The viewer's HAND_JOINTS handling (the skeleton's state, lengths, hostile messages): no network.
+add_test(NAME viewer_hand COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python ${PROJECT_SOURCE_DIR}/tests/viewer/viewer_hand_test.py)
+set_tests_properties(viewer_hand PROPERTIES LABELS "viewer" TIMEOUT 60 ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")

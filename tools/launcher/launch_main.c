@@ -265,6 +265,11 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
     if (cfg->viewer_port > 0) {
         struct child *v = add_child("viewer", ROLE_VIEWER, "ht-viewer");
         arg(v, "--port"), argf(v, "%.0f", cfg->viewer_port);
+        if (cfg->n_segments > 0) { /* the skeleton's segment lengths */
+            char conf[600];
+            snprintf(conf, sizeof conf, "%s/session.conf", session_dir);
+            arg(v, "--config"), arg(v, conf);
+        }
     }
     for (int j = 0; j < cfg->n_dongles; j++) { /* one driver per dongle, for all its sensors */
         const struct ht_sensor_cfg *g = &cfg->dongles[j];
