@@ -106,6 +106,11 @@ set_tests_properties(readme_catalogue PROPERTIES LABELS unit)
 add_test(NAME browser_viewer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
          7921 8743 ${CMAKE_BINARY_DIR}/viewer-screenshot.png)
 set_tests_properties(browser_viewer PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_RETURN_CODE 77)
+# The hand's skeleton and joint angle list in headless Chromium on a known live HAND_JOINTS stream.
+add_test(NAME browser_skeleton COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/skeleton_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+         ${PROJECT_SOURCE_DIR}/.venv/bin/python 7924 8746 ${CMAKE_BINARY_DIR}/skeleton-screenshot.png)
+set_tests_properties(browser_skeleton PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_RETURN_CODE 77
+                     ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
 ht_cmocka_test(test_fiumargdb_convention SOURCES test_fiumargdb_convention.c LIBS ht_dataset LABELS data)
 set_tests_properties(test_fiumargdb_convention PROPERTIES SKIP_RETURN_CODE 77)
 

@@ -613,7 +613,9 @@ async def serve(state, host, port, access):
                 snap['refused_requests'] = access.refused
                 msg = json.dumps(snap)
                 sent.append((snap['t'], {name: s['q'] for name, s in snap['sensors'].items()},
-                             {k: {'utime': h['utime'], 'q': [x['q'] for x in h['segments']], 'lengths_m': h['lengths_m']}
+                             {k: {'utime': h['utime'], 'names': [x['name'] for x in h['segments']],
+                                  'q': [x['q'] for x in h['segments']], 'lengths_m': h['lengths_m'],
+                                  'angles_deg': [x['angles_deg'] for x in h['segments']]}
                               for k, h in (('hand', snap['hand']), ('hand_truth', snap['hand_truth'])) if h}))
                 for ws in ready:
                     c = clients.get(ws)

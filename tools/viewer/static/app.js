@@ -205,6 +205,7 @@ function update(st) {
       `<td>${fmt(s.alpha)}</td><td>${fmt(s.mu)}</td></tr>`);
   }
   document.querySelector('#sensors tbody').innerHTML = rows.join('');
+  document.getElementById('sensors').style.display = rows.length ? '' : 'none';
   const notes = [];
   window.htView.bad = st.bad || 0;
   if (st.bad) notes.push(`${st.bad} bad message${st.bad === 1 ? '' : 's'} skipped (last: ${st.last_bad})`);
