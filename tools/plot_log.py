@@ -8,13 +8,18 @@ Writes to DIR (default: next to the log, LOG without .lcm + '-plots'):
                             sensor streamed it, every handtrack mode, and the truth when present
   error_<SENSOR>.png        angle to the truth over time (each filter run tared once at its start)
   diagnostics_<SENSOR>.png  gyro bias estimate, alpha and mu, stillness, over time
+  hand_<FINGER>.png         with HAND_JOINTS (ht-hand): per finger (each chain from the root) its
+                            joint angles over time, flexion and, for 2dof/3dof joints, abduction
+                            (and axial), against HAND_JOINTS_TRUTH when the log has it, each
+                            joint's RMSE in its legend; the RMSE per joint type is printed
 Every series is drawn in the order of its samples' host time, not the log's (a log of a multicast
-bus is not in time order).
+bus is not in time order). The truth of a HAND_JOINTS step is the HAND_JOINTS_TRUTH with the latest
+utime at or before the step's, within 20 ms (as tools/hand_report.py matches them).
 """
-import argparse, os, sys
+import argparse, bisect, math, os, sys
 
 import numpy as np
-from ht import filter_diag_t, ground_truth_t, imu_t, orient_t
+from ht import filter_diag_t, ground_truth_t, hand_joints_t, imu_t, orient_t
 import htlog
 from session_report import tared_errors
 
@@ -23,12 +28,34 @@ def canon(q):
     return q * np.where(q[:, :1] < 0, -1, 1)  # w >= 0, so the curves do not jump sign
 
 
+MATCH_US = 20000          # a step's truth: the latest at or before it, at most this much older
+ANGLES = ('flexion', 'abduction', 'axial')
+DOF = {0: 0, 1: 1, 2: 2, 3: 3}   # angles per joint type (hand_joints_t.JOINT_*)
+TYPE_NAMES = {1: 'hinge', 2: '2dof', 3: '3dof'}
+
+
+def hand_ok(m):
+    """A HAND_JOINTS consistent enough to plot: the flat arrays' lengths, finite angles."""
+    n = m.n_segments
+    return (0 < n <= 256 and m.n_angles == 3 * n and len(m.angle_rad) == 3 * n and len(m.segment) == n
+            and len(m.parent) == n and len(m.joint) == n and all(j in DOF for j in m.joint)
+            and all(math.isfinite(a) for a in m.angle_rad))
+
+
 def load(path):
     imu, orient, diag, truth = {}, {}, {}, {}
+    hand = {'HAND_JOINTS': [], 'HAND_JOINTS_TRUTH': []}
     bad = {}
-    types = {'IMU_': imu_t, 'ORIENT_': orient_t, 'FILTER_DIAG_': filter_diag_t, 'TRUTH_': ground_truth_t}
+    types = {'IMU_': imu_t, 'ORIENT_': orient_t, 'FILTER_DIAG_': filter_diag_t, 'TRUTH_': ground_truth_t,
+             'HAND_JOINTS': hand_joints_t}
     for c, m in htlog.events(path, types, bad):
-        if c.startswith('IMU_'):
+        if c.startswith('HAND_JOINTS'):
+            if c in hand:
+                if hand_ok(m):
+                    hand[c].append(m)
+                else:
+                    bad[c] = bad.get(c, 0) + 1  # decodes, but its arrays do not fit together: skipped
+        elif c.startswith('IMU_'):
             if m.has_onboard_quat:
                 imu.setdefault(m.sensor, []).append((m.utime, m.device_utime, m.onboard_quat_wxyz))
         elif c.startswith('ORIENT_'):
@@ -42,7 +69,108 @@ def load(path):
     for d in (imu, orient, diag, truth):
         for lst in d.values():
             lst.sort()
-    return imu, orient, diag, truth
+    for lst in hand.values():
+        lst.sort(key=lambda m: (m.utime, m.encode()))  # by utime; equal stamps in a fixed order whatever the log's
+    return imu, orient, diag, truth, hand
+
+
+def hand_series(joints, truth):
+    """Per (segment, angle index): the estimate's (t_us, deg) and the matched truth's (t_us, deg) at
+    the same steps, from the HAND_JOINTS and HAND_JOINTS_TRUTH sorted by utime. Also the model (names,
+    parents, joint types) of the last HAND_JOINTS and the steps matched."""
+    last = joints[-1]
+    names, parents, types = list(last.segment), list(last.parent), list(last.joint)
+    tu = [m.utime for m in truth]
+    est, tru = {}, {}
+    matched = 0
+    for m in joints:
+        t = None
+        if truth:
+            k = bisect.bisect_right(tu, m.utime) - 1
+            if k >= 0 and m.utime - tu[k] <= MATCH_US:
+                t = truth[k]
+        tidx = {n: i for i, n in enumerate(t.segment)} if t is not None else {}
+        matched += t is not None
+        for i, n in enumerate(m.segment):
+            for a in range(DOF[m.joint[i]]):
+                key = (n, a)
+                est.setdefault(key, []).append((m.utime, math.degrees(m.angle_rad[3 * i + a])))
+                j = tidx.get(n)
+                if j is not None and DOF[t.joint[j]] > a:
+                    tru.setdefault(key, []).append((m.utime, math.degrees(t.angle_rad[3 * j + a]), math.degrees(m.angle_rad[3 * i + a]),
+                                                    not m.flags[i] & hand_joints_t.FLAG_VALID))
+    return (names, parents, types), est, tru, matched
+
+
+def rmse(pairs):
+    e = np.array([x[2] - x[1] for x in pairs])  # every matched step, VALID or not (as hand_report.py)
+    return float(np.sqrt(np.mean(e * e))) if len(e) else float('nan')
+
+
+def gaps(t0, pts, gap_us=100000):
+    """x (s), y of a line broken where the samples are more than gap_us apart (no line across a gap)."""
+    xs, ys, last = [], [], None
+    for u, v in pts:
+        if last is not None and u - last > gap_us:
+            xs.append(float('nan')); ys.append(float('nan'))
+        xs.append((u - t0) * 1e-6); ys.append(v)
+        last = u
+    return xs, ys
+
+
+def hand_figures(out, t0, hand, plt, written):
+    joints, truth = hand['HAND_JOINTS'], hand['HAND_JOINTS_TRUTH']
+    if not joints:
+        return
+    (names, parents, types), est, tru, matched = hand_series(joints, truth)
+    # the RMSE table per joint type (hinge: flexion; 2dof: flexion, abduction and pooled)
+    if tru:
+        print(f'joint angles, HAND_JOINTS against HAND_JOINTS_TRUTH: {matched} of {len(joints)} steps matched '
+              f'(truth at or before the step, within {MATCH_US // 1000} ms)')
+        print(f'{"type":6} {"angle":10} {"RMSE_deg":>9} {"samples":>8} {"not_valid":>9} {"joints":>6}  worst')
+        tidx = {n: types[i] for i, n in enumerate(names)}
+        for jt in sorted({tidx[n] for n, _ in tru if n in tidx}):
+            rows = []
+            for a in range(DOF[jt]):
+                keys = [k for k in tru if k[1] == a and tidx.get(k[0]) == jt]
+                rows.append((ANGLES[a], keys))
+            if DOF[jt] > 1:
+                rows.append(('(pooled)', [k for k in tru if tidx.get(k[0]) == jt]))
+            for what, keys in rows:
+                pairs = [p for k in keys for p in tru[k]]
+                worst = max(keys, key=lambda k: rmse(tru[k]))
+                print(f'{TYPE_NAMES[jt]:6} {what:10} {rmse(pairs):9.2f} {len(pairs):8d} {sum(p[3] for p in pairs):9d} {len(keys):6d}  '
+                      f'{worst[0]} {ANGLES[worst[1]]} {rmse(tru[worst]):.2f}')
+    elif truth:
+        print(f'joint angles: no HAND_JOINTS step has a HAND_JOINTS_TRUTH within {MATCH_US // 1000} ms before it')
+    # one figure per finger: each child of the root with its descendants
+    root = parents.index(-1) if -1 in parents else 0
+    kids = {}
+    for i, p in enumerate(parents):
+        kids.setdefault(p, []).append(i)
+    for f in kids.get(root, []):
+        chain, todo = [], [f]
+        while todo:
+            i = todo.pop(0)
+            chain.append(i)
+            todo = kids.get(i, []) + todo
+        keys = [(names[i], a) for i in chain for a in range(DOF[types[i]]) if (names[i], a) in est]
+        if not keys:
+            continue
+        fig, axes = plt.subplots(len(keys), 1, figsize=(10, 1.7 * len(keys) + 0.7), squeeze=False, sharex=True)
+        for ax, key in zip(axes[:, 0], keys):
+            ax.plot(*gaps(t0, [(u, v) for u, v in est[key]]), lw=0.8,
+                    label='estimate' + (f' (RMSE {rmse(tru[key]):.2f}°)' if key in tru else ''))
+            if key in tru:
+                ax.plot(*gaps(t0, [(x[0], x[1]) for x in tru[key]]), lw=0.8, ls='--', label='truth')
+            ax.set_ylabel(f'{key[0]} {ANGLES[key[1]]}\n(deg)', fontsize=8)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, loc='upper right')
+        axes[-1, 0].set_xlabel('time (s)')
+        fig.suptitle(f'{names[f]}: joint angles' + (' against the truth' if tru else '') + f' ({joints[-1].model}, heading {joints[-1].heading})')
+        fig.tight_layout()
+        safe = ''.join(c if c.isalnum() or c in '-_' else '_' for c in names[f])[:40]
+        p = os.path.join(out, f'hand_{safe}.png'); fig.savefig(p, dpi=85); plt.close(fig); written.append(p)
 
 
 def main():
@@ -55,17 +183,21 @@ def main():
         sys.exit(f'plot_log: {a.log}: no such file')
     out = a.out or (a.log[:-4] if a.log.endswith('.lcm') else a.log) + '-plots'
     os.makedirs(out, exist_ok=True)
-    imu, orient, diag, truth = load(a.log)
+    imu, orient, diag, truth, hand = load(a.log)
     sensors = sorted({s for s, _ in orient} | set(imu) | set(truth))
     if a.sensor:
         sensors = [s for s in sensors if s == a.sensor]
-    if not sensors:
-        sys.exit(f'plot_log: no IMU_*, ORIENT_* or TRUTH_* data in {a.log}')
+    if not sensors and not hand['HAND_JOINTS']:
+        sys.exit(f'plot_log: no IMU_*, ORIENT_*, TRUTH_* or HAND_JOINTS data in {a.log}')
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    t0 = min(x[0][0] for x in list(orient.values()) + list(imu.values()) + list(truth.values()) if x)
+    firsts = [x[0][0] for x in list(orient.values()) + list(imu.values()) + list(truth.values()) if x]
+    firsts += [m[0].utime for m in hand.values() if m]
+    t0 = min(firsts)
     written = []
+    if not a.sensor:
+        hand_figures(out, t0, hand, plt, written)
     for s in sensors:
         series = []
         if s in imu:

@@ -16,3 +16,8 @@ add_test(NAME replay_tools_bad_event COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/pyt
          ${PROJECT_SOURCE_DIR}/tests/replay/tools_bad_event_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
 set_tests_properties(replay_tools_bad_event PROPERTIES LABELS unit TIMEOUT 300
                      ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}:${PROJECT_SOURCE_DIR}/tools")
+# ./ht plot's joint angle figures and RMSE table on a log with known joint angles (no network).
+add_test(NAME plot_hand_joints COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/replay/plot_hand_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(plot_hand_joints PROPERTIES LABELS unit TIMEOUT 300
+                     ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}:${PROJECT_SOURCE_DIR}/tools")
