@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ./ht plot LOG [--out DIR]: PNG figures from a log (quaternions like the paper's Figs. 6-7,
-# error vs truth, bias / alpha / mu over time).
+# error vs truth, bias / alpha / mu over time; with HAND_JOINTS the joint angles against the truth).
 set -euo pipefail
 . "$(dirname "$0")/common.sh"
 ht_check_args "$0" plot "--out --sensor" -- "$@"
