@@ -116,6 +116,12 @@ if h:
           and [s['heading_weak'] for s in segs] == [False, False, False, False, True], 'the flags: valid, low quality, heading weak')
     check(abs(segs[2]['residual_deg'] - math.degrees(0.02)) < 1e-9, 'the residual in degrees')
 check(snap['hand_truth'] is None, 'no truth until HAND_JOINTS_TRUTH')
+check(h['stale'] is False and 0 <= h['age_s'] < 0.5, f"just arrived: not stale (age {h['age_s']} s)")
+st_old = viewer.State(stale_s=0.05, shipped=SHIPPED)
+st_old.handle('HAND_JOINTS', m.encode())
+import time  # noqa: E402
+time.sleep(0.1)
+check(st_old.snapshot()['hand']['stale'] is True, 'no step for longer than --stale-s: the hand is stale')
 check(strict(snap), 'the state is strict JSON')
 
 # --- lengths
@@ -159,8 +165,14 @@ st5.handle('HAND_JOINTS', msg(5, model='glove16', names=['a', 'b', 'c', 'd', 'e'
 check(st5.snapshot()['hand']['lengths_m'] == [0.04] * 5, "a model name whose config names none of the segments: the default")
 
 # --- hostile
+def shown():
+    h = dict(st.snapshot()['hand'])
+    h.pop('age_s')  # the time since it arrived
+    return h
+
+
 def bad_variant(name, f=None, data=None):
-    before = st.snapshot()['hand']
+    before = shown()
     bad0, ch0 = st.bad, st.bad_by_channel.get('HAND_JOINTS', 0)
     if data is None:
         mm = msg(2_000_000)
@@ -176,7 +188,7 @@ def bad_variant(name, f=None, data=None):
         check(False, f'{name}: the handler raised {e!r}')
         return
     after = st.snapshot()
-    check(st.bad == bad0 + 1 and st.bad_by_channel.get('HAND_JOINTS') == ch0 + 1 and after['hand'] == before and strict(after),
+    check(st.bad == bad0 + 1 and st.bad_by_channel.get('HAND_JOINTS') == ch0 + 1 and shown() == before and strict(after),
           f'{name}: counted bad, skipped ({st.last_bad})')
 
 

@@ -258,6 +258,7 @@ class State:
                               'low_quality': bool(m.flags[i] & hand_joints_t.FLAG_LOW_QUALITY),
                               'heading_weak': bool(m.flags[i] & hand_joints_t.FLAG_HEADING_WEAK)} for i in range(n)]}
             self.hand_n[channel] = self.hand_n.get(channel, 0) + 1
+            self.hands[channel]['rx'] = time.monotonic()
         elif channel == 'HT_SESSION':
             m = session_t.decode(data)
             model, lengths = config_hand(m.config)
@@ -293,6 +294,9 @@ class State:
                 h = json.loads(json.dumps(h))
                 h['lengths_m'], h['lengths_from'] = self.lengths(h)
                 h['n'] = self.hand_n.get(ch, 0)
+                rx = h.pop('rx', None)
+                h['age_s'] = None if rx is None else round(now - rx, 3)
+                h['stale'] = rx is None or now - rx > self.stale_s
                 hands['truth' if ch == 'HAND_JOINTS_TRUTH' else 'hand'] = h
             return {'t': time.time() - self.t0, 'source': self.source, 'sensors': sensors, 'pose': self.pose,
                     'hand': hands.get('hand'), 'hand_truth': hands.get('truth'), 'stale_s': self.stale_s, 'received': self.received, 'bad': self.bad,

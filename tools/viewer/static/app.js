@@ -137,7 +137,9 @@ function drawHand(h, truth) {
     // (the simulator's world frame and the root sensor's levelled frame differ in heading)
     const tr = truth.segments.findIndex((s) => s.parent === -1), er = h.segments.findIndex((s) => s.parent === -1);
     const align = quat(h.segments[er].q).multiply(quat(truth.segments[tr].q).invert());
-    const t = { ...truth, lengths_m: h.lengths_m };
+    const len = {};
+    h.segments.forEach((s, i) => { len[s.name] = h.lengths_m[i]; });  // the estimate's lengths, by name
+    const t = { ...truth, lengths_m: truth.segments.map((s, i) => len[s.name] ?? truth.lengths_m[i]) };
     build(truthSkel, t);
     pose(truthSkel, t, truth.segments.map((s) => { const q = align.clone().multiply(quat(s.q)); return [q.w, q.x, q.y, q.z]; }));
   }
@@ -150,7 +152,9 @@ function angleTable(h, truth) {
   if (!h) return;
   const tr = {};
   if (truth) for (const s of truth.segments) tr[s.name] = s;
-  const info = `${esc(h.model || '(no model)')}, heading ${esc(h.heading)}, ${h.segments.length} segments; ` +
+  const age = h.stale ? `<span class="bad">stale: last step ${h.age_s === null ? '?' : fmt(h.age_s, 1)} s ago</span>; ` : '';
+  window.htView.handStale = !!h.stale;
+  const info = `${age}${esc(h.model || '(no model)')}, heading ${esc(h.heading)}, ${h.segments.length} segments; ` +
     `lengths from ${esc(h.lengths_from)}${truth ? '; truth: HAND_JOINTS_TRUTH' : ''}`;
   document.getElementById('skeleton').innerHTML = info;
   window.htView.skeleton = document.getElementById('skeleton').textContent;
