@@ -122,8 +122,8 @@ function drawHand(h, truth) {
   skel.group.visible = !!h;
   if (h && !handCamera) {
     // closer than for the box and stick, the hand (x distal from the origin) low in the picture, below the panels
-    camera.position.set(-0.1, 0.34, 0.42);
-    camera.lookAt(0.1, 0.1, 0);
+    camera.position.set(-0.2, 0.45, 0.55);
+    camera.lookAt(0.08, 0.14, 0);
     handCamera = true;
   }
   hand.visible = index.visible = !h;  // the box and stick: sessions without HAND_JOINTS
