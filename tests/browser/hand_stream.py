@@ -42,7 +42,8 @@ def rot(axis, a):
 def make(segs, t, utime, offset_rad):
     m = hand_joints_t()
     n = len(segs)
-    m.utime, m.model, m.heading, m.n_segments = utime, 'glove16', 'truth' if offset_rad else 'constraint', n
+    # markup in a string from the network: the page must show it as text
+    m.utime, m.model, m.heading, m.n_segments = utime, 'glove16', 'truth' if offset_rad else 'constraint<img id="inj" src="x">', n
     m.segment = [s[0] for s in segs]
     m.sensor = [s[1] for s in segs]
     m.parent = [s[2] for s in segs]

@@ -5,7 +5,8 @@
 // skeleton likewise (its root put on the estimate's); the joint angle list shows the streamed angles
 // in degrees with the truth's, and the flags; hostile messages are counted; then a screenshot.
 // Catches: the quaternion's components in the wrong order or conjugated, bones along another axis,
-// children not hung on their parent's end, lengths ignored, the list in radians or of another state.
+// children not hung on their parent's end, lengths ignored, the list in radians or of another state,
+// a string from the network (the heading, with markup in it) put into the page unescaped.
 // usage: node skeleton_test.mjs URL SCREENSHOT.png
 import { createRequire } from 'module';
 import path from 'path';
@@ -51,6 +52,7 @@ try {
       ...JSON.parse(JSON.stringify(window.htView)),
       rows: [...document.querySelectorAll('#joints tbody tr')].map((tr) => [...tr.cells].map((c) => c.textContent)),
       skeletonText: document.getElementById('skeleton').textContent,
+      injected: document.getElementById('inj') !== null,
     }));
     const sent = await get('/sent');
     if (frames0 === null) frames0 = view.frames;
@@ -117,6 +119,7 @@ try {
     if (!/low quality/.test(row('index2')[5] || '')) fail(`index2 (LOW_QUALITY) not flagged: ${row('index2')}`);
     if (!/invalid/.test(row('middle2')[5] || '')) fail(`middle2 (not VALID) not flagged: ${row('middle2')}`);
     if (/invalid|low/.test(row('ring2')[5] || '')) fail(`ring2 flagged though valid: ${row('ring2')}`);
+    if (view.injected || !view.skeletonText.includes('<img id="inj"')) fail(`the heading's markup was not shown as text: ${view.skeletonText}`);
     if (!/--config glove16\.conf/.test(view.skeletonText)) fail(`the page does not say where the lengths come from: ${view.skeletonText}`);
     await sleep(600);
   }
