@@ -12,6 +12,7 @@ Writes to DIR (default: next to the log, LOG without .lcm + '-plots'):
                             joint angles over time, flexion and, for 2dof/3dof joints, abduction
                             (and axial), against HAND_JOINTS_TRUTH when the log has it, each
                             joint's RMSE in its legend; the RMSE per joint type is printed
+                            (not with --sensor)
 Every series is drawn in the order of its samples' host time, not the log's (a log of a multicast
 bus is not in time order). The truth of a HAND_JOINTS step is the HAND_JOINTS_TRUTH with the latest
 utime at or before the step's, within 20 ms (as tools/hand_report.py matches them).
