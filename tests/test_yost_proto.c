@@ -444,10 +444,18 @@ static void test_check_stream_reasons(void **st)
     t += 2 * iv;
     host += 2 * iv;
     assert_int_equal(ht_yost_check_sample(&c, &d, t, host), HT_YOST_REJ_NONE);
-    /* flipped upwards by 2^14 us: ahead of the host clock by more than the slack */
-    assert_int_equal(ht_yost_check_sample(&c, &d, t + iv + 16384, host + iv), HT_YOST_REJ_TIME_AHEAD);
+    /* flipped upwards by 2^14 us: ahead of the host clock by more than the slack: held, and rejected
+     * when the next sample does not confirm it (never published) */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + iv + 16384, host + iv), HT_YOST_HELD);
+    struct ht_yost_data hd;
+    int64_t hdev;
+    int nrej;
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
+    assert_int_equal(nrej, 0);
     /* by 2^13: within the slack, not told from jitter (documented limit) */
     assert_int_equal(ht_yost_check_sample(&c, &d, t + 2 * iv + 8192, host + 2 * iv), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
+    assert_int_equal(nrej, 1);
     t += 3 * iv + 8192;
     host += 3 * iv;
     /* a real clock reset (0x5F): the first packet after it is rejected, the second confirms */
@@ -512,17 +520,53 @@ static void test_check_stream_reasons(void **st)
     ht_yost_check_init(&c, 200.0);
     assert_int_equal(ht_yost_check_sample(&c, &d, 5, 0), HT_YOST_REJ_NONE);
     assert_int_equal(c.rejected[HT_YOST_REJ_JUMP], 3);
-    /* the first samples all 50 ms late, then on time: the first on time looks ahead, the next confirms it */
+    /* the first samples all 50 ms late (a loaded host's burst), then on time: the first on time looks
+     * ahead and is held; the next confirms it, and it is handed back to be published before that one:
+     * no genuine sample lost, nothing counted (a stress run lost one this way before) */
     ht_yost_check_init(&c, 200.0);
     t = 0;
     for (int i = 0; i < 3; i++, t += iv)
         assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 50000), HT_YOST_REJ_NONE);
-    assert_int_equal(ht_yost_check_sample(&c, &d, t, t), HT_YOST_REJ_TIME_AHEAD);
+    struct ht_yost_data on_time = d;
+    on_time.gyro_rad_s[0] += 0.01f; /* told apart from the others */
+    int64_t t_on = t;
+    assert_int_equal(ht_yost_check_sample(&c, &on_time, t, t), HT_YOST_HELD);
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
+    /* a repeat of the held sample (a stream faster than the sensor's filter) is a repeat, not a fault */
+    assert_int_equal(ht_yost_check_repeat(&c, &on_time, t), 1);
     t += iv;
     assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 300), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 1);
+    assert_int_equal(nrej, 0);
+    assert_int_equal(hdev, t_on);
+    assert_memory_equal(&hd, &on_time, sizeof hd);
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0); /* handed back once */
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_AHEAD], 1);
     t += iv;
-    assert_int_equal(ht_yost_check_sample(&c, &d, t + 16384, t), HT_YOST_REJ_TIME_AHEAD); /* from the new minimum */
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + 16384, t), HT_YOST_HELD); /* from the new minimum */
+    t += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 300), HT_YOST_REJ_NONE); /* on time: not confirmed */
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
+    assert_int_equal(nrej, 1);
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_AHEAD], 2);
+    /* a held sample when a new stream begins is rejected, and said at the next take */
+    t += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + 16384, t), HT_YOST_HELD);
+    ht_yost_check_init(&c, 200.0);
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
+    assert_int_equal(nrej, 1);
     assert_int_equal(c.rejected[HT_YOST_REJ_TIME_AHEAD], 3);
+    /* a confirmed sample that jumps from the last accepted one is not handed back */
+    t = 0;
+    for (int i = 0; i < 3; i++, t += iv)
+        assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 50000), HT_YOST_REJ_NONE);
+    struct ht_yost_data jumpy = d;
+    jumpy.gyro_rad_s[2] += 30.0f; /* 30 rad/s in 5 ms */
+    assert_int_equal(ht_yost_check_sample(&c, &jumpy, t, t), HT_YOST_HELD);
+    t += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 300), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
+    assert_int_equal(nrej, 1);
 }
 
 /* Yost's API reads a failure reply like any other: any non-zero status byte is a failure, and the

@@ -542,10 +542,21 @@ static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_dat
         return 1;
     }
     int why = ht_yost_check_sample(&w->check, y, dev, host_mono);
+    struct ht_yost_data held;
+    int64_t held_dev;
+    int n_held_rejected;
+    int release = ht_yost_check_take_held(&w->check, &held, &held_dev, &n_held_rejected);
+    w->n_rejected += n_held_rejected;
+    if (why == HT_YOST_HELD)
+        return 2; /* time ahead: the next sample decides */
     if (why != HT_YOST_REJ_NONE) {
         w->n_rejected++;
         HT_DEBUG("%s: sample rejected (%s)", w->cfg->name, ht_yost_reject_name(why));
         return -1;
+    }
+    if (release) { /* the sample before this one, held as ahead of time, confirmed by this one */
+        ht_yost_publish_imu(d->lcm, w->imu_chan, w->cfg->name, w->seq++, held_dev, &held);
+        w->n_samples++;
     }
     ht_yost_publish_imu(d->lcm, w->imu_chan, w->cfg->name, w->seq++, dev, y);
     w->n_samples++;
@@ -587,11 +598,13 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     }
     struct ht_yost_unwrap uw = w->unwrap;
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
-    if (publish_sample(d, w, &y, dev, host_mono) < 0) {
+    int pr = publish_sample(d, w, &y, dev, host_mono);
+    if (pr < 0) {
         ht_yost_framer_reject(&d->framer);
         return;
     }
-    w->unwrap = uw;
+    if (pr != 2) /* a held sample's time stamp is not trusted yet: it must not fake a wrap */
+        w->unwrap = uw;
     w->last_data_mono = host_mono;
     d->dongle_timeouts = 0;
     if (w->silent) { /* back in range, still streaming */

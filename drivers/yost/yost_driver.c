@@ -611,11 +611,22 @@ static int publish_sample(struct drv *d, const struct ht_yost_data *y, int64_t d
     }
     int64_t prev_dev = d->check.prev_dev_us;
     int why = ht_yost_check_sample(&d->check, y, dev, host_mono);
+    struct ht_yost_data held;
+    int64_t held_dev;
+    int n_held_rejected;
+    int release = ht_yost_check_take_held(&d->check, &held, &held_dev, &n_held_rejected);
+    d->st.n_rejected += n_held_rejected;
+    if (why == HT_YOST_HELD)
+        return 2; /* time ahead: the next sample decides */
     if (why != HT_YOST_REJ_NONE) {
         d->st.n_rejected++;
         HT_DEBUG("sample rejected (%s): device time %lld us, %lld us after the last accepted one",
                  ht_yost_reject_name(why), (long long)dev, (long long)(dev - prev_dev));
         return -1;
+    }
+    if (release) { /* the sample before this one, held as ahead of time, confirmed by this one */
+        ht_yost_publish_imu(d->lcm, d->imu_chan, d->cfg->sensor, d->seq++, held_dev, &held);
+        d->st.n_samples++;
     }
     ht_yost_publish_imu(d->lcm, d->imu_chan, d->cfg->sensor, d->seq++, dev, y);
     d->st.n_samples++;
@@ -685,11 +696,13 @@ static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t 
     ht_yost_axes_to_natural(d->axis, &y); /* validated at configure */
     struct ht_yost_unwrap uw = d->unwrap; /* kept only if the sample is: a corrupted time stamp must not fake a wrap */
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
-    if (publish_sample(d, &y, dev, host_mono) < 0) {
+    int pr = publish_sample(d, &y, dev, host_mono);
+    if (pr < 0) {
         ht_yost_framer_reject(&d->framer); /* no frame: look for the next packet inside it */
         return;
     }
-    d->unwrap = uw;
+    if (pr != 2) /* a held sample's time stamp is not trusted yet: it must not fake a wrap */
+        d->unwrap = uw;
 }
 
 /* streamed bytes through the active generation's framer */

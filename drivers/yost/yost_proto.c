@@ -357,7 +357,23 @@ int ht_yost_data_plausible(const struct ht_yost_data *d)
 void ht_yost_check_init(struct ht_yost_check *c, double rate_hz)
 {
     c->interval_us = rate_hz > 0 ? (int64_t)(1e6 / rate_hz) : 0;
+    if (c->have_acand) { /* a held sample of the old stream: never confirmed */
+        c->rejected[HT_YOST_REJ_TIME_AHEAD]++;
+        c->held_rejected++;
+    }
     c->have_prev = c->have_cand = c->have_jcand = c->have_acand = c->have_anchor = 0;
+}
+
+int ht_yost_check_take_held(struct ht_yost_check *c, struct ht_yost_data *d, int64_t *dev_us, int *n_rejected)
+{
+    int r = c->held_release;
+    if (r) {
+        *d = c->released;
+        *dev_us = c->released_dev_us;
+    }
+    *n_rejected = c->held_rejected;
+    c->held_release = c->held_rejected = 0;
+    return r;
 }
 
 static double norm3(const float v[3])
@@ -380,6 +396,10 @@ static int jumped(const struct ht_yost_data *p, const struct ht_yost_data *d, do
 
 int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us, int64_t host_us)
 {
+    /* a sample held as ahead by the previous call is decided by this one: confirmed below, or rejected */
+    int held = c->have_acand;
+    c->held_release = 0;
+    int confirmed = 0;
     int r = ht_yost_data_check(d);
     if (r == HT_YOST_REJ_NONE && c->have_prev) {
         int64_t dt = dev_us - c->prev_dev_us;
@@ -406,12 +426,19 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
             /* faster than any delivery so far by more than the slack: a corrupted time stamp, or the
              * minimum was not reached yet (every sample so far late); the latter repeats in the next
              * sample, which confirms it: never locked out */
-            if (c->have_acand && llabs(off - c->acand_off_us) <= HT_YOST_TIME_AHEAD_SLACK_US) {
+            if (held && llabs(off - c->acand_off_us) <= HT_YOST_TIME_AHEAD_SLACK_US && dev_us > c->acand_dev_us) {
                 c->anchor_us = off;
+                confirmed = 1;
             } else {
+                if (held) { /* the one held before is not confirmed by this one: rejected */
+                    c->rejected[HT_YOST_REJ_TIME_AHEAD]++;
+                    c->held_rejected++;
+                }
+                c->acand = *d;
+                c->acand_dev_us = dev_us;
                 c->acand_off_us = off;
                 c->have_acand = 1;
-                r = HT_YOST_REJ_TIME_AHEAD;
+                return HT_YOST_HELD; /* decided by the next sample; not counted yet */
             }
         }
         if (r == HT_YOST_REJ_NONE && jumped(&c->prev, d, (double)(dt > c->interval_us ? dt : c->interval_us) * 1e-6)) {
@@ -426,6 +453,23 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
                 r = HT_YOST_REJ_JUMP;
             }
         }
+    }
+    /* the held sample: published before this one when this one confirmed it, this one accepted, and it
+     * follows the last accepted sample without a jump; else rejected now */
+    if (held) {
+        int ok = confirmed && r == HT_YOST_REJ_NONE && c->acand_dev_us > c->prev_dev_us &&
+                 !jumped(&c->prev, &c->acand,
+                         (double)(c->acand_dev_us - c->prev_dev_us > c->interval_us ? c->acand_dev_us - c->prev_dev_us
+                                                                                    : c->interval_us) * 1e-6);
+        if (ok) {
+            c->released = c->acand;
+            c->released_dev_us = c->acand_dev_us;
+            c->held_release = 1;
+        } else {
+            c->rejected[HT_YOST_REJ_TIME_AHEAD]++;
+            c->held_rejected++;
+        }
+        c->have_acand = 0;
     }
     if (r != HT_YOST_REJ_NONE) {
         c->rejected[r]++;
@@ -445,6 +489,10 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
 int ht_yost_check_repeat(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us)
 {
     /* decoded samples are zeroed before they are filled (ht_yost_decode_slots): the whole struct compares */
+    if (c->have_acand && dev_us == c->acand_dev_us && memcmp(&c->acand, d, sizeof *d) == 0) {
+        c->repeated++; /* a repeat of the sample held as ahead of time (ht_yost_check_take_held) */
+        return 1;
+    }
     if (!c->have_prev || dev_us != c->prev_dev_us || memcmp(&c->prev, d, sizeof *d) != 0)
         return 0;
     c->repeated++;

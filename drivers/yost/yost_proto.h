@@ -254,7 +254,13 @@ struct ht_yost_check {
     int have_anchor;
     int64_t anchor_us;   /* min over accepted samples of host - device time */
     int have_acand;
-    int64_t acand_off_us; /* host - device time of a sample rejected as ahead */
+    int64_t acand_off_us; /* host - device time of the sample held as ahead */
+    struct ht_yost_data acand; /* that sample, held until the next one decides (ht_yost_check_take_held) */
+    int64_t acand_dev_us;
+    int held_release;  /* 1: the held sample is confirmed, to be published (ht_yost_check_take_held) */
+    struct ht_yost_data released;
+    int64_t released_dev_us;
+    int held_rejected; /* held samples rejected since the last ht_yost_check_take_held */
     uint64_t rejected[HT_YOST_REJ_N];
     uint64_t repeated; /* packets that repeated the last accepted sample (ht_yost_check_repeat): no fault */
 };
@@ -265,6 +271,16 @@ void ht_yost_check_init(struct ht_yost_check *c, double rate_hz);
  * to be published (it becomes the reference for the next), else the reason
  * (counted in c->rejected). */
 int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, int64_t dev_us, int64_t host_us);
+/* HT_YOST_HELD from ht_yost_check_sample: the sample arrived faster than any before it by more than
+ * the slack (time ahead). That is a corrupted time stamp, or every earlier sample was late (a loaded
+ * host delivered the stream's first packets in a burst). The next sample tells which, so the held
+ * sample is neither published nor counted yet. After every ht_yost_check_sample (and
+ * ht_yost_check_init) the caller calls ht_yost_check_take_held: it returns 1 when the sample just
+ * checked confirmed the held one (the delivery really got faster: publish *d at *dev_us now, before
+ * the sample just checked), else 0; *n_rejected: the held samples rejected since the last call (not
+ * confirmed, or a new stream began; counted in c->rejected as TIME_AHEAD). */
+#define HT_YOST_HELD (-1)
+int ht_yost_check_take_held(struct ht_yost_check *c, struct ht_yost_data *d, int64_t *dev_us, int *n_rejected);
 /* The header time stamp is "the total accumulated time of the most recent sample" (manual 4.4.1): when
  * the stream interval is shorter than the sensor's filter period (500 Hz streamed, 250 Hz filtered) a
  * packet carries the same sample again, with the same time stamp and the same values. Returns 1 when d

@@ -3,6 +3,9 @@
 ht_cmocka_test(test_hand_angles SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_angles.c LIBS ht_hand_core LABELS unit)
 ht_cmocka_test(test_hand_calib SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_calib.c LIBS ht_hand_core ht_hand_sim LABELS unit)
 ht_cmocka_test(test_hand_constraint SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_constraint.c LIBS ht_hand_run LABELS unit)
+# CPU-bound simulations (1.2 s and 2.7 s of CPU in release): under ASan on a loaded 2-CPU VM (load average
+# 8-10) they passed 300 s; a timeout is a hang detector here, not a speed check
+set_tests_properties(test_hand_calib test_hand_constraint PROPERTIES TIMEOUT 900)
 ht_cmocka_test(test_hand_msg SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_msg.c LIBS ht_hand_msg LABELS unit)
 # ht-hand's node on the simulated stream: angles vs truth, one HAND_JOINTS per step, replay, hostile input.
 ht_cmocka_test(test_hand_node SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_node.c LIBS ht_hand_node ht_hand_sim LABELS unit)

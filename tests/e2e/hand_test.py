@@ -60,8 +60,10 @@ if case == 'glove':
             truth.append((ev.timestamp, hand_joints_t.decode(ev.data)))
         elif ev.channel == 'HAND_CALIBRATION':
             cals.append(hand_calibration_t.decode(ev.data))
+    hand_lines = '\n'.join(x for x in out.splitlines() if x.startswith('ht-hand') or 'hand' in x.split(':')[0])
     for ch in ('IMU_HAND', 'IMU_INDEX', 'HAND_CALIBRATE', 'HAND_CALIBRATION', 'HAND_JOINTS', 'HAND_JOINTS_TRUTH'):
-        check(counts.get(ch, 0) > 0, f'the log has {ch} ({counts.get(ch, 0)} events)')
+        check(counts.get(ch, 0) > 0, f'the log has {ch} ({counts.get(ch, 0)} events)'
+              + ('' if counts.get(ch, 0) else f'; ht-hand said:\n{hand_lines}'))
     check(len(cals) == 1 and cals[0].status == hand_calibration_t.STATUS_OK,
           f'one calibration, status OK ({[(c.status, c.message) for c in cals]})')
     check(list(cals[0].segment) == ['hand', 'index'] and cals[0].has_axis[1] == 1,
