@@ -135,7 +135,7 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
         return HT_UDPM_ERR_ARG;
     struct ht_udpm_rx *rx = calloc(1, sizeof *rx);
     if (!rx || !(rx->bufs = malloc((size_t)BATCH * o.max_datagram)) ||
-        (o.timestamps && !(rx->ctrl = calloc(BATCH, RX_CTRL))) ||
+        ((o.timestamps || o.count_drops) && !(rx->ctrl = calloc(BATCH, RX_CTRL))) ||
         (o.reassemble && !(rx->reasm = ht_udpm_reasm_new(REASM_BYTES)))) {
         if (rx)
             rx_free(rx);
@@ -171,9 +171,10 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
     else if (setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mr, sizeof mr) != 0)
         e = sock_fail(fd, "joining the multicast group (is there a multicast route? "
                           "ip route add 224.0.0.0/4 dev lo)", msg, msglen);
-    else if (o.timestamps && (setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one) != 0 ||
-                              setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0))
-        e = sock_fail(fd, "SO_TIMESTAMP/SO_RXQ_OVFL", msg, msglen);
+    else if (o.timestamps && setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one) != 0)
+        e = sock_fail(fd, "SO_TIMESTAMP", msg, msglen);
+    else if ((o.timestamps || o.count_drops) && setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0)
+        e = sock_fail(fd, "SO_RXQ_OVFL", msg, msglen);
     size_t plen = strlen(channel_regex);
     if (plen >= 2 && plen - 2 <= HT_UDPM_MAX_CHANNEL && strcmp(channel_regex + plen - 2, ".*") == 0 &&
         strcspn(channel_regex, ".[]()*+?{}|^$\\") == plen - 2) {
@@ -183,7 +184,7 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
         /* and the kernel drops the other channels (e.g. our own estimates) before they are queued;
          * not with SO_RXQ_OVFL, whose count would then include them (sk_drops) */
         struct sock_filter prog[4 + 2 * HT_UDPM_MAX_CHANNEL + 2];
-        int n = o.timestamps ? -1 : ht_udpm_prefix_filter(rx->prefix, prog, (int)(sizeof prog / sizeof prog[0]));
+        int n = o.timestamps || o.count_drops ? -1 : ht_udpm_prefix_filter(rx->prefix, prog, (int)(sizeof prog / sizeof prog[0]));
         struct sock_fprog fp = {.len = (unsigned short)(n > 0 ? n : 0), .filter = prog};
         /* not fatal: without it the other channels are dropped here instead (counted as other) */
         rx->st.kernel_filter =
@@ -198,6 +199,7 @@ ht_udpm_err ht_udpm_rx_open_opts(struct ht_udpm_rx **out, const char *url, const
     if (getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rx->st.recv_buf_bytes, &sl) != 0)
         rx->st.recv_buf_bytes = -1;
     rx->fd = fd;
+    rx->st.drops_counted = o.timestamps || o.count_drops;
     rx->local_only = u.ttl == 0;
     if (rx->local_only)
         read_local_addrs(rx);

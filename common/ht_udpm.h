@@ -151,6 +151,7 @@ struct ht_udpm_rx_opts {
     uint32_t max_datagram; /* receive slot, bytes: 4096 (default) .. 65536 */
     int reassemble;        /* put LC03 fragments together (else counted as fragments) */
     int timestamps;        /* SO_TIMESTAMP for recv_utime, and SO_RXQ_OVFL for kernel_dropped */
+    int count_drops;       /* SO_RXQ_OVFL for kernel_dropped, without the time stamps (ht-hand) */
     int default_recv_buf;  /* SO_RCVBUF request, bytes, when the URL has no recv_buf_size (0: the system
                             * default); the kernel caps it at net.core.rmem_max without a warning */
 };
@@ -163,10 +164,12 @@ struct ht_udpm_rx_stats {
     int64_t bad;          /* not LCM, or a malformed header */
     int64_t truncated;    /* datagrams over the receive slot, cut by the kernel */
     int64_t reads;        /* recvmmsg calls that returned data */
-    int64_t kernel_dropped; /* datagrams the kernel dropped for a full socket buffer (opts.timestamps) */
+    int64_t kernel_dropped; /* datagrams the kernel dropped for a full socket buffer (opts.timestamps or
+                             * opts.count_drops; as of the last datagram read) */
     int64_t foreign;      /* ttl=0: datagrams from another host (a source address not of this host), dropped */
     struct ht_udpm_reasm_stats reasm; /* opts.reassemble */
     int kernel_filter;    /* 1: the kernel drops the other channels (SO_ATTACH_FILTER took) */
+    int drops_counted;    /* 1: kernel_dropped is counted (opts.timestamps or opts.count_drops) */
     int recv_buf_bytes;   /* the socket buffer the kernel granted (SO_RCVBUF, read back; it caps a
                            * request at net.core.rmem_max and counts bookkeeping in it) */
 };
@@ -181,8 +184,8 @@ struct ht_udpm_rx_stats {
  * channel name (POSIX extended, anchored like LCM's subscriptions). A pattern
  * of the form LITERAL.* is matched by prefix, and the kernel drops the other
  * channels before they reach the socket (then "other" stays 0; stats say
- * whether the kernel took the filter) - except with opts.timestamps, where
- * the kernel's drop count must mean lost datagrams only. */
+ * whether the kernel took the filter) - except with opts.timestamps or
+ * opts.count_drops, where the kernel's drop count must mean lost datagrams only. */
 ht_udpm_err ht_udpm_rx_open(struct ht_udpm_rx **out, const char *url, const char *channel_regex,
                             ht_udpm_handler handler, void *user, char *msg, size_t msglen);
 /* The same with options (NULL: the defaults above). */

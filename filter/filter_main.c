@@ -1,8 +1,6 @@
 /* ht-filter: the orientation filter process (IMU_* in, ORIENT_* out). */
 #include <errno.h>
 #include <getopt.h>
-#include <poll.h>
-#include <time.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +12,7 @@
 #include "ht_proc.h"
 #include "ht_time.h"
 #include "ht_udpm.h"
+#include "ht_udpm_loop.h"
 
 
 static void usage(FILE *f)
@@ -35,13 +34,8 @@ static void usage(FILE *f)
             "      --lcm-url URL     (default $LCM_DEFAULT_URL or " HT_LCM_DEFAULT_URL ")\n"
             "      --out-url URL     publish estimates on another URL (default: --lcm-url); a separate port\n"
             "                        spares the filter from receiving its own output\n"
-            "      --io MODE         batched: read and send LCM udpm datagrams in batches (recvmmsg,\n"
-            "                        sendmmsg; default for udpm:// URLs); lcm: liblcm's own receive\n"
-            "                        thread and publish (default for other URLs)\n"
-            "      --batch-above-hz HZ  above this total input rate, read the socket every --batch-us\n"
-            "                        instead of at every datagram (default 4000; 0 = never)\n"
-            "      --batch-us US     that read period, microseconds (default 1000): fewer wake-ups,\n"
-            "                        at most that much more latency\n"
+            HT_UDPM_LOOP_USAGE
+            "                        (batched also sends the estimates in batches: sendmmsg)\n"
             "Sensor names longer than %d characters are refused (counted, warned once).\n"
             "  -v, -q, -h\n",
             HT_NODE_MAX_SENSORS, HT_NODE_EXPIRE_S_DEFAULT, HT_NODE_MAX_NAME);
@@ -62,66 +56,28 @@ static void debug_progress(const struct ht_filter_node *node, int64_t *last_us, 
     *last_us = now_us;
 }
 
-/* The batched loop: poll, drain every queued datagram, flush the estimates.
- * Above batch_above_hz it sleeps batch_us between reads (one wake-up per
- * period instead of one per sample). Returns 0, or -1 on a socket error. */
-static int run_batched(struct ht_filter_node *node, struct ht_udpm_rx *rx, struct ht_udpm_tx *tx,
-                       double batch_above_hz, long batch_us)
+struct batched_ctx {
+    struct ht_filter_node *node;
+    struct ht_udpm_tx *tx;
+    int64_t last_dbg;
+};
+
+static void flush_estimates(void *user) { ht_udpm_tx_flush(((struct batched_ctx *)user)->tx); }
+
+static void batched_tick(void *user, int64_t now_us, double rate_hz)
 {
-    struct pollfd p = {.fd = ht_udpm_rx_fd(rx), .events = POLLIN};
-    int64_t win_start = ht_mono_us(), win_n = 0, last_dbg = win_start;
-    double rate_hz = 0.0;
-    int batching = 0;
-    int64_t lost_seen = 0;
-    struct ht_ratelimit rl = {0};
-    while (!ht_stop_requested) {
-        int r = poll(&p, 1, 200);
-        if (r < 0) {
-            if (errno == EINTR)
-                continue;
-            HT_ERROR("poll: %s", strerror(errno));
-            return -1;
-        }
-        if (r > 0) {
-            int k = ht_udpm_rx_drain(rx);
-            ht_udpm_tx_flush(tx);
-            if (k < 0) {
-                HT_ERROR("receive failed: %s", strerror(errno));
-                return -1;
-            }
-            win_n += k;
-        }
-        int64_t now = ht_mono_us();
-        struct ht_udpm_rx_stats rs;
-        ht_udpm_rx_stats(rx, &rs);
-        if (rs.fragments + rs.truncated + rs.bad > lost_seen) {
-            lost_seen = rs.fragments + rs.truncated + rs.bad;
-            if (ht_ratelimit_ok(&rl, now, 1000000))
-                HT_WARN("datagrams this receiver cannot use: %lld fragmented, %lld over 4 KiB, %lld not LCM "
-                        "(samples that large need --io lcm)",
-                        (long long)rs.fragments, (long long)rs.truncated, (long long)rs.bad);
-        }
-        if (now - win_start >= 100000) {
-            rate_hz = (double)win_n * 1e6 / (double)(now - win_start);
-            win_n = 0;
-            win_start = now;
-            int b = batch_above_hz > 0 && rate_hz > batch_above_hz;
-            if (b != batching)
-                HT_INFO("input %.0f samples/s: %s", rate_hz,
-                        b ? "reading in batches" : "reading every datagram as it arrives");
-            batching = b;
-        }
-        if (batching && r > 0) {
-            struct timespec ts = {0, batch_us * 1000L};
-            nanosleep(&ts, NULL);
-        }
-        debug_progress(node, &last_dbg, now, rate_hz);
-    }
-    /* what arrived before the stop request is still processed (the last batch period) */
-    if (ht_udpm_rx_drain(rx) < 0)
-        HT_WARN("final read failed: %s", strerror(errno));
-    ht_udpm_tx_flush(tx);
-    return 0;
+    struct batched_ctx *b = user;
+    debug_progress(b->node, &b->last_dbg, now_us, rate_hz);
+}
+
+/* The batched loop (common/ht_udpm_loop): the estimates of each batch flushed after it. */
+static int run_batched(struct ht_filter_node *node, struct ht_udpm_rx *rx, struct ht_udpm_tx *tx,
+                       const struct ht_udpm_loop_opts *io)
+{
+    struct batched_ctx b = {.node = node, .tx = tx, .last_dbg = ht_mono_us()};
+    const struct ht_udpm_loop_cfg c = {.batch_above_hz = io->batch_above_hz, .batch_us = (long)io->batch_us,
+                                       .after_drain = flush_estimates, .tick = batched_tick, .user = &b};
+    return ht_udpm_loop_run(rx, &c);
 }
 
 static void on_datagram(const char *channel, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
@@ -149,15 +105,14 @@ int main(int argc, char **argv)
     ht_log_init(argv[0]);
     struct ht_filter_node_cfg cfg;
     ht_filter_node_cfg_default(&cfg);
-    const char *url = NULL, *out_url = NULL, *io = NULL;
-    double batch_above_hz = 4000.0, batch_us_d = 1000.0;
+    const char *url = NULL, *out_url = NULL;
+    struct ht_udpm_loop_opts io;
+    ht_udpm_loop_opts_default(&io);
     static const struct option opts[] = {{"modes", required_argument, 0, 'm'},   {"sensors", required_argument, 0, 's'},
                                          {"hand", required_argument, 0, 'H'},    {"index", required_argument, 0, 'I'},
                                          {"diag-every", required_argument, 0, 'd'}, {"lcm-url", required_argument, 0, 'U'},
                                          {"out-url", required_argument, 0, 'O'},
-                                         {"io", required_argument, 0, 'i'},
-                                         {"batch-above-hz", required_argument, 0, 'B'},
-                                         {"batch-us", required_argument, 0, 'b'},
+                                         HT_UDPM_LOOP_LONGOPTS,
                                          {"sensor", required_argument, 0, 'S'},
                                          {"expire-s", required_argument, 0, 'E'},
                                          {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
@@ -226,42 +181,24 @@ int main(int argc, char **argv)
         }
         case 'U': url = optarg; break;
         case 'O': out_url = optarg; break;
-        case 'i':
-            if (strcmp(optarg, "batched") != 0 && strcmp(optarg, "lcm") != 0) {
-                HT_ERROR("--io: '%s' is not batched or lcm", optarg);
-                return 2;
-            }
-            io = optarg;
-            break;
-        case 'B':
-            if (ht_parse_double(optarg, 0.0, 1e7, &batch_above_hz) != 0) {
-                HT_ERROR("--batch-above-hz: '%s' is not a rate in 0..1e7 Hz", optarg);
-                return 2;
-            }
-            break;
-        case 'b':
-            if (ht_parse_double(optarg, 1.0, 100000.0, &batch_us_d) != 0) {
-                HT_ERROR("--batch-us: '%s' is not a period in 1..100000 us", optarg);
-                return 2;
-            }
-            break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
-        default: usage(stderr); return 2;
+        default:
+            switch (ht_udpm_loop_opts_parse(&io, c, optarg)) {
+            case 1: break;
+            case 0: usage(stderr); /* fall through */
+            default: return 2;
+            }
         }
     }
     if (ht_no_extra_args(argc, argv, optind) || ht_lcm_url_usage(url, "--lcm-url") ||
         (out_url && ht_lcm_url_usage(out_url, "--out-url")))
         return 2;
     const char *in_u = ht_lcm_url(url), *out_u = out_url ? out_url : in_u;
-    const int in_udpm = strncmp(in_u, "udpm://", 7) == 0, out_udpm = strncmp(out_u, "udpm://", 7) == 0;
-    const int batched = io ? strcmp(io, "batched") == 0 : in_udpm && out_udpm;
-    if (batched && !(in_udpm && out_udpm)) {
-        HT_ERROR("--io batched needs udpm:// URLs (have %s%s%s); use --io lcm", in_u, out_url ? " and " : "",
-                 out_url ? out_url : "");
+    const int batched = ht_udpm_loop_batched(&io, in_u, out_url);
+    if (batched < 0)
         return 2;
-    }
     lcm_t *lcm_out = ht_lcm_create(out_u); /* publishing; in batched mode only what tx cannot send */
     if (!lcm_out)
         return 1;
@@ -304,7 +241,7 @@ int main(int argc, char **argv)
                  ht_filter_mode_name(cfg.modes[k]));
     HT_INFO("modes %s (primary %s), LCM %s%s%s, %s I/O", modes, ht_filter_mode_name(cfg.modes[0]), in_u,
             out_url ? ", estimates on " : "", out_url ? out_url : "", batched ? "batched" : "liblcm");
-    rc = batched ? run_batched(node, rx, tx, batch_above_hz, (long)batch_us_d) : run_lcm(node, lcm_in);
+    rc = batched ? run_batched(node, rx, tx, &io) : run_lcm(node, lcm_in);
     struct ht_filter_node_stats s;
     ht_filter_node_get_stats(node, &s);
     HT_INFO("stopping: %d sensors, %lld samples in, %lld rejected, %lld undecodable, %lld seq gaps, "
@@ -315,15 +252,12 @@ int main(int argc, char **argv)
             (long long)s.n_ignored, (long long)s.n_table_full, (long long)s.n_name_refused,
             (long long)s.n_expired);
     if (rx) {
-        struct ht_udpm_rx_stats r;
+        char rxs[512];
         struct ht_udpm_tx_stats t;
-        ht_udpm_rx_stats(rx, &r);
+        ht_udpm_rx_summary(rx, rxs, sizeof rxs);
         ht_udpm_tx_stats(tx, &t);
-        HT_INFO("batched I/O: %lld datagrams in %lld reads (%lld on other channels%s, %lld fragments, %lld bad, "
-                "%lld truncated, %lld from other hosts dropped); %lld sent in %lld writes (%lld segmented sends%s), %lld refused",
-                (long long)r.datagrams, (long long)r.reads, (long long)r.other,
-                r.kernel_filter ? ", the rest dropped by the kernel" : "", (long long)r.fragments, (long long)r.bad,
-                (long long)r.truncated, (long long)r.foreign, (long long)t.sent, (long long)t.writes, (long long)t.gso_writes,
+        HT_INFO("batched I/O: %s; %lld sent in %lld writes (%lld segmented sends%s), %lld refused", rxs,
+                (long long)t.sent, (long long)t.writes, (long long)t.gso_writes,
                 t.gso_refused ? "; the kernel refused UDP_SEGMENT" : "", (long long)t.failed);
     }
     rc = rc == 0 ? 0 : 1;

@@ -1,6 +1,9 @@
 /* ht-hand: the hand model live (docs/hand.md). Thin main over hand_node.
- *   ht-hand --config FILE [--lcm-url URL]      run: IMU_<SENSOR> + HAND_CALIBRATE in,
- *                                               HAND_JOINTS + HAND_CALIBRATION out
+ *   ht-hand --config FILE [--lcm-url URL] [--io batched|lcm] [--batch-above-hz HZ] [--batch-us US]
+ *                                               run: IMU_<SENSOR> + HAND_CALIBRATE in (udpm://: the batched
+ *                                               receiver, common/ht_udpm_loop, as ht-filter), HAND_JOINTS +
+ *                                               HAND_CALIBRATION out (liblcm: HAND_JOINTS of 16 segments is
+ *                                               larger than one short datagram of ht_udpm_tx)
  *   ht-hand --calibrate [--flex-s S] [--pose-s S] [--lcm-url URL]
  *                                               send one HAND_CALIBRATE command and exit
  *   ht-hand --config FILE --log IN.lcm --out OUT.lcm
@@ -22,16 +25,20 @@
 #include "ht_proc.h"
 #include "ht_time.h"
 #include "ht_udpm.h"
+#include "ht_udpm_loop.h"
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: ht-hand --config FILE [--lcm-url URL] [--step-s S]\n"
+    fprintf(f, "usage: ht-hand --config FILE [--lcm-url URL] [--step-s S] [--io MODE] [--batch-above-hz HZ]\n"
+               "                [--batch-us US]\n"
                "       ht-hand --calibrate [--flex-s S] [--pose-s S] [--lcm-url URL]\n"
                "       ht-hand --config FILE --log IN.lcm --out OUT.lcm   (offline, in the log's order)\n"
                "Runs the session config's hand model ([segment NAME] sections) on the segments' IMU_<SENSOR>\n"
                "samples (its own 6D filters) and publishes HAND_JOINTS per time step once calibrated;\n"
                "--calibrate sends the command: flex every joint for --flex-s (default 8; 0 = no axes), then\n"
                "hold the reference pose (hand flat, fingers straight and together) for --pose-s (default 2.5).\n"
+               "Receiving (the samples; HAND_JOINTS and HAND_CALIBRATION are published with liblcm):\n"
+               HT_UDPM_LOOP_USAGE
                "Exit: 0 stopped by SIGINT/SIGTERM, 1 LCM failure, 2 bad usage or configuration.\n");
 }
 
@@ -56,7 +63,9 @@ static void publish_log(void *ctx, const char *chan, const void *data, int len)
         o->n_fail++;
 }
 
-static void print_stats(const struct ht_hand_node *node)
+/* The node's counters; with rx (batched) the receiver's too: every loss named (kernel drops, datagrams
+ * cut, fragmented or not LCM). */
+static void print_stats(const struct ht_hand_node *node, const struct ht_udpm_rx *rx, int live)
 {
     struct ht_hand_node_stats s;
     ht_hand_node_get_stats(node, &s);
@@ -67,11 +76,36 @@ static void print_stats(const struct ht_hand_node *node)
             (long long)s.n_out_of_order, (long long)s.n_ahead, (long long)s.n_steps, (long long)s.n_skipped_steps, (long long)s.n_published,
             (long long)s.n_stale, (long long)s.n_calibrations, (long long)s.n_calibration_failures,
             (long long)s.n_bad_commands);
+    if (rx) {
+        char line[512];
+        ht_udpm_rx_summary(rx, line, sizeof line);
+        HT_INFO("batched I/O: %s", line);
+    } else if (live) {
+        HT_INFO("liblcm I/O: datagrams the kernel dropped are not counted (--io batched counts them)");
+    }
 }
 
 static void on_msg(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
 {
     ht_hand_node_feed((struct ht_hand_node *)user, chan, rbuf->data, (int)rbuf->data_size);
+}
+
+static void on_datagram(const char *chan, const uint8_t *data, uint32_t len, int64_t recv_utime, void *user)
+{
+    (void)recv_utime;
+    ht_hand_node_feed((struct ht_hand_node *)user, chan, data, (int)len);
+}
+
+/* liblcm's loop: its receive thread, one message per lcm_handle. */
+static int run_lcm(lcm_t *lcm)
+{
+    while (!ht_stop_requested) {
+        if (lcm_handle_timeout(lcm, 200) < 0 && !ht_stop_requested && errno != EINTR) {
+            HT_ERROR("LCM receive failed");
+            return 1;
+        }
+    }
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -80,7 +114,10 @@ int main(int argc, char **argv)
     const char *cfg_path = NULL, *url = NULL, *log_in = NULL, *log_out = NULL;
     double flex_s = 8, pose_s = 2.5, step_s = 0.01;
     int calibrate = 0;
-    static const struct option opts[] = {{"config", required_argument, 0, 'c'}, {"lcm-url", required_argument, 0, 'U'},
+    struct ht_udpm_loop_opts io;
+    ht_udpm_loop_opts_default(&io);
+    static const struct option opts[] = {HT_UDPM_LOOP_LONGOPTS,
+                                         {"config", required_argument, 0, 'c'}, {"lcm-url", required_argument, 0, 'U'},
                                          {"calibrate", no_argument, 0, 'C'},    {"flex-s", required_argument, 0, 'f'},
                                          {"pose-s", required_argument, 0, 'p'}, {"step-s", required_argument, 0, 's'},
                                          {"log", required_argument, 0, 'l'},    {"out", required_argument, 0, 'o'},
@@ -114,7 +151,12 @@ int main(int argc, char **argv)
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
-        default: usage(stderr); return 2;
+        default:
+            switch (ht_udpm_loop_opts_parse(&io, c, optarg)) {
+            case 1: break;
+            case 0: usage(stderr); /* fall through */
+            default: return 2;
+            }
         }
     }
     if (ht_no_extra_args(argc, argv, optind) || ht_lcm_url_usage(url, "--lcm-url"))
@@ -128,7 +170,10 @@ int main(int argc, char **argv)
         HT_ERROR("--log IN and --out OUT go together, with --config");
         return 2;
     }
-    /* 16 sensors x 200 Hz through liblcm: its default socket buffer (rmem_default, 208 KiB here) lost
+    const int batched = log_in || calibrate ? 0 : ht_udpm_loop_batched(&io, ht_lcm_url(url), NULL);
+    if (batched < 0)
+        return 2;
+    /* 16 sensors x 200 Hz through liblcm (--io lcm): its default socket buffer (rmem_default, 208 KiB here) lost
        ~1.5 % of the samples on a loaded machine; ask for the processes' 4 MiB unless the URL says */
     char big_url[600];
     const char *u = ht_lcm_url(url);
@@ -192,7 +237,7 @@ int main(int argc, char **argv)
         }
         if (r < 0 || in->truncated)
             HT_WARN("%s: %s", log_in, r < 0 ? "read error" : "ends inside a record (a cut log): stopped there");
-        print_stats(node);
+        print_stats(node, NULL, 0);
         HT_INFO("offline: %lld events written to %s (%lld not written)", (long long)o.n_out, log_out,
                 (long long)o.n_fail);
         ht_hand_node_destroy(node);
@@ -206,7 +251,24 @@ int main(int argc, char **argv)
         lcm_destroy(lcm);
         return 2;
     }
-    if (!lcm_subscribe(lcm, "IMU_.*", on_msg, node) || !lcm_subscribe(lcm, HT_CHANNEL_HAND_CALIBRATE, on_msg, node)) {
+    struct ht_udpm_rx *rx = NULL;
+    if (batched) {
+        /* kernel drops counted (SO_RXQ_OVFL); the socket buffer as ht-filter's unless the URL says */
+        const struct ht_udpm_rx_opts ro = {.default_recv_buf = HT_UDPM_PROCESS_RECV_BUF, .count_drops = 1};
+        ht_udpm_err e = ht_udpm_rx_open_opts(&rx, ht_lcm_url(url), "IMU_.*|" HT_CHANNEL_HAND_CALIBRATE, &ro,
+                                             on_datagram, node, msg, sizeof msg);
+        if (e != HT_UDPM_OK) {
+            HT_ERROR("samples from %s: %s", ht_lcm_url(url), msg);
+            ht_hand_node_destroy(node);
+            lcm_destroy(lcm);
+            return 1;
+        }
+        struct ht_udpm_rx_stats rs;
+        ht_udpm_rx_stats(rx, &rs);
+        if (ht_udpm_buf_short(ht_lcm_url(url), rs.recv_buf_bytes, msg, sizeof msg))
+            HT_WARN("%s", msg);
+    } else if (!lcm_subscribe(lcm, "IMU_.*", on_msg, node) ||
+               !lcm_subscribe(lcm, HT_CHANNEL_HAND_CALIBRATE, on_msg, node)) {
         HT_ERROR("cannot subscribe");
         ht_hand_node_destroy(node);
         lcm_destroy(lcm);
@@ -214,17 +276,17 @@ int main(int argc, char **argv)
     }
     ht_install_stop_handler();
     const int64_t t_start = ht_mono_us();
-    HT_INFO("model %s: %d segments, heading %s, step %g s; waiting for %s (ht-hand --calibrate)", nc.model,
-            nc.n_segments, cfg.hand_heading, step_s, HT_CHANNEL_HAND_CALIBRATE);
-    int rc = 0;
-    while (!ht_stop_requested) {
-        if (lcm_handle_timeout(lcm, 200) < 0 && !ht_stop_requested && errno != EINTR) {
-            HT_ERROR("LCM receive failed");
-            rc = 1;
-            break;
-        }
+    HT_INFO("model %s: %d segments, heading %s, step %g s, %s I/O; waiting for %s (ht-hand --calibrate)", nc.model,
+            nc.n_segments, cfg.hand_heading, step_s, batched ? "batched" : "liblcm", HT_CHANNEL_HAND_CALIBRATE);
+    int rc;
+    if (batched) {
+        const struct ht_udpm_loop_cfg lc = {.batch_above_hz = io.batch_above_hz, .batch_us = (long)io.batch_us};
+        rc = ht_udpm_loop_run(rx, &lc) == 0 ? 0 : 1;
+    } else {
+        rc = run_lcm(lcm);
     }
-    print_stats(node);
+    print_stats(node, rx, 1);
+    ht_udpm_rx_close(rx);
     struct rusage ru;
     if (getrusage(RUSAGE_SELF, &ru) == 0) {
         double cpu = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec + (double)ru.ru_stime.tv_sec +

@@ -7,9 +7,10 @@ ht_cmocka_test(test_hand_msg SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_msg.c
 # ht-hand's node on the simulated stream: angles vs truth, one HAND_JOINTS per step, replay, hostile input.
 ht_cmocka_test(test_hand_node SOURCES ${PROJECT_SOURCE_DIR}/tests/test_hand_node.c LIBS ht_hand_node ht_hand_sim LABELS unit)
 set_tests_properties(test_hand_node PROPERTIES TIMEOUT 900) # 0.7 s release; 101 s under ASan on the loaded VM
-# The hand live: demo --hand 2 end to end, and hostile datagrams on the hand's channels (multicast: netns).
+# The hand live: demo --hand 2 end to end, hostile datagrams on the hand's channels, and the batched
+# receiver counting every datagram of a 16-sensor glove (multicast: netns; ports 7800-7802).
 set(_hand_port 7800)
-foreach(case glove hostile)
+foreach(case glove hostile batched)
   add_test(NAME e2e_hand_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
            ${PROJECT_SOURCE_DIR}/tests/e2e/hand_test.py ${case} ${_hand_port})
   set_tests_properties(e2e_hand_${case} PROPERTIES LABELS "e2e;lcm" TIMEOUT 240 ENVIRONMENT "${_pyenv}")
