@@ -375,6 +375,54 @@ static void test_junk_counted(void **st)
     lcm_destroy(lcm);
 }
 
+/* opts.count_drops: the kernel's drops for a full socket buffer are counted (SO_RXQ_OVFL), and only they:
+ * the kernel's channel filter is off (its drops would be in the same count), the other channel counted
+ * as other. A flood into a small buffer: every datagram sent is delivered, other, or dropped. Catches a
+ * drop count that stays 0 (the option not set) or that includes the filtered channels. */
+static void test_count_drops(void **st)
+{
+    (void)st;
+    char url[160], msg[256];
+    snprintf(url, sizeof url, "%s&recv_buf_size=16384", g_url);
+    struct got g = {0}, g2 = {0};
+    struct ht_udpm_rx *rx, *plain;
+    const struct ht_udpm_rx_opts o = {.count_drops = 1};
+    assert_int_equal(ht_udpm_rx_open_opts(&rx, url, "IMU_.*", &o, on_dgram, &g, msg, sizeof msg), HT_UDPM_OK);
+    assert_int_equal(ht_udpm_rx_open(&plain, url, "IMU_.*", on_dgram, &g2, msg, sizeof msg), HT_UDPM_OK);
+    lcm_t *lcm = lcm_create(g_url);
+    assert_non_null(lcm);
+    ht_imu_t m = {0};
+    m.sensor = "HAND";
+    m.device_utime = -1;
+    const int N = 2000;
+    for (int i = 0; i < N; i++) { /* nobody reads meanwhile: the 16 KiB buffers overflow */
+        m.seq = i;
+        assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
+        assert_int_equal(ht_imu_t_publish(lcm, "ORIENT_HAND", &m), 0);
+    }
+    struct ht_udpm_rx_stats s, p;
+    drain_until_stat(rx, &s, &s.datagrams, 1);
+    drain_until_stat(plain, &p, &p.datagrams, 1);
+    while (ht_udpm_rx_drain(rx) > 0 || ht_udpm_rx_drain(plain) > 0)
+        ;
+    assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0); /* its control message carries the total */
+    drain_until(rx, &g, g.n + 1);
+    ht_udpm_rx_stats(rx, &s);
+    ht_udpm_rx_stats(plain, &p);
+    assert_int_equal(s.drops_counted, 1);
+    assert_int_equal(s.kernel_filter, 0);
+    if (s.kernel_dropped == 0 || s.messages + s.other + s.kernel_dropped != 2 * N + 1)
+        fail_msg("%lld delivered + %lld other + %lld dropped by the kernel != %d sent", (long long)s.messages,
+                 (long long)s.other, (long long)s.kernel_dropped, 2 * N + 1);
+    assert_int_equal(s.messages, g.n);
+    assert_int_equal(p.drops_counted, 0);
+    assert_int_equal(p.kernel_dropped, 0);
+    assert_int_equal(p.kernel_filter, 1);
+    ht_udpm_rx_close(rx);
+    ht_udpm_rx_close(plain);
+    lcm_destroy(lcm);
+}
+
 static void test_open_errors(void **st)
 {
     (void)st;
@@ -401,6 +449,7 @@ int main(void)
         cmocka_unit_test(test_tx_segmentation_refused),
         cmocka_unit_test(test_large_messages_with_logger_options),
         cmocka_unit_test(test_junk_counted),
+        cmocka_unit_test(test_count_drops),
         cmocka_unit_test(test_open_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
