@@ -16,3 +16,6 @@ target_link_libraries(hand_bench PRIVATE ht_hand_run ht_common ht_warnings)
 # The glove's filter parameters by cross-validation (./ht bench hand-cv; docs/hand.md).
 add_executable(hand_cv hand_cv.c)
 target_link_libraries(hand_cv PRIVATE ht_hand_run ht_common ht_warnings m)
+# The simulated glove on the bus in real time (./ht bench hand-live: bench/hand_live.sh).
+add_executable(glove_blast glove_blast.c)
+target_link_libraries(glove_blast PRIVATE ht_hand_sim ht_hand_core ht_lcmtypes ht_common ht_warnings)

@@ -10,6 +10,8 @@
 #   replay     one hour of two sensors at 1 kHz replayed in-process
 #   hand       emulated 16-sensor glove, 10 min at 200 Hz with magnetic disturbance zones, through the filter
 #              core and the hand library: joint-angle RMSE (constraint / baseline / magnetometer), CPU
+#   hand-live  the glove live: 16 sensors x 200 Hz on the bus for 60 s into ht-filter, ht-hand and
+#              ht-hand --io lcm at once: each one's CPU share of a core, the samples each lost, kernel drops
 #   hand-cv    the glove's filter parameters (tilt_tau_s, bias_tilt_tau_s) by a grid over training seeds,
 #              the held-out seeds' RMSE (a Markdown table; docs/hand.md); not in the default list (minutes)
 # Default: all but hand-cv. Multi-process ones run in a private network namespace when possible.
@@ -24,12 +26,12 @@ for a in "$@"; do
   case "$a" in
     -h|--help) ht_help "$0"; exit 0 ;;
     --quick) quick=1 ;;
-    speed|accuracy|driver|pipeline|logger|replay|hand|hand-cv) names+=("$a") ;;
+    speed|accuracy|driver|pipeline|logger|replay|hand|hand-live|hand-cv) names+=("$a") ;;
     -*) echo "bench: error: unknown option '$a' (usage: ./ht bench --help)" >&2; exit 2 ;;
-    *) echo "bench: error: unknown benchmark '$a' (speed, accuracy, driver, pipeline, logger, replay, hand, hand-cv)" >&2; exit 2 ;;
+    *) echo "bench: error: unknown benchmark '$a' (speed, accuracy, driver, pipeline, logger, replay, hand, hand-live, hand-cv)" >&2; exit 2 ;;
   esac
 done
-[ ${#names[@]} -eq 0 ] && names=(speed accuracy driver pipeline logger hand replay)
+[ ${#names[@]} -eq 0 ] && names=(speed accuracy driver pipeline logger hand hand-live replay)
 bash "$root/scripts/deps.sh"
 ht_build release >/dev/null
 ht_env release
@@ -55,6 +57,7 @@ for n in "${names[@]}"; do
               netns bash "$root/bench/logger_sigkill.sh" 1000 1 100 ;;
       replay) mkdir -p "$root/out/bench"; HT_BENCH_TMP="$root/out/bench" bash "$root/bench/replay_speed.sh" 20 ;;
       hand) "$root/build/release/bin/hand_bench" 30 ;;
+      hand-live) netns bash "$root/bench/hand_live.sh" 5 ;;
       hand-cv) "$root/build/release/bin/hand_cv" 20 2 ;;
     esac
     continue
@@ -72,6 +75,7 @@ for n in "${names[@]}"; do
             netns bash "$root/bench/logger_sigkill.sh" 1000 5 100 ;;
     replay) mkdir -p "$root/out/bench"; HT_BENCH_TMP="$root/out/bench" bash "$root/bench/replay_speed.sh" 3600 ;;
     hand) "$root/build/release/bin/hand_bench" 600 ;;
+    hand-live) netns bash "$root/bench/hand_live.sh" 60 ;;
     hand-cv) "$root/build/release/bin/hand_cv" 200 16 ;;
   esac
 done

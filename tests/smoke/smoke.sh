@@ -144,9 +144,9 @@ bench)
   # ./ht bench with no name (every benchmark, the replay one last), cut short
   export HT_BENCH_PORT=$((udp + 2))
   if run bench 0 env HT_BENCH_QUICK=1 ./ht bench; then
-    for n in speed accuracy driver pipeline logger hand replay; do has bench "^== bench $n\$"; done
+    for n in speed accuracy driver pipeline logger hand hand-live replay; do has bench "^== bench $n\$"; done
     has bench '"p50_us"'; has bench '"dropped": [0-9]+'; has bench '"seq_gaps": [0-9]+'; has bench '"lost_tail_ms"'; has bench '"joint_rmse_deg"'
-    has bench '"samples_per_s"'; has bench 'filter_batched_core'
+    has bench '"samples_per_s"'; has bench 'filter_batched_core'; has bench '"filter_plus_hand_core_fraction"'
     file_ok "$view/out/bench/replay-src-20.lcm"
     if [ -d "${HT_DATA_DIR:-$src/../shared/data}/fiumargdb" ]; then
       has bench 'ratio to VQF 9D'; file_ok "$view/out/accuracy/accuracy.md"; file_ok "$view/out/accuracy/accuracy.json"
