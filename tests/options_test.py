@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Bad options of ht-yost-emulator, ht-yost-driver and ht-hand: exit 2 and a message naming the option and the
+"""Bad options of ht-yost-emulator, ht-yost-driver and ht-hand (its --io/--batch-* are ht-filter's): exit 2 and a message naming the option and the
 value, before anything starts; --help exits 0. Non-finite (nan, inf, 1e999) and out-of-range numbers
 included. usage: options_test.py BIN_DIR"""
 import os, subprocess, sys, tempfile
@@ -91,6 +91,11 @@ run(H, ['--calibrate', '--pose-s', 'nan'], 2, "--pose-s: 'nan' is not 0.2..10 s"
 run(H, ['--calibrate', '--config', 'x.conf'], 2, 'give --config FILE (run) or --calibrate')
 run(H, ['--help'], 0, 'usage: ht-hand', 'stdout')
 run(H, ['--config', 'x.conf', '--log', 'in.lcm'], 2, '--log IN and --out OUT go together')
+# the batched receiver's options, ht-filter's (common/ht_udpm_loop)
+run(H, ['--config', 'x.conf', '--io', 'fast'], 2, "--io: 'fast' is not batched or lcm")
+run(H, ['--config', 'x.conf', '--batch-us', '0'], 2, "--batch-us: '0' is not a period in 1..100000 us")
+run(H, ['--config', 'x.conf', '--batch-above-hz', 'nan'], 2, "--batch-above-hz: 'nan' is not a rate")
+run(H, ['--config', 'x.conf', '--io', 'batched', '--lcm-url', 'memq://'], 2, '--io batched needs udpm:// URLs')
 run(H, ['--config', os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'configs', 'paper-hand.conf'),
         '--log', '/nonexistent/in.lcm', '--out', os.path.join(tmp, 'o.lcm')], 2, '/nonexistent/in.lcm: No such file')
 noseg = os.path.join(tmp, 'noseg.conf')
