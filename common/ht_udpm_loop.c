@@ -125,6 +125,36 @@ int ht_udpm_loop_run(struct ht_udpm_rx *rx, const struct ht_udpm_loop_cfg *c)
     return 0;
 }
 
+ht_udpm_err ht_udpm_loop_open(struct ht_udpm_rx **rx, const char *url, const char *channel_regex,
+                              const struct ht_udpm_rx_opts *opts, ht_udpm_handler handler, void *user,
+                              const char *what)
+{
+    char msg[256];
+    ht_udpm_err e = ht_udpm_rx_open_opts(rx, url, channel_regex, opts, handler, user, msg, sizeof msg);
+    if (e != HT_UDPM_OK) {
+        HT_ERROR("%s from %s: %s", what, url, msg);
+        return e;
+    }
+    struct ht_udpm_rx_stats rs;
+    ht_udpm_rx_stats(*rx, &rs);
+    if (ht_udpm_buf_short(url, rs.recv_buf_bytes, msg, sizeof msg))
+        HT_WARN("%s", msg);
+    return HT_UDPM_OK;
+}
+
+int ht_lcm_loop_run(lcm_t *lcm, void (*tick)(void *user, int64_t now_us), void *user)
+{
+    while (!ht_stop_requested) {
+        if (lcm_handle_timeout(lcm, 200) < 0 && !ht_stop_requested && errno != EINTR) {
+            HT_ERROR("LCM receive failed");
+            return -1;
+        }
+        if (tick)
+            tick(user, ht_mono_us());
+    }
+    return 0;
+}
+
 void ht_udpm_rx_summary(const struct ht_udpm_rx *rx, char *out, size_t outlen)
 {
     struct ht_udpm_rx_stats r;

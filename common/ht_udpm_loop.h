@@ -14,6 +14,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include <lcm/lcm.h>
+
 #include "ht_udpm.h"
 
 #ifdef __cplusplus
@@ -56,6 +58,16 @@ struct ht_udpm_loop_cfg {
 /* Runs until ht_stop_requested (ht_proc.h); what arrived before the stop is still read. Returns 0, or
  * -1 on a socket error (said). */
 int ht_udpm_loop_run(struct ht_udpm_rx *rx, const struct ht_udpm_loop_cfg *c);
+
+/* Opens a process's receiver (ht_udpm_rx_open_opts) and says what went wrong: an error is logged as
+ * "WHAT from URL: why"; a socket buffer smaller than the URL asked for is warned about. */
+ht_udpm_err ht_udpm_loop_open(struct ht_udpm_rx **rx, const char *url, const char *channel_regex,
+                              const struct ht_udpm_rx_opts *opts, ht_udpm_handler handler, void *user,
+                              const char *what);
+
+/* The --io lcm loop: lcm_handle_timeout until ht_stop_requested, tick (or NULL) after each turn.
+ * Returns 0, or -1 when liblcm's receive failed (said). */
+int ht_lcm_loop_run(lcm_t *lcm, void (*tick)(void *user, int64_t now_us), void *user);
 
 /* One line of the receiver's counters, for a process's stopping summary (every loss named). */
 void ht_udpm_rx_summary(const struct ht_udpm_rx *rx, char *out, size_t outlen);

@@ -86,18 +86,12 @@ static void on_datagram(const char *channel, const uint8_t *data, uint32_t len, 
     ht_filter_node_feed(user, channel, data, len);
 }
 
-/* liblcm's loop: its receive thread, one message per lcm_handle. */
-static int run_lcm(struct ht_filter_node *node, lcm_t *lcm)
+static void lcm_tick(void *user, int64_t now_us)
 {
-    int64_t last = ht_mono_us();
-    while (!ht_stop_requested) {
-        if (lcm_handle_timeout(lcm, 200) < 0 && !ht_stop_requested && errno != EINTR) {
-            HT_ERROR("LCM receive failed");
-            return -1;
-        }
-        debug_progress(node, &last, ht_mono_us(), -1.0);
-    }
-    return 0;
+    static int64_t last;
+    if (!last)
+        last = now_us;
+    debug_progress(user, &last, now_us, -1.0);
 }
 
 int main(int argc, char **argv)
@@ -217,15 +211,8 @@ int main(int argc, char **argv)
             goto out;
         /* capped by net.core.rmem_max; a URL's recv_buf_size wins */
         const struct ht_udpm_rx_opts ro = {.default_recv_buf = HT_UDPM_PROCESS_RECV_BUF};
-        e = ht_udpm_rx_open_opts(&rx, in_u, HT_FILTER_NODE_CHANNELS, &ro, on_datagram, node, msg, sizeof msg);
-        if (e != HT_UDPM_OK) {
-            HT_ERROR("samples from %s: %s", in_u, msg);
+        if (ht_udpm_loop_open(&rx, in_u, HT_FILTER_NODE_CHANNELS, &ro, on_datagram, node, "samples") != HT_UDPM_OK)
             goto out;
-        }
-        struct ht_udpm_rx_stats rs;
-        ht_udpm_rx_stats(rx, &rs);
-        if (ht_udpm_buf_short(in_u, rs.recv_buf_bytes, msg, sizeof msg))
-            HT_WARN("%s", msg);
     } else {
         if (!(lcm_in = out_url ? ht_lcm_create(in_u) : lcm_out))
             goto out;
@@ -241,7 +228,7 @@ int main(int argc, char **argv)
                  ht_filter_mode_name(cfg.modes[k]));
     HT_INFO("modes %s (primary %s), LCM %s%s%s, %s I/O", modes, ht_filter_mode_name(cfg.modes[0]), in_u,
             out_url ? ", estimates on " : "", out_url ? out_url : "", batched ? "batched" : "liblcm");
-    rc = batched ? run_batched(node, rx, tx, &io) : run_lcm(node, lcm_in);
+    rc = batched ? run_batched(node, rx, tx, &io) : ht_lcm_loop_run(lcm_in, lcm_tick, node);
     struct ht_filter_node_stats s;
     ht_filter_node_get_stats(node, &s);
     HT_INFO("stopping: %d sensors, %lld samples in, %lld rejected, %lld undecodable, %lld seq gaps, "

@@ -96,18 +96,6 @@ static void on_datagram(const char *chan, const uint8_t *data, uint32_t len, int
     ht_hand_node_feed((struct ht_hand_node *)user, chan, data, (int)len);
 }
 
-/* liblcm's loop: its receive thread, one message per lcm_handle. */
-static int run_lcm(lcm_t *lcm)
-{
-    while (!ht_stop_requested) {
-        if (lcm_handle_timeout(lcm, 200) < 0 && !ht_stop_requested && errno != EINTR) {
-            HT_ERROR("LCM receive failed");
-            return 1;
-        }
-    }
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     ht_log_init("ht-hand");
@@ -255,18 +243,12 @@ int main(int argc, char **argv)
     if (batched) {
         /* kernel drops counted (SO_RXQ_OVFL); the socket buffer as ht-filter's unless the URL says */
         const struct ht_udpm_rx_opts ro = {.default_recv_buf = HT_UDPM_PROCESS_RECV_BUF, .count_drops = 1};
-        ht_udpm_err e = ht_udpm_rx_open_opts(&rx, ht_lcm_url(url), "IMU_.*|" HT_CHANNEL_HAND_CALIBRATE, &ro,
-                                             on_datagram, node, msg, sizeof msg);
-        if (e != HT_UDPM_OK) {
-            HT_ERROR("samples from %s: %s", ht_lcm_url(url), msg);
+        if (ht_udpm_loop_open(&rx, ht_lcm_url(url), "IMU_.*|" HT_CHANNEL_HAND_CALIBRATE, &ro, on_datagram, node,
+                              "samples") != HT_UDPM_OK) {
             ht_hand_node_destroy(node);
             lcm_destroy(lcm);
             return 1;
         }
-        struct ht_udpm_rx_stats rs;
-        ht_udpm_rx_stats(rx, &rs);
-        if (ht_udpm_buf_short(ht_lcm_url(url), rs.recv_buf_bytes, msg, sizeof msg))
-            HT_WARN("%s", msg);
     } else if (!lcm_subscribe(lcm, "IMU_.*", on_msg, node) ||
                !lcm_subscribe(lcm, HT_CHANNEL_HAND_CALIBRATE, on_msg, node)) {
         HT_ERROR("cannot subscribe");
@@ -283,7 +265,7 @@ int main(int argc, char **argv)
         const struct ht_udpm_loop_cfg lc = {.batch_above_hz = io.batch_above_hz, .batch_us = (long)io.batch_us};
         rc = ht_udpm_loop_run(rx, &lc) == 0 ? 0 : 1;
     } else {
-        rc = run_lcm(lcm);
+        rc = ht_lcm_loop_run(lcm, NULL, NULL) == 0 ? 0 : 1;
     }
     print_stats(node, rx, 1);
     ht_udpm_rx_close(rx);
