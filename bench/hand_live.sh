@@ -51,7 +51,8 @@ def hand(text):
         r'segment outputs, (\d+) calibrations', text, "ht-hand's counters")
     return n_in - blast['commands'], pub, stale, cals  # the messages in less the calibration command
 h_in, h_pub, h_stale, h_cal = hand(log['hand'])
-kd, = num(r'batched I/O: .*?(\d+) dropped by the kernel', log['hand'], "ht-hand's receiver counters")
+kd, left = num(r'batched I/O: .*?(\d+) dropped by the kernel, (\d+) left unprocessed', log['hand'],
+               "ht-hand's receiver counters")
 l_in, l_pub, l_stale, l_cal = hand(log['hand_lcm'])
 fc, hc, lc = cores
 print(json.dumps({
@@ -62,7 +63,7 @@ print(json.dumps({
     'filter_plus_hand_core_fraction': round(fc + hc, 4),
     'hand_lcm_over_batched': round(lc / hc, 2) if hc > 0 else None,
     'filter_samples_in': f_in, 'filter_lost': sent - f_in,
-    'hand_samples_in': h_in, 'hand_lost': sent - h_in, 'hand_kernel_dropped': kd,
+    'hand_samples_in': h_in, 'hand_lost': sent - h_in, 'hand_kernel_dropped': kd, 'hand_unprocessed_at_stop': left,
     'hand_lcm_samples_in': l_in, 'hand_lcm_lost': sent - l_in,
     'hand_joints': h_pub, 'hand_lcm_joints': l_pub, 'hand_stale_outputs': h_stale, 'hand_lcm_stale_outputs': l_stale,
     'calibrated': [h_cal, l_cal]}))

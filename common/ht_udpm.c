@@ -328,6 +328,27 @@ void ht_udpm_rx_stats(const struct ht_udpm_rx *rx, struct ht_udpm_rx_stats *out)
         *out = rx->st;
 }
 
+int64_t ht_udpm_rx_discard(struct ht_udpm_rx *rx)
+{
+    if (!rx)
+        return 0;
+    int64_t n = 0;
+    for (;;) { /* the kernel shortens msg_controllen and msg_namelen: reset them as a drain does */
+        for (int i = 0; i < BATCH; i++) {
+            rx->mm[i].msg_hdr.msg_controllen = rx->ctrl ? RX_CTRL : 0;
+            rx->mm[i].msg_hdr.msg_namelen = rx->reasm || rx->local_only ? sizeof rx->from[i] : 0;
+        }
+        int k = recvmmsg(rx->fd, rx->mm, BATCH, MSG_DONTWAIT, NULL);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0)
+            break;
+        n += k;
+    }
+    rx->st.discarded += n;
+    return n;
+}
+
 void ht_udpm_rx_close(struct ht_udpm_rx *rx)
 {
     if (!rx)

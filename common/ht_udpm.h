@@ -167,6 +167,7 @@ struct ht_udpm_rx_stats {
     int64_t kernel_dropped; /* datagrams the kernel dropped for a full socket buffer (opts.timestamps or
                              * opts.count_drops; as of the last datagram read) */
     int64_t foreign;      /* ttl=0: datagrams from another host (a source address not of this host), dropped */
+    int64_t discarded;    /* read and thrown away unprocessed (ht_udpm_rx_discard) */
     struct ht_udpm_reasm_stats reasm; /* opts.reassemble */
     int kernel_filter;    /* 1: the kernel drops the other channels (SO_ATTACH_FILTER took) */
     int drops_counted;    /* 1: kernel_dropped is counted (opts.timestamps or opts.count_drops) */
@@ -199,6 +200,10 @@ int ht_udpm_rx_fd(const struct ht_udpm_rx *rx);
  * Returns the number delivered (>= 0) or -1 (HT_UDPM_ERR_IO; errno set). */
 int ht_udpm_rx_drain(struct ht_udpm_rx *rx);
 void ht_udpm_rx_stats(const struct ht_udpm_rx *rx, struct ht_udpm_rx_stats *out);
+/* Reads every datagram queued now without looking at it (a process stopping with a backlog: what it
+ * will not process is counted, in stats.discarded, instead of vanishing with the socket). Returns how
+ * many. */
+int64_t ht_udpm_rx_discard(struct ht_udpm_rx *rx);
 void ht_udpm_rx_close(struct ht_udpm_rx *rx);
 
 /* ---- I/O: transmitter ---- */

@@ -121,6 +121,10 @@ int ht_udpm_loop_run(struct ht_udpm_rx *rx, const struct ht_udpm_loop_cfg *c)
         HT_WARN("final read failed: %s", strerror(errno));
     if (c->after_drain)
         c->after_drain(c->user);
+    /* a backlog beyond that (a process that fell behind) is not processed, but counted and said */
+    const int64_t left = ht_udpm_rx_discard(rx);
+    if (left > 0)
+        HT_WARN("stopping: %lld datagrams still queued were not processed", (long long)left);
     say_losses(rx, &lost_seen, &(struct ht_ratelimit){0}, ht_mono_us());
     return 0;
 }
@@ -164,8 +168,8 @@ void ht_udpm_rx_summary(const struct ht_udpm_rx *rx, char *out, size_t outlen)
         snprintf(drops, sizeof drops, "%lld dropped by the kernel", (long long)r.kernel_dropped);
     snprintf(out, outlen,
              "%lld datagrams in %lld reads (%lld on other channels%s, %lld fragments, %lld bad, %lld truncated, "
-             "%lld from other hosts dropped), %s",
+             "%lld from other hosts dropped), %s, %lld left unprocessed at the stop",
              (long long)r.datagrams, (long long)r.reads, (long long)r.other,
              r.kernel_filter ? ", the rest dropped by the kernel" : "", (long long)r.fragments, (long long)r.bad,
-             (long long)r.truncated, (long long)r.foreign, drops);
+             (long long)r.truncated, (long long)r.foreign, drops, (long long)r.discarded);
 }

@@ -55,8 +55,9 @@ struct ht_udpm_loop_cfg {
     void (*tick)(void *user, int64_t now_us, double rate_hz); /* every turn of the loop (progress); or NULL */
     void *user;
 };
-/* Runs until ht_stop_requested (ht_proc.h); what arrived before the stop is still read. Returns 0, or
- * -1 on a socket error (said). */
+/* Runs until ht_stop_requested (ht_proc.h); what arrived before the stop is still read (one more
+ * drain), a backlog beyond that discarded and counted (stats.discarded, said). Returns 0, or -1 on a
+ * socket error (said). */
 int ht_udpm_loop_run(struct ht_udpm_rx *rx, const struct ht_udpm_loop_cfg *c);
 
 /* Opens a process's receiver (ht_udpm_rx_open_opts) and says what went wrong: an error is logged as

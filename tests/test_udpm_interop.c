@@ -423,6 +423,36 @@ static void test_count_drops(void **st)
     lcm_destroy(lcm);
 }
 
+/* ht_udpm_rx_discard: a stopping process's backlog read unprocessed and counted, none handed over.
+ * Catches a backlog that vanishes uncounted, or one that is processed after all. */
+static void test_discard_counted(void **st)
+{
+    (void)st;
+    struct got g = {0};
+    struct ht_udpm_rx *rx;
+    lcm_t *lcm = open_pair("IMU_.*", &g, &rx);
+    ht_imu_t m = {0};
+    m.sensor = "HAND";
+    m.device_utime = -1;
+    const int N = 100;
+    for (int i = 0; i < N; i++)
+        assert_int_equal(ht_imu_t_publish(lcm, "IMU_HAND", &m), 0);
+    struct pollfd p = {.fd = ht_udpm_rx_fd(rx), .events = POLLIN};
+    assert_int_equal(poll(&p, 1, 2000), 1);
+    int64_t n = 0;
+    for (int64_t t0 = ht_mono_us(); n < N && ht_mono_us() - t0 < 2000000;)
+        n += ht_udpm_rx_discard(rx);
+    struct ht_udpm_rx_stats s;
+    ht_udpm_rx_stats(rx, &s);
+    assert_int_equal(n, N);
+    assert_int_equal(s.discarded, N);
+    assert_int_equal(g.n, 0);
+    assert_int_equal(s.datagrams, 0);
+    assert_int_equal(ht_udpm_rx_discard(rx), 0);
+    ht_udpm_rx_close(rx);
+    lcm_destroy(lcm);
+}
+
 static void test_open_errors(void **st)
 {
     (void)st;
@@ -450,6 +480,7 @@ int main(void)
         cmocka_unit_test(test_large_messages_with_logger_options),
         cmocka_unit_test(test_junk_counted),
         cmocka_unit_test(test_count_drops),
+        cmocka_unit_test(test_discard_counted),
         cmocka_unit_test(test_open_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -241,13 +241,14 @@ elif case == 'batched':
     check(m is not None, f'ht-hand printed its counters ({out[-600:]!r})')
     n_in, undec, unknown, rej, ooo, ahead, steps, skipped, pub, stale, cals, cfail = (int(x) for x in m.groups())
     b = re.search(r'batched I/O: (\d+) datagrams in (\d+) reads \((\d+) on other channels, (\d+) fragments, (\d+) bad, '
-                  r'(\d+) truncated, (\d+) from other hosts dropped\), (\d+) dropped by the kernel', out)
+                  r'(\d+) truncated, (\d+) from other hosts dropped\), (\d+) dropped by the kernel, (\d+) left unprocessed', out)
     check(b is not None, f'ht-hand printed its receiver counters ({out[-600:]!r})')
-    dgrams, reads, other, frags, bad, trunc, foreign, kdrop = (int(x) for x in b.groups())
+    dgrams, reads, other, frags, bad, trunc, foreign, kdrop, unproc = (int(x) for x in b.groups())
     print(f'ht-hand: {n_in} in ({undec} undecodable, {unknown} unknown), {steps} steps, {pub} HAND_JOINTS; '
           f'receiver: {dgrams} datagrams in {reads} reads, {other} other, {frags} fragments, {bad} bad, {trunc} truncated, '
           f'{kdrop} kernel drops')
-    check(kdrop == 0, f'the kernel dropped no datagram (4 MiB buffer, 100 Hz real time; {kdrop})')
+    check(kdrop == 0 and unproc == 0, f'the kernel dropped no datagram (4 MiB buffer, 100 Hz real time; {kdrop}), '
+          f'none left unprocessed at the stop ({unproc})')
     want = 16 * K + n['stranger'] + n['junk'] + 1
     check(n_in == want, f'every message counted in exactly once: {n_in} == {want} (16 x {K} samples, '
           f'{n["stranger"]} unknown-sensor, {n["junk"]} junk, 1 command)')
