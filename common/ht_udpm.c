@@ -270,17 +270,24 @@ static void on_fragment(struct ht_udpm_rx *rx, int i, const uint8_t *b, size_t l
 
 int ht_udpm_rx_fd(const struct ht_udpm_rx *rx) { return rx ? rx->fd : -1; }
 
+/* One non-blocking recvmmsg into the slots (the kernel shortens msg_controllen and msg_namelen: reset
+ * first). */
+static int rx_recv(struct ht_udpm_rx *rx)
+{
+    for (int i = 0; (rx->ctrl || rx->reasm || rx->local_only) && i < BATCH; i++) {
+        rx->mm[i].msg_hdr.msg_controllen = rx->ctrl ? RX_CTRL : 0;
+        rx->mm[i].msg_hdr.msg_namelen = rx->reasm || rx->local_only ? sizeof rx->from[i] : 0;
+    }
+    return recvmmsg(rx->fd, rx->mm, BATCH, MSG_DONTWAIT, NULL);
+}
+
 int ht_udpm_rx_drain(struct ht_udpm_rx *rx)
 {
     if (!rx)
         return -1;
     int delivered = 0;
     for (int round = 0; round < MAX_ROUNDS; round++) {
-        for (int i = 0; (rx->ctrl || rx->reasm || rx->local_only) && i < BATCH; i++) { /* the kernel shortens them */
-            rx->mm[i].msg_hdr.msg_controllen = rx->ctrl ? RX_CTRL : 0;
-            rx->mm[i].msg_hdr.msg_namelen = rx->reasm || rx->local_only ? sizeof rx->from[i] : 0;
-        }
-        int k = recvmmsg(rx->fd, rx->mm, BATCH, MSG_DONTWAIT, NULL);
+        int k = rx_recv(rx);
         if (k < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK)
                 return delivered;
@@ -333,12 +340,8 @@ int64_t ht_udpm_rx_discard(struct ht_udpm_rx *rx)
     if (!rx)
         return 0;
     int64_t n = 0;
-    for (;;) { /* the kernel shortens msg_controllen and msg_namelen: reset them as a drain does */
-        for (int i = 0; i < BATCH; i++) {
-            rx->mm[i].msg_hdr.msg_controllen = rx->ctrl ? RX_CTRL : 0;
-            rx->mm[i].msg_hdr.msg_namelen = rx->reasm || rx->local_only ? sizeof rx->from[i] : 0;
-        }
-        int k = recvmmsg(rx->fd, rx->mm, BATCH, MSG_DONTWAIT, NULL);
+    for (;;) {
+        int k = rx_recv(rx);
         if (k < 0 && errno == EINTR)
             continue;
         if (k <= 0)
