@@ -7,6 +7,8 @@
 # publisher's run) as a fraction of one core; the samples each counted in against those sent, and the
 # kernel drops ht-hand's batched receiver counted. Prints JSON.
 # usage: hand_live.sh [SECONDS] [RATE_HZ]   (default 60 s, 200 Hz per sensor)
+# HT_BENCH_FILTER_ARGS / HT_BENCH_HAND_ARGS: extra options for ht-filter / both ht-hands (e.g.
+# "--batch-above-hz 2000": a glove's 3,200 samples/s are then read every millisecond).
 set -euo pipefail
 bin=${HT_BUILD_DIR:?}/bin
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,9 +20,9 @@ conf="$root/configs/glove16.conf"
 names=$(sed -n 's/^sensor = //p' "$conf" | paste -sd, -)
 tmp=$(mktemp -d); pf= ph= pl=
 trap 'kill $pf $ph $pl 2>/dev/null || true; rm -rf "$tmp"' EXIT
-"$bin/ht-filter" --modes robust --sensor "$names" 2> "$tmp/filter.log" & pf=$!
-"$bin/ht-hand" --config "$conf" 2> "$tmp/hand.log" & ph=$!
-"$bin/ht-hand" --config "$conf" --io lcm 2> "$tmp/hand_lcm.log" & pl=$!
+"$bin/ht-filter" --modes robust --sensor "$names" ${HT_BENCH_FILTER_ARGS:-} 2> "$tmp/filter.log" & pf=$!
+"$bin/ht-hand" --config "$conf" ${HT_BENCH_HAND_ARGS:-} 2> "$tmp/hand.log" & ph=$!
+"$bin/ht-hand" --config "$conf" --io lcm ${HT_BENCH_HAND_ARGS:-} 2> "$tmp/hand_lcm.log" & pl=$!
 for f in hand hand_lcm; do # subscribed
   for _ in $(seq 300); do grep -q 'waiting for HAND_CALIBRATE' "$tmp/$f.log" && break; sleep 0.1; done
 done
@@ -31,9 +33,10 @@ load0=$(cut -d' ' -f1-3 /proc/loadavg); c0=$(cpu $pf $ph $pl); t0=$(date +%s.%N)
 c1=$(cpu $pf $ph $pl); t1=$(date +%s.%N); load1=$(cut -d' ' -f1-3 /proc/loadavg)
 sleep 1 # the last batch period
 kill -INT $pf $ph $pl; wait $pf $ph $pl || true
-python3 - "$tmp" "$(getconf CLK_TCK)" "$c0" "$c1" "$t0" "$t1" "$secs" "$rate" "$load0" "$load1" <<'PY'
+python3 - "$tmp" "$(getconf CLK_TCK)" "$c0" "$c1" "$t0" "$t1" "$secs" "$rate" "$load0" "$load1" \
+  "${HT_BENCH_FILTER_ARGS:-}" "${HT_BENCH_HAND_ARGS:-}" <<'PY'
 import json, re, sys
-tmp, hz, c0, c1, t0, t1, secs, rate, load0, load1 = sys.argv[1:]
+tmp, hz, c0, c1, t0, t1, secs, rate, load0, load1, fargs, hargs = sys.argv[1:]
 wall = float(t1) - float(t0)
 cores = [round((b - a) / int(hz) / wall, 4) for a, b in zip(map(float, c0.split()), map(float, c1.split()))]
 blast = json.load(open(f'{tmp}/blast.json'))
@@ -56,7 +59,7 @@ kd, left = num(r'batched I/O: .*?(\d+) dropped by the kernel, (\d+) left unproce
 l_in, l_pub, l_stale, l_cal = hand(log['hand_lcm'])
 fc, hc, lc = cores
 print(json.dumps({
-    'bench': 'hand-live', 'sensors': 16, 'rate_hz': float(rate), 'seconds': float(secs), 'measured_s': round(wall, 2),
+    'bench': 'hand-live', 'filter_args': fargs, 'hand_args': hargs, 'sensors': 16, 'rate_hz': float(rate), 'seconds': float(secs), 'measured_s': round(wall, 2),
     'loadavg_start': load0, 'loadavg_end': load1, 'sent': sent, 'publisher_late_ticks': blast['late_ticks'],
     'targets': {'filter_plus_hand_core_fraction': 0.10, 'drops': 0},
     'filter_cpu_core_fraction': fc, 'hand_cpu_core_fraction': hc, 'hand_lcm_cpu_core_fraction': lc,
