@@ -32,7 +32,10 @@ find_package(Threads REQUIRED)
 find_program(LCM_GEN lcm-gen PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 
 if(HT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1, as AddressSanitizer's documentation advises: the Eigen cores at -O0 made the CPU-bound tests
+  # (test_filter_api, test_hand_calib, test_hand_constraint, ht-hand's axis fit in e2e_hand_glove) pass
+  # their timeouts on a loaded 2-CPU VM; asserts stay on (Debug: no NDEBUG)
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -134,7 +134,9 @@ static void expire_silent(struct ht_filter_node *n, int64_t now, int force)
         HT_INFO("sensor %s: no sample for %.1f s: its slot is freed (a fresh filter if it comes back)", s->name,
                 (double)(now - s->last_rx_us) / 1e6);
         int g = n->n_gone < HT_NODE_MAX_SENSORS ? n->n_gone++ : (int)(n->st.n_expired % HT_NODE_MAX_SENSORS);
-        snprintf(n->gone[g].name, sizeof n->gone[g].name, "%s", s->name);
+        size_t len = strnlen(s->name, sizeof n->gone[g].name - 1); /* (snprintf: gcc -O1 -Wrestrict, both in n) */
+        memcpy(n->gone[g].name, s->name, len);
+        n->gone[g].name[len] = 0;
         n->gone[g].at_us = s->last_rx_us;
         n->st.n_expired++;
         for (int k = 0; k < n->cfg.n_modes; k++)
