@@ -20,6 +20,7 @@
 #include "ht_channels.h"
 #include "ht_evlog.h"
 #include "ht_hand_calibrate_t.h"
+#include "ht_hand_calibration_t.h"
 #include "ht_lcm.h"
 #include "ht_log.h"
 #include "ht_proc.h"
@@ -42,8 +43,22 @@ static void usage(FILE *f)
                "Exit: 0 stopped by SIGINT/SIGTERM, 1 LCM failure, 2 bad usage or configuration.\n");
 }
 
+/* A calibration's outcome on stderr, for the user at the glove (the message itself is on HAND_CALIBRATION). */
+static void say_calibration(const char *chan, const void *data, int len)
+{
+    ht_hand_calibration_t c;
+    if (strcmp(chan, HT_CHANNEL_HAND_CALIBRATION) != 0 || ht_hand_calibration_t_decode(data, 0, len, &c) < 0)
+        return;
+    if (c.status == HT_HAND_CALIBRATION_T_STATUS_OK)
+        HT_INFO("calibrated (%d segments)%s%s", c.n_segments, c.message[0] ? ": " : "", c.message);
+    else
+        HT_WARN("calibration failed, the previous one stays: %s", c.message);
+    ht_hand_calibration_t_decode_cleanup(&c);
+}
+
 static void publish(void *ctx, const char *chan, const void *data, int len)
 {
+    say_calibration(chan, data, len);
     if (lcm_publish((lcm_t *)ctx, chan, data, (unsigned)len) != 0)
         HT_WARN("publish %s failed", chan);
 }

@@ -94,6 +94,9 @@ if case == 'glove':
               + ('' if counts.get(ch, 0) else f'; ht-hand said:\n{hand_lines}'))
     check(len(cals) == 1 and cals[0].status == hand_calibration_t.STATUS_OK,
           f'one calibration, status OK ({[(c.status, c.message) for c in cals]})')
+    check('ht-hand: info: calibrated (2 segments)' in out,
+          'ht-hand said the calibration on stderr: ' + next((x for x in out.splitlines() if 'calibrat' in x and
+                                                             x.startswith('ht-hand')), '(nothing)'))
     check(list(cals[0].segment) == ['hand', 'index'] and cals[0].has_axis[1] == 1,
           f'the calibration names the segments and has the index MCP axis ({cals[0].message!r})')
     bad = [(m.utime, check_joints(m)) for m in joints if check_joints(m)]
