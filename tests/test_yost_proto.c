@@ -567,6 +567,43 @@ static void test_check_stream_reasons(void **st)
     assert_int_equal(ht_yost_check_sample(&c, &d, t, t + 300), HT_YOST_REJ_NONE);
     assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
     assert_int_equal(nrej, 1);
+    /* a held sample followed by another one ahead that does not confirm it: the first rejected, the
+     * second held in its place */
+    uint64_t ahead0 = c.rejected[HT_YOST_REJ_TIME_AHEAD];
+    t += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + 16384, t), HT_YOST_HELD);
+    t += iv;
+    assert_int_equal(ht_yost_check_sample(&c, &d, t + 40000, t), HT_YOST_HELD); /* 23.6 ms further ahead */
+    assert_int_equal(ht_yost_check_take_held(&c, &hd, &hdev, &nrej), 0);
+    assert_int_equal(nrej, 1);
+    /* the stream ends with a sample held: ht_yost_check_end counts it (a stop, a re-configuration) */
+    assert_int_equal(ht_yost_check_end(&c), 1);
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_AHEAD], ahead0 + 2);
+    assert_int_equal(ht_yost_check_end(&c), 0);
+    /* at 20 Hz a stamp flipped upwards by 2^14 us after a late start is not confirmed by the next
+     * sample, whose offset is within the slack of its own (6 ms of jitter): the time stamps are not an
+     * interval apart (the reviewer's case: it was published 16.4 ms wrong) */
+    struct ht_yost_check c20;
+    memset(&c20, 0, sizeof c20);
+    ht_yost_check_init(&c20, 20.0);
+    for (int64_t k = 0; k < 3; k++)
+        assert_int_equal(ht_yost_check_sample(&c20, &d, k * 50000, k * 50000 + 50000), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_sample(&c20, &d, 150000 + 16384, 158000), HT_YOST_HELD);
+    assert_int_equal(ht_yost_check_sample(&c20, &d, 200000, 200000), HT_YOST_HELD); /* held in its place */
+    assert_int_equal(ht_yost_check_take_held(&c20, &hd, &hdev, &nrej), 0);
+    assert_int_equal(nrej, 1);
+    assert_int_equal(ht_yost_check_sample(&c20, &d, 250000, 250300), HT_YOST_REJ_NONE); /* confirms that one */
+    assert_int_equal(ht_yost_check_take_held(&c20, &hd, &hdev, &nrej), 1);
+    assert_int_equal(hdev, 200000);
+    assert_int_equal(nrej, 0);
+    /* ... while a genuine one an interval before is confirmed at 20 Hz too */
+    ht_yost_check_init(&c20, 20.0);
+    for (int64_t k = 0; k < 3; k++)
+        assert_int_equal(ht_yost_check_sample(&c20, &d, k * 50000, k * 50000 + 50000), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_sample(&c20, &d, 150000, 151000), HT_YOST_HELD);
+    assert_int_equal(ht_yost_check_sample(&c20, &d, 200000, 200500), HT_YOST_REJ_NONE);
+    assert_int_equal(ht_yost_check_take_held(&c20, &hd, &hdev, &nrej), 1);
+    assert_int_equal(hdev, 150000);
 }
 
 /* Yost's API reads a failure reply like any other: any non-zero status byte is a failure, and the

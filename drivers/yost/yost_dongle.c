@@ -394,6 +394,7 @@ static ht_yost_err configure_sensor(struct dng *d, struct wls *w, int index, int
     if ((e = txn_wl(d, lid, HT_YOST_CMD_SET_TIMING, p, 12, NULL, 0, tries)) != HT_YOST_OK)
         return e;
     memset(&w->unwrap, 0, sizeof w->unwrap);
+    w->n_rejected += ht_yost_check_end(&w->check); /* a sample held from the last stream */
     ht_yost_check_init(&w->check, d->cfg->rate_hz);
     w->repeat_reported = 0;
     if ((e = txn_wl(d, lid, HT_YOST_CMD_START_STREAM, NULL, 0, NULL, 0, tries)) != HT_YOST_OK)
@@ -593,6 +594,7 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     ht_yost_axes_to_natural(w->axis, &y);
     if (w->silent) { /* back after a silence (still streaming): a new stream, as after a re-configuration; the
                         time stamp gap of the silence is no fault */
+        w->n_rejected += ht_yost_check_end(&w->check); /* a sample held from the last stream */
         ht_yost_check_init(&w->check, d->cfg->rate_hz);
         memset(&w->unwrap, 0, sizeof w->unwrap);
     }
@@ -603,7 +605,7 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
         ht_yost_framer_reject(&d->framer);
         return;
     }
-    if (pr != 2) /* a held sample's time stamp is not trusted yet: it must not fake a wrap */
+    if (pr == 0) /* published; a held sample's (or its repeat's) time stamp is not trusted yet: no fake wrap */
         w->unwrap = uw;
     w->last_data_mono = host_mono;
     d->dongle_timeouts = 0;
@@ -827,6 +829,7 @@ int ht_yost_dongle_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
     }
     for (int i = 0; i < d->n; i++) {
         struct wls *w = &d->s[i];
+        w->n_rejected += ht_yost_check_end(&w->check); /* a sample still held when the stream ended */
         w->state = HT_DRIVER_STATUS_T_STATE_STOPPED;
         w->rejected_reported = (uint64_t)w->n_rejected;
         publish_status(d, w);

@@ -335,6 +335,7 @@ static ht_yost_err configure2(struct drv *d)
     d->framer.expect_stream_len = d->stream_len;
     d->repeat_reported = 0;
     memset(&d->unwrap, 0, sizeof d->unwrap);
+    d->st.n_rejected += ht_yost_check_end(&d->check); /* a sample held from the last stream */
     ht_yost_check_init(&d->check, d->cfg->rate_hz);
     d->last_data_mono = ht_mono_us();
     HT_INFO("%s: streaming %s at %.1f Hz (serial %08llX, firmware %s, %s)", d->port_path, d->cfg->sensor,
@@ -573,6 +574,7 @@ static ht_yost_err configure3(struct drv *d)
     if ((e = txn3(d, HT_YOST3_CMD_START_STREAM, 500)) != HT_YOST_OK)
         return e;
     d->framer3.expect_stream_len = d->stream_len;
+    d->st.n_rejected += ht_yost_check_end(&d->check); /* a sample held from the last stream */
     ht_yost_check_init(&d->check, d->cfg->rate_hz);
     d->last_data_mono = ht_mono_us();
     HT_INFO("%s: streaming %s at %.1f Hz (3.x, serial %016llX, firmware %s, axis_order %s)", d->port_path,
@@ -701,7 +703,7 @@ static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t 
         ht_yost_framer_reject(&d->framer); /* no frame: look for the next packet inside it */
         return;
     }
-    if (pr != 2) /* a held sample's time stamp is not trusted yet: it must not fake a wrap */
+    if (pr == 0) /* published; a held sample's (or its repeat's) time stamp is not trusted yet: no fake wrap */
         d->unwrap = uw;
 }
 
@@ -904,6 +906,7 @@ int ht_yost_driver_run(const struct ht_yost_driver_cfg *cfg, lcm_t *lcm, volatil
         }
         close_port(d);
     }
+    d->st.n_rejected += ht_yost_check_end(&d->check); /* a sample still held when the stream ended */
     d->state = HT_DRIVER_STATUS_T_STATE_STOPPED;
     d->rejected_reported = (uint64_t)d->st.n_rejected; /* said once below, as the total */
     publish_status(d);

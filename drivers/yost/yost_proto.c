@@ -364,6 +364,19 @@ void ht_yost_check_init(struct ht_yost_check *c, double rate_hz)
     c->have_prev = c->have_cand = c->have_jcand = c->have_acand = c->have_anchor = 0;
 }
 
+int ht_yost_check_end(struct ht_yost_check *c)
+{
+    if (c->have_acand) {
+        c->rejected[HT_YOST_REJ_TIME_AHEAD]++;
+        c->held_rejected++;
+        c->have_acand = 0;
+    }
+    int n = c->held_rejected;
+    c->held_rejected = 0;
+    c->held_release = 0;
+    return n;
+}
+
 int ht_yost_check_take_held(struct ht_yost_check *c, struct ht_yost_data *d, int64_t *dev_us, int *n_rejected)
 {
     int r = c->held_release;
@@ -426,7 +439,12 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
             /* faster than any delivery so far by more than the slack: a corrupted time stamp, or the
              * minimum was not reached yet (every sample so far late); the latter repeats in the next
              * sample, which confirms it: never locked out */
-            if (held && llabs(off - c->acand_off_us) <= HT_YOST_TIME_AHEAD_SLACK_US && dev_us > c->acand_dev_us) {
+            /* confirmed: the same offset, and the held time stamp at least an interval (less half the slack)
+             * before this one (a stamp flipped upwards by less than an interval is within the slack: at low
+             * rates it must not pass as confirmed) */
+            if (held && llabs(off - c->acand_off_us) <= HT_YOST_TIME_AHEAD_SLACK_US &&
+                dev_us - c->acand_dev_us >= c->interval_us - HT_YOST_TIME_AHEAD_SLACK_US / 2 &&
+                dev_us > c->acand_dev_us) {
                 c->anchor_us = off;
                 confirmed = 1;
             } else {

@@ -281,6 +281,10 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
  * confirmed, or a new stream began; counted in c->rejected as TIME_AHEAD). */
 #define HT_YOST_HELD (-1)
 int ht_yost_check_take_held(struct ht_yost_check *c, struct ht_yost_data *d, int64_t *dev_us, int *n_rejected);
+/* The stream ends (a stop, a re-configuration, a silence): a sample still held is rejected (TIME_AHEAD).
+ * Returns the held samples rejected and not yet taken, for the caller's count. Call before
+ * ht_yost_check_init and before the final status. */
+int ht_yost_check_end(struct ht_yost_check *c);
 /* The header time stamp is "the total accumulated time of the most recent sample" (manual 4.4.1): when
  * the stream interval is shorter than the sensor's filter period (500 Hz streamed, 250 Hz filtered) a
  * packet carries the same sample again, with the same time stamp and the same values. Returns 1 when d
