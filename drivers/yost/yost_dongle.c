@@ -542,25 +542,14 @@ static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_dat
         w->repeat_reported = 1;
         return 1;
     }
-    int why = ht_yost_check_sample(&w->check, y, dev, host_mono);
-    struct ht_yost_data held;
-    int64_t held_dev;
-    int n_held_rejected;
-    int release = ht_yost_check_take_held(&w->check, &held, &held_dev, &n_held_rejected);
-    w->n_rejected += n_held_rejected;
+    int why = ht_yost_check_publish(&w->check, d->lcm, w->imu_chan, w->cfg->name, &w->seq, y, dev, host_mono,
+                                    &w->n_samples, &w->n_rejected);
     if (why == HT_YOST_HELD)
         return 2; /* time ahead: the next sample decides */
     if (why != HT_YOST_REJ_NONE) {
-        w->n_rejected++;
         HT_DEBUG("%s: sample rejected (%s)", w->cfg->name, ht_yost_reject_name(why));
         return -1;
     }
-    if (release) { /* the sample before this one, held as ahead of time, confirmed by this one */
-        ht_yost_publish_imu(d->lcm, w->imu_chan, w->cfg->name, w->seq++, held_dev, &held);
-        w->n_samples++;
-    }
-    ht_yost_publish_imu(d->lcm, w->imu_chan, w->cfg->name, w->seq++, dev, y);
-    w->n_samples++;
     return 0;
 }
 

@@ -596,9 +596,9 @@ static ht_yost_err configure(struct drv *d)
     return d->proto == 3 ? configure3(d) : configure2(d);
 }
 
-/* A decoded sample (natural axes) at device time dev: checked, converted, published.
- * 0 published, -1 rejected (counted). */
-/* 0 published, 1 a repeat of the last sample (not published, no fault), -1 rejected (counted) */
+/* A decoded sample (natural axes) at device time dev: checked, converted, published. 0 published, 1 a
+ * repeat of the last sample (not published, no fault), 2 held (time ahead: the next sample decides),
+ * -1 rejected (counted) */
 static int publish_sample(struct drv *d, const struct ht_yost_data *y, int64_t dev, int64_t host_mono)
 {
     if (ht_yost_check_repeat(&d->check, y, dev)) {
@@ -612,27 +612,41 @@ static int publish_sample(struct drv *d, const struct ht_yost_data *y, int64_t d
         return 1;
     }
     int64_t prev_dev = d->check.prev_dev_us;
-    int why = ht_yost_check_sample(&d->check, y, dev, host_mono);
-    struct ht_yost_data held;
-    int64_t held_dev;
-    int n_held_rejected;
-    int release = ht_yost_check_take_held(&d->check, &held, &held_dev, &n_held_rejected);
-    d->st.n_rejected += n_held_rejected;
+    int why = ht_yost_check_publish(&d->check, d->lcm, d->imu_chan, d->cfg->sensor, &d->seq, y, dev, host_mono,
+                                    &d->st.n_samples, &d->st.n_rejected);
     if (why == HT_YOST_HELD)
         return 2; /* time ahead: the next sample decides */
     if (why != HT_YOST_REJ_NONE) {
-        d->st.n_rejected++;
         HT_DEBUG("sample rejected (%s): device time %lld us, %lld us after the last accepted one",
                  ht_yost_reject_name(why), (long long)dev, (long long)(dev - prev_dev));
         return -1;
     }
-    if (release) { /* the sample before this one, held as ahead of time, confirmed by this one */
-        ht_yost_publish_imu(d->lcm, d->imu_chan, d->cfg->sensor, d->seq++, held_dev, &held);
-        d->st.n_samples++;
-    }
-    ht_yost_publish_imu(d->lcm, d->imu_chan, d->cfg->sensor, d->seq++, dev, y);
-    d->st.n_samples++;
     return 0;
+}
+
+int ht_yost_check_publish(struct ht_yost_check *c, lcm_t *lcm, const char *chan, const char *sensor, int64_t *seq,
+                          const struct ht_yost_data *y, int64_t device_us, int64_t host_mono_us, int64_t *n_samples,
+                          int64_t *n_rejected)
+{
+    int why = ht_yost_check_sample(c, y, device_us, host_mono_us);
+    struct ht_yost_data held;
+    int64_t held_dev;
+    int n_held_rejected;
+    int release = ht_yost_check_take_held(c, &held, &held_dev, &n_held_rejected);
+    *n_rejected += n_held_rejected;
+    if (why == HT_YOST_HELD)
+        return why;
+    if (why != HT_YOST_REJ_NONE) {
+        (*n_rejected)++;
+        return why;
+    }
+    if (release) { /* the sample before this one, held as ahead of time, confirmed by this one */
+        ht_yost_publish_imu(lcm, chan, sensor, (*seq)++, held_dev, &held);
+        (*n_samples)++;
+    }
+    ht_yost_publish_imu(lcm, chan, sensor, (*seq)++, device_us, y);
+    (*n_samples)++;
+    return HT_YOST_REJ_NONE;
 }
 
 void ht_yost_publish_imu(lcm_t *lcm, const char *chan, const char *sensor, int64_t seq, int64_t device_us,

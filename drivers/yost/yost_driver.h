@@ -71,6 +71,14 @@ int ht_yost_port_drain(struct ht_serial *port, int quiet_ms, int max_ms);
 void ht_yost_publish_imu(lcm_t *lcm, const char *chan, const char *sensor, int64_t seq, int64_t device_us,
                          const struct ht_yost_data *y);
 
+/* One decoded sample through the stream checks (ht_yost_check_sample) and onto IMU_<SENSOR>, for the
+ * wired and the dongle driver alike: a sample held as ahead of time that this one confirms is published
+ * first. Counts into *n_samples and *n_rejected (also the held samples rejected now). Returns
+ * HT_YOST_REJ_NONE (published), HT_YOST_HELD (the next sample decides) or the rejection reason. */
+int ht_yost_check_publish(struct ht_yost_check *c, lcm_t *lcm, const char *chan, const char *sensor, int64_t *seq,
+                          const struct ht_yost_data *y, int64_t device_us, int64_t host_mono_us, int64_t *n_samples,
+                          int64_t *n_rejected);
+
 #ifdef __cplusplus
 }
 #endif
