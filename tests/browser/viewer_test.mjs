@@ -32,9 +32,13 @@ try {
                                    && window.htView.sensors.INDEX, null, { timeout: 30000 });
   const seen = [];
   const staleReads = {};
-  let maxLag = 0, frames0 = null;
+  let maxLag = 0, frames0 = null, moved = 0, reads = 0;
   const get = async (p) => (await fetch(url.replace(/\/$/, '') + p)).json();
-  for (let i = 0; i < 8; i++) {
+  // 8 reads 0.6 s apart, and on until the hand has moved 5 deg: the emulated motion script holds the
+  // sensors still for up to 7 s (a rest, then translations without rotation), and a loaded start can
+  // put the first 8 reads there; 40 reads (24 s) always reach a rotation, so a frozen pose still fails
+  for (let i = 0; i < 40 && (i < 8 || moved < 5); i++) {
+    reads++;
     // what the page's last frame drew, against the state the server sent it (the server keeps the
     // states it sent, GET /sent): the same quaternions; and how old that state is on the server's
     // clock when the page is read. (Comparing with the server's state read around the page's is not
@@ -61,19 +65,20 @@ try {
     for (const s of ['HAND', 'INDEX']) if (view.stale[s]) { staleReads[s] = (staleReads[s] || 0) + 1; console.log(`note: ${s} shown as ${view.stale[s]}`); }
     if (view.status) fail(`the page reports: ${view.status}`);
     if (frames0 === null) frames0 = view.frames;
-    if (r.sensors.HAND) seen.push(r.sensors.HAND);
+    if (r.sensors.HAND) {
+      seen.push(r.sensors.HAND);
+      moved = Math.max(moved, angleDeg(seen[0], r.sensors.HAND));
+    }
     await sleep(600);
   }
   for (const s of ['HAND', 'INDEX'])
-    if ((staleReads[s] || 0) > 3) fail(`${s} shown as stale in ${staleReads[s]} of 8 reads while streaming`);
+    if ((staleReads[s] || 0) > (3 * reads) / 8) fail(`${s} shown as stale in ${staleReads[s]} of ${reads} reads while streaming`);
   const frames1 = (await page.evaluate(() => window.htView.frames));
   if (!(frames1 > frames0)) fail('the page does not render');
-  let moved = 0;
-  for (const q of seen) moved = Math.max(moved, angleDeg(seen[0], q));
-  if (moved < 5) fail(`the hand did not move on the page (${moved.toFixed(1)} deg)`);
+  if (moved < 5) fail(`the hand did not move on the page (${moved.toFixed(1)} deg in ${reads} reads over ${(reads * 0.6).toFixed(1)} s)`);
   // the server sends the next state when the page has taken the last one: the page is never far behind
   if (!(maxLag < 2)) fail(`the page drew a state ${maxLag.toFixed(2)} s old`);
-  console.log(`ok: the page draws the states it is sent (hand moved ${moved.toFixed(1)} deg over 5 s), ` +
+  console.log(`ok: the page draws the states it is sent (hand moved ${moved.toFixed(1)} deg in ${reads} reads), ` +
               `at most ${maxLag.toFixed(2)} s old, ${frames1 - frames0} frames`);
   await page.screenshot({ path: shot });
   console.log('ok: screenshot ' + shot);

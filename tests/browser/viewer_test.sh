@@ -8,7 +8,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 [ -x /usr/bin/chromium ] || { echo "SKIP: /usr/bin/chromium not installed (scripts/deps.sh --with-browser)"; exit 77; }
 export LCM_DEFAULT_URL="udpm://239.255.76.67:$lcm_port?ttl=0"
 tmp=$(mktemp -d)
-"$bin/ht-launch" demo --seconds 40 --session-dir "$tmp/s" --viewer-port "$http_port" --modes robust -q >/dev/null 2>"$tmp/launch.log" &
+"$bin/ht-launch" demo --seconds 60 --session-dir "$tmp/s" --viewer-port "$http_port" --modes robust -q >/dev/null 2>"$tmp/launch.log" &
 launch=$!
 trap 'kill -INT $launch 2>/dev/null; wait $launch 2>/dev/null; rm -rf "$tmp"' EXIT
 for i in $(seq 100); do
