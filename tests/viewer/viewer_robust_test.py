@@ -58,6 +58,22 @@ def start_viewer(*args, port=http_port):
     sys.exit('FAIL: the viewer did not start')
 
 
+def stop_viewer(v):
+    """SIGTERM, then the viewer must exit 0 within 20 s (a loaded machine); else it is killed, so that no
+    viewer is left on the port for the next test, and that is a failure. Returns its stderr."""
+    t0 = time.monotonic()
+    v.terminate()
+    try:
+        err = v.communicate(timeout=20)[1]
+    except subprocess.TimeoutExpired:
+        v.kill()
+        err = v.communicate()[1]
+        check(False, f'the viewer exits within 20 s of SIGTERM (killed after {time.monotonic() - t0:.1f} s)')
+        return err
+    check(v.returncode == 0, f'the viewer exits 0 on SIGTERM (rc {v.returncode}, {time.monotonic() - t0:.1f} s): {err[-500:]}')
+    return err
+
+
 def wait_for(pred, timeout, port=http_port):
     t_end = time.monotonic() + timeout
     st = state(port)
@@ -214,9 +230,7 @@ def case_junk():
               f"HAND_POSE flexion 0.5 rad shown as {fx} deg (want {math.degrees(0.5):.4f})")
         check(v.poll() is None, 'the viewer is still running')
     finally:
-        v.terminate()
-        err = v.communicate(timeout=10)[1]
-    check(v.returncode == 0, f'the viewer exits 0 on SIGTERM (rc {v.returncode}): {err[-500:]}')
+        stop_viewer(v)
 
 
 def case_origin():
@@ -272,7 +286,7 @@ def case_origin():
         check(got['/'] == 200 and all(s == 404 for p, s in got.items() if p != '/'),
               f'the page is served, no file outside the static folder is: {got}')
     finally:
-        v.terminate(); v.communicate(timeout=10)
+        stop_viewer(v)
     v = start_viewer('--allow-origin', 'http://lab-pc.example:9000', port=http_port + 1)
     try:
         check(len(ws_get('http://lab-pc.example:9000', port=http_port + 1)) == 1, '--allow-origin adds an origin')
@@ -282,7 +296,7 @@ def case_origin():
         except Exception as e:
             check('403' in str(e), 'and only that one')
     finally:
-        v.terminate(); v.communicate(timeout=10)
+        stop_viewer(v)
 
 
 def case_replay():
@@ -324,7 +338,7 @@ def case_replay():
         check(st['bad'] == 1 and h.get('rate_hz') == 100.0, f"the undecodable event counted ({st['bad']}), the rest played")
         check(v.poll() is None, 'the viewer keeps serving after the end')
     finally:
-        v.terminate(); v.communicate(timeout=10)
+        stop_viewer(v)
     # a damaged log: cut in the middle of a record
     data = open(path, 'rb').read()
     cut = os.path.join(tmp, 'cut.lcm')
@@ -335,7 +349,7 @@ def case_replay():
         check(st['replay']['done'] and st['sensors'].get('HAND', {}).get('seq', -1) > 50 and v.poll() is None,
               f"a truncated log: played up to the cut, the viewer keeps serving ({st['replay']})")
     finally:
-        v.terminate(); v.communicate(timeout=10)
+        stop_viewer(v)
 
 
 {'junk': case_junk, 'origin': case_origin, 'replay': case_replay}[case]()

@@ -22,7 +22,7 @@ The WebSocket and the HTTP server answer only the viewer's own origin
 wildcard HOST any IP address it is reached on): another web page open in the
 same browser cannot read the stream. --allow-origin adds others ('*': any).
 """
-import argparse, asyncio, ipaddress, json, math, mimetypes, os, socket, sys, threading, time, urllib.parse
+import argparse, asyncio, ipaddress, json, math, mimetypes, os, socket, subprocess, sys, threading, time, urllib.parse
 
 import lcm
 from ht import driver_status_t, filter_diag_t, hand_joints_t, hand_pose_t, orient_t, session_t
@@ -392,7 +392,6 @@ def live(state, url, stale_s, stop):
     """Runs the receiver child and restarts it when it dies (backoff 0.2 s doubling to 5 s); what the
     dead ones counted is kept, the restarts and their cause are counted."""
     import signal as sig
-    import subprocess
     base = {}
     backoff = 0.2
     me = os.path.abspath(__file__)
@@ -631,9 +630,19 @@ async def serve(state, host, port, access):
                     except Exception:
                         clients.pop(ws, None)
 
-    async with websockets.serve(handler, host, port, process_request=http):
+    # SIGTERM and SIGINT stop the loop from inside it (an exception thrown into whatever the loop was
+    # doing could leave a connection to its close timeout); each connection's closing handshake is then
+    # given 1 s, so the viewer exits within seconds even with a page that stopped answering
+    import signal
+    stopping = asyncio.Event()
+    loop = asyncio.get_running_loop()
+    for s in (signal.SIGTERM, signal.SIGINT):
+        loop.add_signal_handler(s, stopping.set)
+    async with websockets.serve(handler, host, port, process_request=http, close_timeout=1):
         print(f'ht-viewer: open http://{host}:{port}/', flush=True)
-        await broadcast()
+        sender = asyncio.ensure_future(broadcast())
+        await stopping.wait()
+        sender.cancel()
 
 
 def main():
@@ -684,7 +693,12 @@ def main():
         stop.set()
         if state.child is not None and state.child.poll() is None:
             state.child.terminate()
-            state.child.wait(5)
+            try:
+                state.child.wait(3)
+            except subprocess.TimeoutExpired:
+                print('ht-viewer: warning: the LCM receiver did not stop in 3 s of SIGTERM: killed', file=sys.stderr)
+                state.child.kill()
+                state.child.wait()
 
 
 if __name__ == '__main__':
