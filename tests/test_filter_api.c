@@ -431,8 +431,8 @@ static void test_robust_rate_independent(void **st)
 }
 
 /* robust on the simulator with its parameters changed by name (key=value pairs, NULL-terminated);
- * the field (reference frame) is turned about the vertical by rot_deg from t0_s to t1_s (norm and dip
- * unchanged: a distortion only the heading can tell). Returns the RMS error (deg) from 1 s on; the max
+ * the field (reference frame) is turned about the vertical by rot_deg and scaled by norm_scale from t0_s
+ * to t1_s (rot_deg alone keeps the norm and dip: a distortion only the heading can tell). Returns the RMS error (deg) from 1 s on; the max
  * error inside [t0_s, t1_s], the error at t_probe_s and the last bias estimate are stored. */
 struct field_run {
     double rmse_deg, max_in_deg, at_probe_deg, rms_late_deg;
@@ -440,7 +440,7 @@ struct field_run {
 };
 
 static void run_robust_field(const char *const *kv, const struct ht_sim_params *sp, double seconds, double rot_deg,
-                             double t0_s, double t1_s, double t_probe_s, struct field_run *r)
+                             double norm_scale, double t0_s, double t1_s, double t_probe_s, struct field_run *r)
 {
     ht_filter_params p;
     ht_filter_params_default(&p, HT_MODE_ROBUST);
@@ -465,7 +465,8 @@ static void run_robust_field(const char *const *kv, const struct ht_sim_params *
         const double t = (double)ss.t_us * 1e-6;
         if (t >= t0_s && t < t1_s) {
             const double *F = sp->field_ut;
-            const double m_ref[3] = {c * F[0] - sn * F[1], sn * F[0] + c * F[1], F[2]};
+            const double m_ref[3] = {norm_scale * (c * F[0] - sn * F[1]), norm_scale * (sn * F[0] + c * F[1]),
+                                     norm_scale * F[2]};
             ht_qrotate_inv(ss.q_true_wxyz, m_ref, s.mag_ut);
         }
         assert_int_equal(ht_filter_step(f, &s, &o, &d), HT_FILTER_OK);
@@ -501,9 +502,9 @@ static void test_robust_heading_distortion(void **st)
     ht_sim_params_default(&sp);
     sp.disturbance = 0;
     struct field_run on, off;
-    run_robust_field(NULL, &sp, 90.0, 60.0, 15.0, 45.0, 55.0, &on);
+    run_robust_field(NULL, &sp, 90.0, 60.0, 1.0, 15.0, 45.0, 55.0, &on);
     const char *const no_check[] = {"mag_heading_tol_rad", "3.14159", NULL};
-    run_robust_field(no_check, &sp, 90.0, 60.0, 15.0, 45.0, 55.0, &off);
+    run_robust_field(no_check, &sp, 90.0, 60.0, 1.0, 15.0, 45.0, 55.0, &off);
     print_message("robust, field turned 60 deg for 30 s: max error inside %.2f deg (no heading check %.2f), "
                   "10 s after %.2f deg (%.2f), rmse %.2f (%.2f)\n",
                   on.max_in_deg, off.max_in_deg, on.at_probe_deg, off.at_probe_deg, on.rmse_deg, off.rmse_deg);
@@ -528,9 +529,9 @@ static void test_robust_motion_bias(void **st)
     memset(sp.gyro_bias_drift_rad_s2, 0, sizeof sp.gyro_bias_drift_rad_s2);
     struct field_run on, off;
     const char *const tl[] = {"bias_tilt_tau_s", "100", NULL};
-    run_robust_field(tl, &sp, 240.0, 0.0, -1.0, -1.0, -1.0, &on);
+    run_robust_field(tl, &sp, 240.0, 0.0, 1.0, -1.0, -1.0, -1.0, &on);
     const char *const off_kv[] = {"bias_motion_tau_s", "0", NULL};
-    run_robust_field(off_kv, &sp, 240.0, 0.0, -1.0, -1.0, -1.0, &off);
+    run_robust_field(off_kv, &sp, 240.0, 0.0, 1.0, -1.0, -1.0, -1.0, &off);
     print_message("robust, bias (%.3f %.3f %.3f) rad/s: rms error over the last 20 s %.2f deg (no in-motion "
                   "bias %.2f), bias found (%.3f %.3f %.3f)\n",
                   b[0], b[1], b[2], on.rms_late_deg, off.rms_late_deg, on.bias[0], on.bias[1], on.bias[2]);
@@ -538,6 +539,32 @@ static void test_robust_motion_bias(void **st)
     assert_true(off.rms_late_deg > 3.0 * on.rms_late_deg);
     for (int j = 0; j < 3; j++)
         assert_near(on.bias[j], b[j], 0.01);
+}
+
+/* A start in a field that is not the one the sensor then lives in (a phone whose first quarter second
+ * saw a 15 % stronger field: the Inria recordings), with a gyro bias of 2.9 deg/s about z that no rest
+ * reveals. The start's norm rejects the field for the whole run, so without a second reference
+ * (mag_new_s = 0) the heading runs away with the bias; with the defaults the field's steady norm and
+ * dip become a second reference after mag_new_s and the heading and the bias are held. */
+static void test_robust_new_field_norm(void **st)
+{
+    (void)st;
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.disturbance = 0;
+    const double b[3] = {0.0, 0.0, 0.05};
+    memcpy(sp.gyro_bias_rad_s, b, sizeof b);
+    memset(sp.gyro_bias_drift_rad_s2, 0, sizeof sp.gyro_bias_drift_rad_s2);
+    struct field_run on, off;
+    run_robust_field(NULL, &sp, 120.0, 0.0, 1.0 / 1.15, 0.3, 1e9, -1.0, &on);
+    const char *const off_kv[] = {"mag_new_s", "0", NULL};
+    run_robust_field(off_kv, &sp, 120.0, 0.0, 1.0 / 1.15, 0.3, 1e9, -1.0, &off);
+    print_message("robust, the start's field 15 %% stronger, bias %.3f rad/s about z: rms error over the last 20 s "
+                  "%.2f deg (no second reference %.2f), bias found %.3f\n",
+                  b[2], on.rms_late_deg, off.rms_late_deg, on.bias[2]);
+    assert_true(on.rms_late_deg < 5.0);
+    assert_true(off.rms_late_deg > 30.0);
+    assert_near(on.bias[2], b[2], 0.01);
 }
 
 /* Golden outputs: each mode on the simulator's synthetic input reproduces the
@@ -705,6 +732,7 @@ int main(void)
         cmocka_unit_test(test_robust_rate_independent),
         cmocka_unit_test(test_robust_heading_distortion),
         cmocka_unit_test(test_robust_motion_bias),
+        cmocka_unit_test(test_robust_new_field_norm),
         cmocka_unit_test(test_golden_outputs),
     };
     return cmocka_run_group_tests_name("filter_api", tests, NULL, NULL);

@@ -19,7 +19,8 @@
  *             reference frame levels the estimate; heading-only magnetic
  *             correction whose trust fades as the field's norm or dip leave
  *             the reference (tolerances that follow the sensor's own scatter)
- *             or its heading leaves what the gyro can have drifted; gyro bias
+ *             or its heading leaves what the gyro can have drifted (a field whose
+ *             norm and dip stay steady becomes a second reference: mag_new_s); gyro bias
  *             from rests and, in motion, from the heading corrections. Every
  *             window in seconds (60 Hz - 1 kHz, irregular dt). One parameter
  *             set (the defaults below) for every dataset, chosen by
@@ -125,6 +126,18 @@ typedef struct ht_filter_params {
     double heading_drift_rad_s;     /* how fast that drift bound grows while the field is not trusted, rad/s,
                                        times the in-motion bias gain (at least 0.1: slower after a rest);
                                        default 0.05 */
+    double mag_new_s;               /* a second norm and dip reference: a field the start's norm or dip
+                                       reject, whose norm and dip stay steady for this long (RMS scatter
+                                       within mag_norm_tol_max / mag_tol_sigmas and mag_dip_tol_max_rad /
+                                       mag_tol_sigmas), is trusted as much as it agrees with them (a phone
+                                       whose first quarter second saw another field; a new room). The start's
+                                       reference stays (whichever agrees better is used); the field's
+                                       direction is still checked against the heading, and through the second
+                                       reference only within mag_heading_tol_rad + 2 x a drift bound that
+                                       starts at 0 when its candidate begins and never exceeds
+                                       mag_heading_tol_rad (a steady distorted field cannot pull the heading
+                                       to itself); its corrections do not shrink the start's bound; s; 0 = off;
+                                       default 5 */
     double mag_reaccept_s;          /* a new, steady field is accepted as reference after this long
                                        disturbed, s; 0 = never; default 0 */
     double bias_motion_tau_s;       /* robust: the gyro bias is also estimated in motion, from the heading

@@ -56,6 +56,12 @@ struct ht_filter {
     double last_good_dt_s;
     double mag_disturbed_s;
     double mag_norm_var, mag_dip_var; // robust: mean square of the trusted field's norm (ratio) and dip deviations
+    // robust, mag_new_s: a second norm and dip reference (alt_on), and the candidate for it: the running
+    // mean and mean square of the rejected field's norm (ratio to M_norm) and dip since cand_s began
+    bool alt_on;
+    double alt_norm, alt_dip, alt_norm_var, alt_dip_var;
+    double cand_s, cand_n1, cand_n2, cand_d1, cand_d2;
+    double alt_unc_rad;          // the drift bound of the second reference: grown from 0 since its candidate began
     double heading_unc_rad;      // robust: how far the heading may have drifted since the field last corrected it
     double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
     bool have_acc_lp;
@@ -402,8 +408,58 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                     max2(p.mag_norm_tol, min2(p.mag_norm_tol_max, p.mag_tol_sigmas * std::sqrt(f->mag_norm_var)));
                 const double tol_dip = max2(p.mag_dip_tol_rad,
                                             min2(p.mag_dip_tol_max_rad, p.mag_tol_sigmas * std::sqrt(f->mag_dip_var)));
-                const double w_norm = 1.0 - std::fabs(d_norm) / tol_norm;
-                const double w_dip = 1.0 - std::fabs(d_dip) / tol_dip;
+                double w_norm = 1.0 - std::fabs(d_norm) / tol_norm;
+                double w_dip = 1.0 - std::fabs(d_dip) / tol_dip;
+                bool use_alt = false; // the second norm and dip reference agrees better than the start's
+                double a_norm = 0.0, a_dip = 0.0;
+                if (p.mag_new_s > 0.0) {
+                    // the second reference: trusted as much as the field agrees with either
+                    if (f->alt_on) {
+                        a_norm = mn / f->alt_norm - 1.0;
+                        a_dip = dip - f->alt_dip;
+                        const double ta_norm = max2(p.mag_norm_tol, min2(p.mag_norm_tol_max,
+                                                                         p.mag_tol_sigmas * std::sqrt(f->alt_norm_var)));
+                        const double ta_dip = max2(p.mag_dip_tol_rad, min2(p.mag_dip_tol_max_rad,
+                                                                           p.mag_tol_sigmas * std::sqrt(f->alt_dip_var)));
+                        const double wa_norm = 1.0 - std::fabs(a_norm) / ta_norm, wa_dip = 1.0 - std::fabs(a_dip) / ta_dip;
+                        if (wa_norm > 0.0 && wa_dip > 0.0 && wa_norm * wa_dip > max2(0.0, w_norm) * max2(0.0, w_dip)) {
+                            w_norm = wa_norm;
+                            w_dip = wa_dip;
+                            use_alt = true;
+                        }
+                    }
+                    if (w_norm > 0.0 && w_dip > 0.0) {
+                        f->cand_s = 0.0; // a reference agrees: no candidate
+                    } else {
+                        // a candidate: the norm and dip of the rejected field, steady for mag_new_s
+                        const double r = mn / Mn;
+                        if (f->cand_s <= 0.0) {
+                            f->cand_n1 = f->cand_d1 = f->cand_n2 = f->cand_d2 = 0.0;
+                            if (!f->alt_on) {
+                                f->alt_unc_rad = 0.0;
+                            }
+                        }
+                        const double k = min2(1.0, dt / max2(dt, f->cand_s + dt)); // running mean since the start
+                        f->cand_n1 += k * (r - f->cand_n1);
+                        f->cand_n2 += k * (r * r - f->cand_n2);
+                        f->cand_d1 += k * (dip - f->cand_d1);
+                        f->cand_d2 += k * (dip * dip - f->cand_d2);
+                        f->cand_s += dt;
+                        const double vn = max2(0.0, f->cand_n2 - f->cand_n1 * f->cand_n1) / max2(1e-12, f->cand_n1 * f->cand_n1);
+                        const double vd = max2(0.0, f->cand_d2 - f->cand_d1 * f->cand_d1);
+                        const double sig = max2(1.0, p.mag_tol_sigmas);
+                        if (vn > (p.mag_norm_tol_max / sig) * (p.mag_norm_tol_max / sig) || vd > (p.mag_dip_tol_max_rad / sig) * (p.mag_dip_tol_max_rad / sig)) {
+                            f->cand_s = 0.0; // not steady: start again from this sample
+                        } else if (f->cand_s >= p.mag_new_s) {
+                            f->alt_on = true;
+                            f->alt_norm = f->cand_n1 * Mn;
+                            f->alt_dip = f->cand_d1;
+                            f->alt_norm_var = vn;
+                            f->alt_dip_var = vd;
+                            f->cand_s = 0.0;
+                        }
+                    }
+                }
                 const Vector3d mh = m_ref - m_ref.dot(up) * up;
                 const Vector3d Mh = v3(f->M_h);
                 const double psi = std::atan2(up.dot(mh.cross(Mh)), mh.dot(Mh));
@@ -414,16 +470,29 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 // of it right after one, as the in-motion bias gain)
                 const double g_unc = max2(0.1, f->since_rest_s / (f->since_rest_s + p.bias_motion_rest_s));
                 f->heading_unc_rad = min2(M_PI, f->heading_unc_rad + g_unc * p.heading_drift_rad_s * dt);
-                const double psi_ok = p.mag_heading_tol_rad + 2.0 * f->heading_unc_rad;
+                f->alt_unc_rad = min2(p.mag_heading_tol_rad, f->alt_unc_rad + g_unc * p.heading_drift_rad_s * dt);
+                // the second reference may turn the heading only by what the gyro can have drifted since
+                // its candidate began (a steady distorted field must not pull the heading to itself)
+                const double psi_ok =
+                    p.mag_heading_tol_rad + 2.0 * (use_alt ? f->alt_unc_rad : f->heading_unc_rad);
                 const double w_head = 1.0 - max2(0.0, std::fabs(psi) - psi_ok) / p.mag_heading_tol_rad;
                 const double w = w_norm > 0.0 && w_dip > 0.0 && w_head > 0.0 ? w_norm * w_dip * w_head : 0.0;
                 if (w > 0.0) {
                     f->mag_disturbed_s = 0.0;
                     const double ka = min2(1.0, dt / p.mag_adapt_tau_s);
-                    f->mag_norm_var += ka * (d_norm * d_norm - f->mag_norm_var);
-                    f->mag_dip_var += ka * (d_dip * d_dip - f->mag_dip_var);
+                    if (use_alt) {
+                        f->alt_norm_var += ka * (a_norm * a_norm - f->alt_norm_var);
+                        f->alt_dip_var += ka * (a_dip * a_dip - f->alt_dip_var);
+                    } else {
+                        f->mag_norm_var += ka * (d_norm * d_norm - f->mag_norm_var);
+                        f->mag_dip_var += ka * (d_dip * d_dip - f->mag_dip_var);
+                    }
                     const double k = min2(1.0, w * dt / p.heading_tau_s);
-                    f->heading_unc_rad *= 1.0 - k;
+                    if (use_alt) { // the start's reference keeps its own bound: it is not what corrected
+                        f->alt_unc_rad *= 1.0 - k;
+                    } else {
+                        f->heading_unc_rad *= 1.0 - k;
+                    }
                     const Quaterniond r(Eigen::AngleAxisd(k * psi, up));
                     if (p.bias_motion_tau_s > 0.0 && !is_static) {
                         // ... and on the heading correction: the bias about the vertical

@@ -84,6 +84,7 @@ extern "C" void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mod
     p->mag_heading_tol_rad = 0.2;
     p->heading_drift_rad_s = 0.05;
     p->mag_reaccept_s = 0.0;
+    p->mag_new_s = 5.0;
     p->bias_motion_tau_s = 0.0;
     p->bias_motion_max_rad_s = 0.15;
     p->bias_motion_rest_s = 30.0;
@@ -160,6 +161,7 @@ extern "C" ht_filter_err ht_filter_params_validate(const ht_filter_params *p, ch
     CHECK(pos(p->mag_heading_tol_rad) && p->mag_heading_tol_rad <= M_PI, "mag_heading_tol_rad: %g not in (0, pi] rad",
           p->mag_heading_tol_rad);
     CHECK(nonneg(p->heading_drift_rad_s), "heading_drift_rad_s: %g must be >= 0", p->heading_drift_rad_s);
+    CHECK(nonneg(p->mag_new_s), "mag_new_s: %g must be >= 0", p->mag_new_s);
     CHECK(nonneg(p->mag_reaccept_s), "mag_reaccept_s: %g must be >= 0", p->mag_reaccept_s);
     CHECK(nonneg(p->bias_motion_tau_s), "bias_motion_tau_s: %g must be >= 0", p->bias_motion_tau_s);
     CHECK(nonneg(p->bias_tilt_tau_s), "bias_tilt_tau_s: %g must be >= 0", p->bias_tilt_tau_s);
@@ -187,7 +189,7 @@ const Field kFields[] = {
     I(gyro_avg_window), I(static_count), D(gyro_threshold_rad_s), D(bias_forget_tau_s), D(bias_min_span_s),
     I(bias_extrapolate), D(bias_max_extrapolate_s), I(ref_init_samples), D(nominal_dt_s), D(max_dt_s),
     D(clock_jump_s), D(max_gyro_rad_s), D(max_accel_m_s2), D(max_mag_ut), D(tilt_tau_s), I(tilt_lp_order), D(heading_tau_s),
-    D(acc_reject_m_s2), D(mag_norm_tol), D(mag_dip_tol_rad), D(mag_reaccept_s), D(bias_motion_tau_s), D(bias_motion_max_rad_s), D(bias_motion_rest_s), D(bias_tilt_tau_s), D(mag_heading_tol_rad), D(mag_norm_tol_max), D(mag_dip_tol_max_rad), D(mag_tol_sigmas), D(mag_adapt_tau_s), D(heading_drift_rad_s),
+    D(acc_reject_m_s2), D(mag_norm_tol), D(mag_dip_tol_rad), D(mag_reaccept_s), D(mag_new_s), D(bias_motion_tau_s), D(bias_motion_max_rad_s), D(bias_motion_rest_s), D(bias_tilt_tau_s), D(mag_heading_tol_rad), D(mag_norm_tol_max), D(mag_dip_tol_max_rad), D(mag_tol_sigmas), D(mag_adapt_tau_s), D(heading_drift_rad_s),
     D(still_avg_tau_s), D(still_min_s), D(ref_init_s),
 };
 #undef D
