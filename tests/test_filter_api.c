@@ -567,6 +567,28 @@ static void test_robust_new_field_norm(void **st)
     assert_near(on.bias[2], b[2], 0.01);
 }
 
+/* ... and a steady distorted field far from the heading cannot become that second reference's heading:
+ * for 100 s the field has 85 % of the reference's norm and points 55 deg away (FIUMARGDB rec12 at B:
+ * 56 deg). Its norm and dip become the second reference after mag_new_s, but the heading it asks for is
+ * beyond what the second reference may correct (trust 0 beyond 4 x mag_heading_tol_rad = 46 deg), so it
+ * never turns the estimate; 10 s after the true field is back the heading has converged. (With the
+ * start's own drift bound, which grows without limit while the field is not trusted, the same run
+ * followed the distortion.) A field closer than 46 deg is followed: the bound is what the gyro could
+ * have drifted, not a test of the direction. */
+static void test_robust_new_field_guard(void **st)
+{
+    (void)st;
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.disturbance = 0;
+    struct field_run r;
+    run_robust_field(NULL, &sp, 140.0, 55.0, 0.85, 15.0, 115.0, 125.0, &r);
+    print_message("robust, field 85 %% of the norm and turned 55 deg for 100 s: max error inside %.2f deg, "
+                  "10 s after %.2f deg\n", r.max_in_deg, r.at_probe_deg);
+    assert_true(r.max_in_deg < 8.0);
+    assert_true(r.at_probe_deg < 3.0);
+}
+
 /* Golden outputs: each mode on the simulator's synthetic input reproduces the
  * committed tests/golden/filter_<mode>.csv (every 50th sample, 1e-9 tolerance;
  * the files hold %.17g, which reads back to the same double, so a
@@ -733,6 +755,7 @@ int main(void)
         cmocka_unit_test(test_robust_heading_distortion),
         cmocka_unit_test(test_robust_motion_bias),
         cmocka_unit_test(test_robust_new_field_norm),
+        cmocka_unit_test(test_robust_new_field_guard),
         cmocka_unit_test(test_golden_outputs),
     };
     return cmocka_run_group_tests_name("filter_api", tests, NULL, NULL);

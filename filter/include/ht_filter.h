@@ -133,10 +133,11 @@ typedef struct ht_filter_params {
                                        whose first quarter second saw another field; a new room). The start's
                                        reference stays (whichever agrees better is used); the field's
                                        direction is still checked against the heading, and through the second
-                                       reference only within mag_heading_tol_rad + 2 x a drift bound that
-                                       starts at 0 when its candidate begins and never exceeds
-                                       mag_heading_tol_rad (a steady distorted field cannot pull the heading
-                                       to itself); its corrections do not shrink the start's bound; s; 0 = off;
+                                       reference with a drift bound of its own that starts at 0 when its
+                                       candidate begins and never exceeds mag_heading_tol_rad (full trust
+                                       within 3x, none beyond 4x mag_heading_tol_rad: 46 deg, so a steady
+                                       distorted field further away cannot pull the heading to itself); its
+                                       corrections do not shrink the start's bound; s; 0 = off;
                                        default 5 */
     double mag_reaccept_s;          /* a new, steady field is accepted as reference after this long
                                        disturbed, s; 0 = never; default 0 */
