@@ -224,6 +224,13 @@ void bias_motion_update(ht_filter *f, const Vector3d &e, double tau_s)
     }
 }
 
+// robust: a norm or dip tolerance, mag_tol_sigmas times the RMS deviation of the trusted samples
+// (mean square var), within [tol, tol_max]
+double mag_tol(const ht_filter_params &p, double tol, double tol_max, double var)
+{
+    return max2(tol, min2(tol_max, p.mag_tol_sigmas * std::sqrt(var)));
+}
+
 void set_reference_derived(ht_filter *f)
 {
     const Vector3d up = v3(f->A_int).normalized();
@@ -404,10 +411,8 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 // magnetometer wanders by +-10 %, a calibrated Yost's by 1 %): mag_tol_sigmas times
                 // the RMS deviation of the trusted samples, within [tol, tol_max].
                 const double d_norm = mn / Mn - 1.0, d_dip = dip - f->dip_ref;
-                const double tol_norm =
-                    max2(p.mag_norm_tol, min2(p.mag_norm_tol_max, p.mag_tol_sigmas * std::sqrt(f->mag_norm_var)));
-                const double tol_dip = max2(p.mag_dip_tol_rad,
-                                            min2(p.mag_dip_tol_max_rad, p.mag_tol_sigmas * std::sqrt(f->mag_dip_var)));
+                const double tol_norm = mag_tol(p, p.mag_norm_tol, p.mag_norm_tol_max, f->mag_norm_var);
+                const double tol_dip = mag_tol(p, p.mag_dip_tol_rad, p.mag_dip_tol_max_rad, f->mag_dip_var);
                 double w_norm = 1.0 - std::fabs(d_norm) / tol_norm;
                 double w_dip = 1.0 - std::fabs(d_dip) / tol_dip;
                 bool use_alt = false; // the second norm and dip reference agrees better than the start's
@@ -417,10 +422,8 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                     if (f->alt_on) {
                         a_norm = mn / f->alt_norm - 1.0;
                         a_dip = dip - f->alt_dip;
-                        const double ta_norm = max2(p.mag_norm_tol, min2(p.mag_norm_tol_max,
-                                                                         p.mag_tol_sigmas * std::sqrt(f->alt_norm_var)));
-                        const double ta_dip = max2(p.mag_dip_tol_rad, min2(p.mag_dip_tol_max_rad,
-                                                                           p.mag_tol_sigmas * std::sqrt(f->alt_dip_var)));
+                        const double ta_norm = mag_tol(p, p.mag_norm_tol, p.mag_norm_tol_max, f->alt_norm_var);
+                        const double ta_dip = mag_tol(p, p.mag_dip_tol_rad, p.mag_dip_tol_max_rad, f->alt_dip_var);
                         const double wa_norm = 1.0 - std::fabs(a_norm) / ta_norm, wa_dip = 1.0 - std::fabs(a_dip) / ta_dip;
                         if (wa_norm > 0.0 && wa_dip > 0.0 && wa_norm * wa_dip > max2(0.0, w_norm) * max2(0.0, w_dip)) {
                             w_norm = wa_norm;
@@ -439,7 +442,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                                 f->alt_unc_rad = 0.0;
                             }
                         }
-                        const double k = min2(1.0, dt / max2(dt, f->cand_s + dt)); // running mean since the start
+                        const double k = dt / (f->cand_s + dt); // running mean since the candidate began
                         f->cand_n1 += k * (r - f->cand_n1);
                         f->cand_n2 += k * (r * r - f->cand_n2);
                         f->cand_d1 += k * (dip - f->cand_d1);
