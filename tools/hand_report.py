@@ -2,61 +2,52 @@
 """Joint angles of a session log against the simulated glove's truth (docs/hand.md).
 
 usage: hand_report.py LOG.lcm
-HAND_JOINTS (ht-hand) against HAND_JOINTS_TRUTH (the emulator of the glove's root), matched by host
-time (the truth sample at or before each step, within 20 ms); RMSE per joint type (and the three
-worst joints), in degrees, over every HAND_JOINTS (they start at the calibration's end). Exit 1 if the log has no HAND_JOINTS or no truth.
+HAND_JOINTS (ht-hand) against HAND_JOINTS_TRUTH (the emulator of the glove's root), by the rule of
+tools/handjoints.py (as ./ht plot): in the order of their utime, not the log's; a step's truth the
+latest at or before it, within 20 ms; angles paired by segment name. RMSE per joint type over all its
+angles (and the three worst joints), in degrees, over every HAND_JOINTS (they start at the
+calibration's end). Messages that do not decode or whose arrays do not fit together are counted and
+skipped. Exit 1 if no angle could be paired (no HAND_JOINTS, no truth, or none within 20 ms).
 """
-import math, os, sys
+import sys
 
-import lcm
 from ht import hand_calibration_t, hand_joints_t
-
-JOINT = {1: 'hinge', 2: '2dof', 3: '3dof'}
+import htlog
+from handjoints import ANGLES, MATCH_US, compare, hand_ok, in_time_order, rmse_deg
 
 
 def main():
     if len(sys.argv) != 2:
         print(__doc__.strip(), file=sys.stderr)
         return 2
-    joints, truth, cal = [], [], None
-    for ev in lcm.EventLog(sys.argv[1], 'r'):
-        if ev.channel == 'HAND_JOINTS':
-            joints.append(hand_joints_t.decode(ev.data))
-        elif ev.channel == 'HAND_JOINTS_TRUTH':
-            truth.append(hand_joints_t.decode(ev.data))
-        elif ev.channel == 'HAND_CALIBRATION':
-            cal = hand_calibration_t.decode(ev.data)
+    log = htlog.open_or_exit('hand_report', sys.argv[1])
+    msgs = {'HAND_JOINTS': [], 'HAND_JOINTS_TRUTH': []}
+    cal = None
+    for c, m in log.events({'HAND_JOINTS': hand_joints_t, 'HAND_CALIBRATION': hand_calibration_t}):
+        if c in msgs:
+            if hand_ok(m):
+                msgs[c].append(m)
+            else:
+                log.bad[c] = log.bad.get(c, 0) + 1  # decodes, but its arrays do not fit together
+        elif c == 'HAND_CALIBRATION' and (cal is None or m.utime >= cal.utime):
+            cal = m  # the latest by its time step, not by its place in the log
+    log.report('hand_report')
+    joints, truth = in_time_order(msgs['HAND_JOINTS']), in_time_order(msgs['HAND_JOINTS_TRUTH'])
     if cal:
         print(f'calibration: status {cal.status}{" (" + cal.message + ")" if cal.message else ""}, '
-              f'axes for {sum(cal.has_axis)} joints')
-    if not joints or not truth:
-        print(f'hand_report: {len(joints)} HAND_JOINTS, {len(truth)} HAND_JOINTS_TRUTH: nothing to compare')
+              f'axes for {sum(1 for x in cal.has_axis if x)} joints')
+    per, matched = compare(joints, truth)
+    if not per:
+        print(f'hand_report: {len(joints)} HAND_JOINTS, {len(truth)} HAND_JOINTS_TRUTH: nothing to compare '
+              f'(no step with a truth within {MATCH_US // 1000} ms before it)')
         return 1
-    truth.sort(key=lambda m: m.utime)
-    se, cnt, per = {}, {}, {}
-    j = 0
-    for m in joints:
-        while j + 1 < len(truth) and truth[j + 1].utime <= m.utime:
-            j += 1
-        t = truth[j]
-        if abs(t.utime - m.utime) > 20000 or t.n_segments != m.n_segments:
-            continue
-        for i in range(1, m.n_segments):
-            kind = JOINT.get(m.joint[i])
-            if not kind:
-                continue
-            for a in range(1 if kind == 'hinge' else 2 if kind == '2dof' else 3):
-                e = math.degrees(m.angle_rad[3 * i + a] - t.angle_rad[3 * i + a])
-                se[kind] = se.get(kind, 0) + e * e
-                cnt[kind] = cnt.get(kind, 0) + 1
-                k = (m.segment[i], ('flexion', 'abduction', 'axial')[a])
-                s2, c2 = per.get(k, (0.0, 0))
-                per[k] = (s2 + e * e, c2 + 1)
-    for kind in sorted(se):
-        print(f'{kind}: RMSE {math.sqrt(se[kind] / cnt[kind]):.2f} deg over {cnt[kind]} angle samples')
-    worst = sorted(((math.sqrt(s2 / c2), k) for k, (s2, c2) in per.items()), reverse=True)[:3]
-    print('worst: ' + ', '.join(f'{seg} {what} {r:.2f} deg' for r, (seg, what) in worst))
-    print(f'{len(joints)} HAND_JOINTS, {len(truth)} truth messages')
+    for kind in sorted({k[2] for k in per}):
+        errs = [p[1] - p[2] for k, v in per.items() if k[2] == kind for p in v]
+        name = {1: 'hinge', 2: '2dof', 3: '3dof'}[kind]
+        print(f'{name}: RMSE {rmse_deg(errs):.2f} deg over {len(errs)} angle samples')
+    worst = sorted(((rmse_deg([p[1] - p[2] for p in v]), k) for k, v in per.items()), reverse=True)[:3]
+    print('worst: ' + ', '.join(f'{k[0]} {ANGLES[k[1]]} {r:.2f} deg' for r, k in worst))
+    print(f'{len(joints)} HAND_JOINTS ({matched} matched), {len(truth)} truth messages')
     return 0
 
 

@@ -22,34 +22,22 @@ import argparse, bisect, math, os, sys
 import numpy as np
 from ht import filter_diag_t, ground_truth_t, hand_joints_t, imu_t, orient_t
 import htlog
-from session_report import tared_errors
+from handjoints import ANGLES, DOF, MATCH_US, compare, hand_ok, in_time_order, model_of, rmse_deg, table
+from session_report import tared_errors, truth_index, unit_quat
 
 
 def canon(q):
     return q * np.where(q[:, :1] < 0, -1, 1)  # w >= 0, so the curves do not jump sign
 
 
-MATCH_US = 20000          # a step's truth: the latest at or before it, at most this much older
-ANGLES = ('flexion', 'abduction', 'axial')
-DOF = {0: 0, 1: 1, 2: 2, 3: 3}   # angles per joint type (hand_joints_t.JOINT_*)
-TYPE_NAMES = {1: 'hinge', 2: '2dof', 3: '3dof'}
-
-
-def hand_ok(m):
-    """A HAND_JOINTS consistent enough to plot: the flat arrays' lengths, finite angles."""
-    n = m.n_segments
-    return (0 < n <= 256 and m.n_angles == 3 * n and len(m.angle_rad) == 3 * n and len(m.segment) == n
-            and len(m.parent) == n and len(m.joint) == n and all(j in DOF for j in m.joint)
-            and all(math.isfinite(a) for a in m.angle_rad))
-
-
 def load(path):
     imu, orient, diag, truth = {}, {}, {}, {}
     hand = {'HAND_JOINTS': [], 'HAND_JOINTS_TRUTH': []}
-    bad = {}
+    log = htlog.open_or_exit('plot_log', path)
+    bad = log.bad
     types = {'IMU_': imu_t, 'ORIENT_': orient_t, 'FILTER_DIAG_': filter_diag_t, 'TRUTH_': ground_truth_t,
              'HAND_JOINTS': hand_joints_t}
-    for c, m in htlog.events(path, types, bad):
+    for c, m in log.events(types):
         if c.startswith('HAND_JOINTS'):
             if c in hand:
                 if hand_ok(m):
@@ -65,47 +53,14 @@ def load(path):
             diag.setdefault((m.sensor, m.mode), []).append((m.utime, m.gyro_bias_rad_s, m.alpha, m.mu, m.is_static))
         elif m.valid:
             truth.setdefault(m.sensor, []).append((m.utime, m.device_utime, m.q_wxyz))
-    htlog.report_bad('plot_log', bad)
+    log.report('plot_log')
     # a log of a multicast bus is not in time order: every series by the host time of its sample
     for d in (imu, orient, diag, truth):
         for lst in d.values():
             lst.sort()
-    for lst in hand.values():
-        lst.sort(key=lambda m: (m.utime, m.encode()))  # by utime; equal stamps in a fixed order whatever the log's
+    for c in hand:
+        hand[c] = in_time_order(hand[c])
     return imu, orient, diag, truth, hand
-
-
-def hand_series(joints, truth):
-    """Per (segment, angle index): the estimate's (t_us, deg) and the matched truth's (t_us, deg) at
-    the same steps, from the HAND_JOINTS and HAND_JOINTS_TRUTH sorted by utime. Also the model (names,
-    parents, joint types) of the last HAND_JOINTS and the steps matched."""
-    last = joints[-1]
-    names, parents, types = list(last.segment), list(last.parent), list(last.joint)
-    tu = [m.utime for m in truth]
-    est, tru = {}, {}
-    matched = 0
-    for m in joints:
-        t = None
-        if truth:
-            k = bisect.bisect_right(tu, m.utime) - 1
-            if k >= 0 and m.utime - tu[k] <= MATCH_US:
-                t = truth[k]
-        tidx = {n: i for i, n in enumerate(t.segment)} if t is not None else {}
-        matched += t is not None
-        for i, n in enumerate(m.segment):
-            for a in range(DOF[m.joint[i]]):
-                key = (n, a)
-                est.setdefault(key, []).append((m.utime, math.degrees(m.angle_rad[3 * i + a])))
-                j = tidx.get(n)
-                if j is not None and DOF[t.joint[j]] > a:
-                    tru.setdefault(key, []).append((m.utime, math.degrees(t.angle_rad[3 * j + a]), math.degrees(m.angle_rad[3 * i + a]),
-                                                    not m.flags[i] & hand_joints_t.FLAG_VALID))
-    return (names, parents, types), est, tru, matched
-
-
-def rmse(pairs):
-    e = np.array([x[2] - x[1] for x in pairs])  # every matched step, VALID or not (as hand_report.py)
-    return float(np.sqrt(np.mean(e * e))) if len(e) else float('nan')
 
 
 def gaps(t0, pts, gap_us=100000):
@@ -123,27 +78,26 @@ def hand_figures(out, t0, hand, plt, written):
     joints, truth = hand['HAND_JOINTS'], hand['HAND_JOINTS_TRUTH']
     if not joints:
         return
-    (names, parents, types), est, tru, matched = hand_series(joints, truth)
+    names, parents, types = model_of(joints)
+    ti = {n: types[i] for i, n in enumerate(names)}
+    est = {}  # (segment, angle) -> [(utime, deg)], the model's segments and angles
+    for m in joints:
+        for i, n in enumerate(m.segment):
+            if ti.get(n) == m.joint[i]:
+                for a in range(DOF[m.joint[i]]):
+                    est.setdefault((n, a), []).append((m.utime, math.degrees(m.angle_rad[3 * i + a])))
+    per, matched = compare(joints, truth) if truth else ({}, 0)
+    tru = {(n, a): v for (n, a, jt), v in per.items() if ti.get(n) == jt}  # the figures' truths
     # the RMSE table per joint type (hinge: flexion; 2dof: flexion, abduction and pooled)
-    if tru:
+    if per:
         print(f'joint angles, HAND_JOINTS against HAND_JOINTS_TRUTH: {matched} of {len(joints)} steps matched '
               f'(truth at or before the step, within {MATCH_US // 1000} ms)')
         print(f'{"type":6} {"angle":10} {"RMSE_deg":>9} {"samples":>8} {"not_valid":>9} {"joints":>6}  worst')
-        tidx = {n: types[i] for i, n in enumerate(names)}
-        for jt in sorted({tidx[n] for n, _ in tru if n in tidx}):
-            rows = []
-            for a in range(DOF[jt]):
-                keys = [k for k in tru if k[1] == a and tidx.get(k[0]) == jt]
-                rows.append((ANGLES[a], keys))
-            if DOF[jt] > 1:
-                rows.append(('(pooled)', [k for k in tru if tidx.get(k[0]) == jt]))
-            for what, keys in rows:
-                pairs = [p for k in keys for p in tru[k]]
-                worst = max(keys, key=lambda k: rmse(tru[k]))
-                print(f'{TYPE_NAMES[jt]:6} {what:10} {rmse(pairs):9.2f} {len(pairs):8d} {sum(p[3] for p in pairs):9d} {len(keys):6d}  '
-                      f'{worst[0]} {ANGLES[worst[1]]} {rmse(tru[worst]):.2f}')
+        for tn, what, r, n, nv, nj, worst, wr in table(per):
+            print(f'{tn:6} {what:10} {r:9.2f} {n:8d} {nv:9d} {nj:6d}  {worst[0]} {ANGLES[worst[1]]} {wr:.2f}')
     elif truth:
-        print(f'joint angles: no HAND_JOINTS step has a HAND_JOINTS_TRUTH within {MATCH_US // 1000} ms before it')
+        print(f'joint angles: no HAND_JOINTS step has a HAND_JOINTS_TRUTH within {MATCH_US // 1000} ms before it '
+              f'with a segment of the same name')
     # one figure per finger: each child of the root with its descendants
     root = parents.index(-1) if -1 in parents else 0
     kids = {}
@@ -161,9 +115,9 @@ def hand_figures(out, t0, hand, plt, written):
         fig, axes = plt.subplots(len(keys), 1, figsize=(10, 1.7 * len(keys) + 0.7), squeeze=False, sharex=True)
         for ax, key in zip(axes[:, 0], keys):
             ax.plot(*gaps(t0, [(u, v) for u, v in est[key]]), lw=0.8,
-                    label='estimate' + (f' (RMSE {rmse(tru[key]):.2f}°)' if key in tru else ''))
+                    label='estimate' + (f' (RMSE {rmse_deg([x[1] - x[2] for x in tru[key]]):.2f}°)' if key in tru else ''))
             if key in tru:
-                ax.plot(*gaps(t0, [(x[0], x[1]) for x in tru[key]]), lw=0.8, ls='--', label='truth')
+                ax.plot(*gaps(t0, [(x[0], x[2]) for x in tru[key]]), lw=0.8, ls='--', label='truth')
             ax.set_ylabel(f'{key[0]} {ANGLES[key[1]]}\n(deg)', fontsize=8)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, loc='upper right')
@@ -221,7 +175,7 @@ def main():
         fig.tight_layout()
         p = os.path.join(out, f'quaternions_{s}.png'); fig.savefig(p, dpi=85); plt.close(fig); written.append(p)
         if s in truth:
-            tq = {d & 0xFFFFFFFF: tuple(q) for _, d, q in truth[s]}
+            tq = truth_index([(u, d, unit_quat(q)) for u, d, q in truth[s] if d >= 0 and unit_quat(q)])
             fig, ax = plt.subplots(figsize=(10, 3.2))
             for (ss, mode), v in sorted(orient.items()):
                 if ss != s:

@@ -3,12 +3,16 @@
 
 usage: session_report.py LOG [--out DIR] [--max-rmse-deg X --mode M] [--skip-s S]
 
-Matches ORIENT_* estimates to TRUTH_* by sensor and device time stamp, in the
-order of the samples' host time (not the log's order, which a multicast bus does not keep). The
+Matches ORIENT_* estimates to TRUTH_* by sensor and device time stamp (the emulator's 32-bit
+stamp wraps every 71.6 min: of the truths with that stamp, the one nearest in host time), in the
+order of the samples' host time (not the log's order, which a multicast bus does not keep).
+Estimates and truths that cannot be scored (no device time, a quaternion that is not finite and
+unit) are counted and left out. The
 filters' reference frame is the sensor frame at their start, so each filter
 run (also after a restart: INITIALIZING -> VALID) is aligned to the truth once,
 at its first valid estimate (a tare; no later fitting). Prints a Markdown
-table; writes DIR/error.png and DIR/report.json.
+table; writes DIR/error.png and DIR/report.json. Exit 1 if nothing could be scored, or with
+--max-rmse-deg if a run of --mode is above it (or not a number).
 """
 import argparse, json, math, os, sys
 
@@ -35,18 +39,50 @@ def angle_deg(a, b):
     return math.degrees(2 * math.atan2(math.sqrt(d[1]**2 + d[2]**2 + d[3]**2), abs(d[0])))
 
 
+def unit_quat(q):
+    """q as a tuple if it is a finite unit quaternion (within 1e-3), else None."""
+    try:
+        q = tuple(float(x) for x in q)
+    except (TypeError, ValueError):
+        return None
+    if len(q) != 4 or not all(math.isfinite(x) for x in q) or abs(math.sqrt(sum(x * x for x in q)) - 1) > 1e-3:
+        return None
+    return q
+
+
+def truth_at(truth_q, dev, utime):
+    """The truth for device stamp dev: truth_q {dev & 0xFFFFFFFF: q, or [(utime, q), ...] when the
+    stamp repeats (the 32-bit stamp wraps)}: the candidate nearest in host time."""
+    v = truth_q.get(dev & 0xFFFFFFFF)
+    if isinstance(v, list):
+        return min(v, key=lambda c: (abs(c[0] - utime), c[0]))[1] if v else None
+    return v
+
+
+def truth_index(rows):
+    """{dev & 0xFFFFFFFF: [(utime, q), ...]} from [(utime, dev, q)] (truth_at's form)."""
+    out = {}
+    for utime, dev, q in rows:
+        out.setdefault(dev & 0xFFFFFFFF, []).append((utime, q))
+    return out
+
+
 def tared_errors(estimates, truth_q, skip_s=0.0):
     """Angle to the truth (deg) of one sensor's estimates [(utime, device_utime, q, flags)], matched
-    by device time in truth_q {device_utime & 0xFFFFFFFF: q}. The filter's frame is the sensor frame
+    by device time in truth_q (as truth_at takes it). The filter's frame is the sensor frame
     at its start, so each run (also after a restart: not VALID -> VALID) is tared once, at its first
-    valid estimate, and the next skip_s seconds are left out. Returns (utimes, errors)."""
+    valid estimate, and the next skip_s seconds are left out. An estimate or truth that is not a
+    finite unit quaternion is never scored nor tared on. Returns (utimes, errors)."""
     align, t_align, errs, ts = None, None, [], []
     prev_valid = False
     for utime, dev, q, flags in estimates:
         valid = bool(flags & FLAG_VALID)
-        tq = truth_q.get(dev & 0xFFFFFFFF)
-        if not valid or tq is None:
-            prev_valid = prev_valid and valid
+        q = unit_quat(q) if valid else None
+        tq = truth_at(truth_q, dev, utime) if q is not None and dev >= 0 else None
+        if not valid:
+            prev_valid = False
+            continue
+        if tq is None:  # nothing to score it against (or not a quaternion): not a restart either
             continue
         if not prev_valid or align is None:  # start or restart of a filter: tare once
             align, t_align = qmul(tq, conj(q)), utime
@@ -66,31 +102,45 @@ def main():
     ap.add_argument('--max-rmse-deg', type=float)
     ap.add_argument('--mode', default='robust')
     a = ap.parse_args()
-    truth = {}
-    est = {}
-    bad = {}
-    for c, m in htlog.events(a.log, {'TRUTH_': ground_truth_t, 'ORIENT_': orient_t}, bad):
+    log = htlog.open_or_exit('session_report', a.log)
+    truth, est = {}, {}
+    n_bad_q = {'TRUTH_': 0, 'ORIENT_': 0}
+    n_no_dev = 0
+    for c, m in log.events({'TRUTH_': ground_truth_t, 'ORIENT_': orient_t}):
         if c.startswith('TRUTH_'):
             if m.valid:
-                truth[(m.sensor, m.device_utime & 0xFFFFFFFF)] = tuple(m.q_wxyz)
+                q = unit_quat(m.q_wxyz)
+                if q is None or m.device_utime < 0:
+                    n_bad_q['TRUTH_'] += 1
+                    continue
+                truth.setdefault(m.sensor, []).append((m.utime, m.device_utime, q))
         else:
-            est.setdefault((m.sensor, m.mode), []).append((m.utime, m.device_utime & 0xFFFFFFFF, tuple(m.q_wxyz), m.flags))
-    htlog.report_bad('session_report', bad)
+            if m.flags & FLAG_VALID:
+                n_bad_q['ORIENT_'] += unit_quat(m.q_wxyz) is None
+                n_no_dev += m.device_utime < 0
+            est.setdefault((m.sensor, m.mode), []).append((m.utime, m.device_utime, tuple(m.q_wxyz), m.flags))
+    log.report('session_report')
+    if n_bad_q['TRUTH_'] or n_bad_q['ORIENT_'] or n_no_dev:
+        print(f"session_report: warning: left out: {n_bad_q['TRUTH_']} valid TRUTH_* and {n_bad_q['ORIENT_']} valid "
+              f"ORIENT_* whose quaternion is not a finite unit one (or a truth without device time), {n_no_dev} "
+              f"ORIENT_* without device time", file=sys.stderr)
     if not truth:
         sys.exit(f'session_report: no TRUTH_* in {a.log} (not an emulated session?)')
     # a log of a multicast bus is not in time order: each sensor's estimates by the time of their sample
     for lst in est.values():
         lst.sort()
+    tidx = {s: truth_index(sorted(rows)) for s, rows in truth.items()}
     rows, series = [], {}
     for (sensor, mode), lst in sorted(est.items()):
-        tq = {dev: q for (s, dev), q in truth.items() if s == sensor}
-        ts, errs = tared_errors(lst, tq, a.skip_s)
+        ts, errs = tared_errors(lst, tidx.get(sensor, {}), a.skip_s)
         if not errs:
             continue
         e = np.array(errs)
         rows.append({'sensor': sensor, 'mode': mode, 'rmse_deg': float(np.sqrt(np.mean(e**2))),
                      'max_deg': float(e.max()), 'samples': len(e)})
         series[(sensor, mode)] = (np.array(ts), e)
+    if not rows:
+        sys.exit(f'session_report: no valid ORIENT_* estimate in {a.log} matches a TRUTH_* by sensor and device time: nothing to score')
     print('| sensor | mode | RMSE vs truth (deg) | max (deg) | samples |')
     print('|---|---|---:|---:|---:|')
     for r in rows:
@@ -122,7 +172,7 @@ def main():
         mine = [r for r in rows if r['mode'] == a.mode]
         if not mine:
             sys.exit(f'session_report: no estimates of mode {a.mode}')
-        if any(r['rmse_deg'] > a.max_rmse_deg for r in mine):
+        if any(not r['rmse_deg'] <= a.max_rmse_deg for r in mine):  # a NaN fails too
             sys.exit(f'session_report: mode {a.mode} above {a.max_rmse_deg} deg')
 
 

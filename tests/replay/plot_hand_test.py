@@ -10,8 +10,11 @@ the one 11 ms before it, the others beyond 20 ms: unmatched); the events in a sh
 order); an undecodable and an inconsistent HAND_JOINTS. The printed RMSE per joint type must equal the
 one computed here by a plain scan for the latest truth at or before each step within 20 ms. Catches: matching by position in the log, by the
 nearest truth (the decoy) instead of the latest at or before, angles of the wrong segment or index,
-radians, the pooled 2dof figure wrong, unmatched steps counted. Also: a log without HAND_JOINTS plots
-as before (no hand figures, no table); HAND_JOINTS without truth: the figures, no table.
+radians, the pooled 2dof figure wrong, unmatched steps counted. tools/hand_report.py on the same log
+gives the same figures (one rule, tools/handjoints.py). A consistent step of another model as the
+latest (both tools crashed or drew the wrong model) and steps whose parents form a cycle (an endless
+loop) are survived. Also: a log without HAND_JOINTS plots as before (no hand figures, no table);
+HAND_JOINTS without truth: the figures, no table.
 """
 import math, os, random, re, subprocess, sys, tempfile
 
@@ -133,6 +136,48 @@ check(figs == ['hand_index1.png', 'hand_thumb1.png']
       and all(os.path.getsize(os.path.join(tmp, 'p1', f)) > 10000 for f in figs), f'one figure per finger: {figs}')
 check(all('RMSE' not in line or line.startswith('type') or re.match(r'^(joint|hinge|2dof)', line) for line in r.stdout.splitlines()),
       'stdout: the table and the figures')
+
+# tools/hand_report.py (the demo's report) by the same rule, on the same shuffled log: per joint type
+# all its angles pooled (hinge: flexion; 2dof: flexion and abduction)
+rep = os.path.join(src, 'tools', 'hand_report.py')
+r = subprocess.run([sys.executable, rep, log], capture_output=True, text=True, timeout=300)
+print(r.stdout)
+check(r.returncode == 0 and 'Traceback' not in r.stderr and 'HAND_JOINTS 2' in r.stderr,
+      f'hand_report on the shuffled log: exit 0, the 2 bad ones counted ({r.stderr.strip()[-300:]})')
+for name, key in (('hinge', (1, 0)), ('2dof', (2, 'pooled'))):
+    mm = re.search(rf'^{name}: RMSE ([0-9.]+) deg over (\d+) angle samples', r.stdout, re.M)
+    check(mm is not None and abs(float(mm.group(1)) - want[key]) < 0.006 and int(mm.group(2)) == se[key][1],
+          f'hand_report {name}: {mm.group(0) if mm else None} = computed {want[key]:.3f} deg over {se[key][1]}')
+check(f'{N} HAND_JOINTS ({matched} matched)' in r.stdout, f'hand_report: {matched} of {N} steps matched')
+
+# a consistent HAND_JOINTS of another model (index2 a 3dof joint) as the latest step, 30 ms after the
+# last truth (unmatched: the figures stay those above): both tools go on
+odd = msg(T0 + 10000 * N + 30000, angles(T0 + 10000 * N - 1000), 'constraint')
+odd.joint = [0, 2, 3, 1, 2, 1]
+log4 = os.path.join(tmp, 'other_model.lcm')
+w = lcm.EventLog(log4, 'w', overwrite=True)
+for ts, c, d in events + [(T0 + 10000 * N + 30000, 'HAND_JOINTS', odd.encode())]:
+    w.write_event(ts, c, d)
+w.close()
+r = subprocess.run([sys.executable, plot, log4, '--out', os.path.join(tmp, 'p4')], capture_output=True, text=True, timeout=300)
+check(r.returncode == 0 and 'Traceback' not in r.stderr and re.search(r'^hinge\s+flexion\s+1\.39', r.stdout, re.M)
+      and sorted(os.listdir(os.path.join(tmp, 'p4'))) == ['hand_index1.png', 'hand_thumb1.png'],
+      f'plot_log with a step of another model last: the table and the figures of the model most steps have ({r.stderr.strip()[-300:]})')
+r = subprocess.run([sys.executable, rep, log4], capture_output=True, text=True, timeout=300)
+check(r.returncode == 0 and 'Traceback' not in r.stderr and re.search(r'^hinge: RMSE 1\.39', r.stdout, re.M),
+      f'hand_report with a step of another model last ({r.stdout.strip()[-200:]} {r.stderr.strip()[-300:]})')
+# a step whose parents form a cycle (no root): counted and skipped, not an endless loop
+cyc = msg(T0 + 10000 * N + 5, angles(T0 + 10000 * N - 1000), 'constraint')
+cyc.parent = [1, 0, 1, 2, 0, 4]
+log5 = os.path.join(tmp, 'cycle.lcm')
+w = lcm.EventLog(log5, 'w', overwrite=True)
+for ts, c, d in events + [(T0 + 10000 * N + 5, 'HAND_JOINTS', cyc.encode())] * 3:
+    w.write_event(ts, c, d)
+w.close()
+for tool in (plot, rep):
+    r = subprocess.run([sys.executable, tool, log5] + (['--out', os.path.join(tmp, 'p5')] if tool == plot else []),
+                       capture_output=True, text=True, timeout=120)
+    check(r.returncode == 0 and 'HAND_JOINTS 5' in r.stderr, f'{os.path.basename(tool)}: steps whose parents form a cycle counted and skipped ({r.stderr.strip()[-200:]})')
 
 # HAND_JOINTS without truth
 log2 = os.path.join(tmp, 'notruth.lcm')

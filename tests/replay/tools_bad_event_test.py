@@ -1,10 +1,19 @@
 #!/usr/bin/env python3
-"""session_report and plot_log on a session log that holds undecodable ORIENT_ / TRUTH_ / IMU_ events
-(a log of a bus anyone can send to): no traceback, the good events used, the bad ones counted.
+"""session_report, plot_log and hand_report on hostile logs: no traceback, the good events used, the
+bad ones counted.
+- undecodable ORIENT_ / TRUTH_ / IMU_ events (a log of a bus anyone can send to);
+- a log damaged in the middle: a header with a channel length of 5000, an event on a channel that is
+  not UTF-8, a header claiming 2 GB of data, and a truncated last event (liblcm's reader ends at the
+  first bad header, raises UnicodeDecodeError on the channel, allocates the length): every real
+  event still read (the same table as the clean log), the damage said on stderr;
+- estimates that cannot be scored (a zero and a NaN quaternion as a run's first estimates, no device
+  time): left out and counted, never tared on (a zero quaternion tare made every error 0 deg);
+- nothing to score: exit 1 with a message (also with --out), not a traceback or an empty table.
 usage: tools_bad_event_test.py BIN_DIR SOURCE_DIR"""
-import os, subprocess, sys, tempfile
+import os, re, struct, subprocess, sys, tempfile
 
 import lcm
+from ht import orient_t
 
 bin_dir, src = sys.argv[1], sys.argv[2]
 tmp = tempfile.mkdtemp(prefix='ht-toolsbad-')
@@ -45,5 +54,86 @@ r = run([py, os.path.join(tools, 'plot_log.py'), mix, '--out', os.path.join(tmp,
 check(r.returncode == 0 and 'Traceback' not in r.stderr, f'plot_log: exit 0, no traceback ({r.stderr.strip()[-300:]})')
 check('4 event(s) did not decode' in r.stderr, 'plot_log: the 4 bad events counted')
 check(os.path.exists(os.path.join(tmp, 'plots', 'error_HAND.png')), 'plot_log: the figures written')
+
+
+def table(out):
+    return [ln for ln in out.splitlines() if ln.startswith('| HAND |') or ln.startswith('| INDEX |')]
+
+
+def write(path, evs):
+    w = lcm.EventLog(path, 'w', overwrite=True)
+    for ts, c, d in evs:
+        w.write_event(ts, c, d)
+    w.close()
+
+
+good = []
+for pth in (sim, est):
+    good += [(ev.timestamp, ev.channel, ev.data) for ev in lcm.EventLog(pth, 'r')]
+clean = os.path.join(tmp, 'clean.lcm')
+write(clean, good)
+r0 = run([py, os.path.join(tools, 'session_report.py'), clean])
+want = table(r0.stdout)
+check(r0.returncode == 0 and len(want) >= 1, f'session_report on the clean log: {want}')
+
+# a log damaged in the middle
+half, rest = os.path.join(tmp, 'half.lcm'), os.path.join(tmp, 'rest.lcm')
+write(half, good[:len(good) // 2])
+write(rest, good[len(good) // 2:])
+hdr = struct.Struct('>IqqII')
+bad_ch = b'ORIENT_\xff\xfe'
+damage = (hdr.pack(0xEDA1DA01, 0, 1, 5000, 10) + b'x' * 20                      # channel length 5000
+          + hdr.pack(0xEDA1DA01, 0, 1, len(bad_ch), 4) + bad_ch + b'abcd'      # not UTF-8
+          + hdr.pack(0xEDA1DA01, 0, 1, 11, 0x7FFFFFF0) + b'ORIENT_HAND')       # 2 GB of data
+last = open(half, 'rb').read()[:40]                                           # a cut event at the end
+dmg = os.path.join(tmp, 'damaged.lcm')
+open(dmg, 'wb').write(open(half, 'rb').read() + damage + open(rest, 'rb').read() + last)
+r = run([py, os.path.join(tools, 'session_report.py'), dmg])
+check(r.returncode == 0 and 'Traceback' not in r.stderr and table(r.stdout) == want,
+      f'session_report on the damaged log: every real event read, the same table ({table(r.stdout)}; {r.stderr.strip()[-300:]})')
+check('damaged log' in r.stderr and '2 damaged place' in r.stderr and 'not UTF-8' in r.stderr and 'truncated last event' in r.stderr,
+      f'session_report: the damage said ({r.stderr.strip()[-400:]})')
+r = run([py, os.path.join(tools, 'plot_log.py'), dmg, '--out', os.path.join(tmp, 'plots-dmg')])
+check(r.returncode == 0 and 'Traceback' not in r.stderr and 'damaged log' in r.stderr
+      and os.path.exists(os.path.join(tmp, 'plots-dmg', 'error_HAND.png')), f'plot_log on the damaged log ({r.stderr.strip()[-300:]})')
+r = run([py, os.path.join(tools, 'hand_report.py'), dmg])
+check(r.returncode == 1 and 'Traceback' not in r.stderr and 'nothing to compare' in r.stdout and 'damaged log' in r.stderr,
+      f'hand_report on the damaged log without HAND_JOINTS: exit 1, said ({r.returncode}; {r.stdout.strip()[-200:]} {r.stderr.strip()[-200:]})')
+for name, data in (('empty', b''), ('random', os.urandom(5000))):
+    pth = os.path.join(tmp, name + '.lcm')
+    open(pth, 'wb').write(data)
+    for tool in ('session_report.py', 'plot_log.py', 'hand_report.py'):
+        r = run([py, os.path.join(tools, tool), pth])
+        check(r.returncode == 1 and 'Traceback' not in r.stderr, f'{tool} on {name} bytes: exit 1, no traceback ({r.stderr.strip()[-200:]})')
+r = run([py, os.path.join(tools, 'session_report.py'), tmp])
+check(r.returncode == 1 and 'Traceback' not in r.stderr and 'directory' in r.stderr.lower(), f'session_report on a directory: {r.stderr.strip()}')
+
+
+def orient(u, dev, q, flags=orient_t.FLAG_VALID):
+    o = orient_t()
+    o.utime, o.device_utime, o.seq, o.sensor, o.mode, o.q_wxyz, o.flags = u, dev, 0, 'HAND', 'robust', q, flags
+    return o.encode()
+
+
+# estimates that cannot be scored, as a run's first: a zero and a NaN quaternion, no device time
+firsts = sorted((ev.timestamp, orient_t.decode(ev.data)) for ev in lcm.EventLog(est, 'r') if ev.channel == 'ORIENT_HAND')
+u0, m0 = next((u, m) for u, m in firsts if m.flags & orient_t.FLAG_VALID)
+odd = [(u0, 'ORIENT_HAND', orient(m0.utime - 2, m0.device_utime, [0.0, 0.0, 0.0, 0.0])),
+       (u0, 'ORIENT_HAND', orient(m0.utime - 1, m0.device_utime, [float('nan'), 0.0, 0.0, 1.0])),
+       (u0, 'ORIENT_HAND', orient(m0.utime - 3, -1, [1.0, 0.0, 0.0, 0.0]))]
+zq = os.path.join(tmp, 'zero.lcm')
+write(zq, odd + good)
+r = run([py, os.path.join(tools, 'session_report.py'), zq])
+check(r.returncode == 0 and table(r.stdout) == want, f'zero, NaN and stamp-less estimates first: the same table as without them ({table(r.stdout)})')
+check('0 valid TRUTH_* and 2 valid ORIENT_*' in r.stderr and '1 ORIENT_* without device time' in r.stderr,
+      f'and counted ({r.stderr.strip()[-300:]})')
+
+# nothing to score: truth, but no valid estimate
+nothing = os.path.join(tmp, 'nothing.lcm')
+write(nothing, [e for e in good if not e[1].startswith('ORIENT_')] + [(u0, 'ORIENT_HAND', orient(m0.utime, m0.device_utime, [1.0, 0, 0, 0], 0))])
+for extra in ([], ['--out', os.path.join(tmp, 'nothing-out')]):
+    r = run([py, os.path.join(tools, 'session_report.py'), nothing] + extra)
+    check(r.returncode == 1 and 'Traceback' not in r.stderr and 'nothing to score' in r.stderr,
+          f'nothing to score {extra}: exit 1 with a message ({r.returncode}; {r.stderr.strip()[-200:]})')
 print('tools_bad_event: ' + ('FAILED' if fails else 'passed'))
 sys.exit(1 if fails else 0)

@@ -350,6 +350,32 @@ def case_replay():
               f"a truncated log: played up to the cut, the viewer keeps serving ({st['replay']})")
     finally:
         stop_viewer(v)
+    # damage in the middle (liblcm's reader ends at the first bad header, and raises on a channel that is
+    # not UTF-8): a header whose channel length is 5000, an event on a non-UTF-8 channel, then the rest
+    half = os.path.join(tmp, 'half.lcm')
+    w = lcm.EventLog(half, 'w', overwrite=True)
+    for ts, ch, d in events[:len(events) // 2]:
+        w.write_event(ts, ch, d)
+    w.close()
+    rest = os.path.join(tmp, 'rest.lcm')
+    w = lcm.EventLog(rest, 'w', overwrite=True)
+    for ts, ch, d in events[len(events) // 2:]:
+        w.write_event(ts, ch, d)
+    w.close()
+    fake = struct.pack('>IqqII', 0xEDA1DA01, 0, t0, 5000, 10) + b'x' * 20
+    bad_ch = b'ORIENT_\xff\xfe'
+    odd = struct.pack('>IqqII', 0xEDA1DA01, 0, t0, len(bad_ch), 4) + bad_ch + b'abcd'
+    dmg = os.path.join(tmp, 'damaged.lcm')
+    open(dmg, 'wb').write(open(half, 'rb').read() + fake + odd + open(rest, 'rb').read())
+    v = start_viewer('--log', dmg, '--speed', '20')
+    try:
+        st = wait_for(lambda s: s['replay']['done'], 20)
+        check(st['replay']['done'] and st['sensors'].get('HAND', {}).get('seq', -1) == n - 1 and not st['replay']['error']
+              and 'damaged place' in st['replay'].get('damage', '') and 'not UTF-8' in st['replay'].get('damage', '')
+              and v.poll() is None,
+              f"a log damaged in the middle: played past the damage to the end, the damage reported ({st['replay']})")
+    finally:
+        stop_viewer(v)
 
 
 {'junk': case_junk, 'origin': case_origin, 'replay': case_replay}[case]()

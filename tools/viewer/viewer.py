@@ -25,6 +25,8 @@ same browser cannot read the stream. --allow-origin adds others ('*': any).
 import argparse, asyncio, ipaddress, json, math, mimetypes, os, socket, subprocess, sys, threading, time, urllib.parse
 
 import lcm
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tools/: htlog
+import htlog  # noqa: E402
 from ht import driver_status_t, filter_diag_t, hand_joints_t, hand_pose_t, orient_t, session_t
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -441,16 +443,16 @@ def replay(state, path, speed, loop, stop, max_gap_s=5.0):
     an estimate can be logged before its sample): late events are played at once (and the view keeps
     the newest estimate per sensor, by seq); a jump of the time stamps by more than max_gap_s either
     way is not waited for (counted in replay.jumps)."""
-    prog = {'events': 0, 'passes': 0, 'jumps': 0, 'late_events': 0, 'done': False, 'error': ''}
+    prog = {'events': 0, 'passes': 0, 'jumps': 0, 'late_events': 0, 'done': False, 'error': '', 'damage': ''}
     with state.lock:
         state.replay = prog
     while not stop.is_set():
         ref_ts = ref_wall = hi = None
         try:
-            for ev in lcm.EventLog(path, 'r'):
+            log = htlog.Log(path)
+            for ts, channel, data in log.raw():
                 if stop.is_set():
                     return
-                ts = ev.timestamp
                 if hi is None or abs(ts - hi) > max_gap_s * 1e6:
                     if hi is not None:
                         with state.lock:
@@ -464,10 +466,15 @@ def replay(state, path, speed, loop, stop, max_gap_s=5.0):
                 else:
                     with state.lock:
                         prog['late_events'] += ts < hi
-                state.handle(ev.channel, ev.data)
+                state.handle(channel, data)
                 with state.lock:
                     prog['events'] += 1
-        except Exception as e:  # noqa: BLE001 - a damaged log: say so, keep what was shown
+            damage = log.damage_text()
+            if damage and not prog['damage']:  # a damaged log: what could be read was played; said once
+                with state.lock:
+                    prog['damage'] = damage[:200]
+                print(f'ht-viewer: warning: {path}: damaged log: {damage}', file=sys.stderr, flush=True)
+        except Exception as e:  # noqa: BLE001 - the log cannot be read: say so, keep what was shown
             with state.lock:
                 prog['error'] = f'{type(e).__name__}: {e}'[:200]
             print(f'ht-viewer: warning: {path}: {e}', file=sys.stderr, flush=True)

@@ -215,6 +215,7 @@ function update(st) {
   if (st.bad) notes.push(`${st.bad} bad message${st.bad === 1 ? '' : 's'} skipped (last: ${st.last_bad})`);
   if (st.receiver && st.receiver.errors) notes.push(`receiver: ${st.receiver.errors} errors (last: ${st.receiver.last_error})`);
   if (st.replay && st.replay.error) notes.push(`log: ${st.replay.error}`);
+  if (st.replay && st.replay.damage) notes.push(`log damaged: ${st.replay.damage}`);
   const status = document.getElementById('status');
   status.textContent = notes.join(' · ');
   window.htView.status = status.textContent;
