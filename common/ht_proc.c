@@ -3,8 +3,11 @@
 #include "ht_log.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 volatile sig_atomic_t ht_stop_requested;
 
@@ -43,4 +46,24 @@ int ht_no_extra_args(int argc, char **argv, int first)
         return 0;
     HT_ERROR("unexpected argument '%s' (try --help)", argv[first]);
     return 2;
+}
+
+int ht_ready_file(const char *path)
+{
+    if (!path)
+        return 0;
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        HT_WARN("--ready-file %s: %s", path, strerror(errno));
+        return -1;
+    }
+    char b[32];
+    int n = snprintf(b, sizeof b, "%ld\n", (long)getpid());
+    ssize_t w = write(fd, b, (size_t)n);
+    close(fd);
+    if (w != n) {
+        HT_WARN("--ready-file %s: short write", path);
+        return -1;
+    }
+    return 0;
 }

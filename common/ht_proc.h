@@ -20,6 +20,12 @@ void ht_install_stop_handler(void);
  * error is logged and 2 (the exit status for a bad option) returned. */
 int ht_no_extra_args(int argc, char **argv, int first);
 
+/* --ready-file PATH (ht-launch passes it to the processes that receive): once the process is
+ * subscribed (and the logger's file is open), PATH is created, so the launcher starts the drivers
+ * only when nothing they publish can be missed. NULL: nothing. A file that cannot be written is
+ * warned about (the launcher then waits its timeout and says so) and -1 returned. */
+int ht_ready_file(const char *path);
+
 /* The whole string is a number in [lo, hi]: 0 and *out, else -1. */
 int ht_parse_double(const char *s, double lo, double hi, double *out);
 

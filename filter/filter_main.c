@@ -36,6 +36,8 @@ static void usage(FILE *f)
             "                        spares the filter from receiving its own output\n"
             HT_UDPM_LOOP_USAGE
             "                        (batched also sends the estimates in batches: sendmmsg)\n"
+            "      --ready-file PATH create PATH once subscribed (ht-launch waits for it before starting\n"
+            "                        the drivers)\n"
             "Sensor names longer than %d characters are refused (counted, warned once).\n"
             "  -v, -q, -h\n",
             HT_NODE_MAX_SENSORS, HT_NODE_EXPIRE_S_DEFAULT, HT_NODE_MAX_NAME);
@@ -99,7 +101,7 @@ int main(int argc, char **argv)
     ht_log_init(argv[0]);
     struct ht_filter_node_cfg cfg;
     ht_filter_node_cfg_default(&cfg);
-    const char *url = NULL, *out_url = NULL;
+    const char *url = NULL, *out_url = NULL, *ready = NULL;
     struct ht_udpm_loop_opts io;
     ht_udpm_loop_opts_default(&io);
     static const struct option opts[] = {{"modes", required_argument, 0, 'm'},   {"sensors", required_argument, 0, 's'},
@@ -109,6 +111,7 @@ int main(int argc, char **argv)
                                          HT_UDPM_LOOP_LONGOPTS,
                                          {"sensor", required_argument, 0, 'S'},
                                          {"expire-s", required_argument, 0, 'E'},
+                                         {"ready-file", required_argument, 0, 'Y'},
                                          {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
     int c;
     char msg[256];
@@ -175,6 +178,7 @@ int main(int argc, char **argv)
         }
         case 'U': url = optarg; break;
         case 'O': out_url = optarg; break;
+        case 'Y': ready = optarg; break;
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -228,6 +232,7 @@ int main(int argc, char **argv)
                  ht_filter_mode_name(cfg.modes[k]));
     HT_INFO("modes %s (primary %s), LCM %s%s%s, %s I/O", modes, ht_filter_mode_name(cfg.modes[0]), in_u,
             out_url ? ", estimates on " : "", out_url ? out_url : "", batched ? "batched" : "liblcm");
+    ht_ready_file(ready);
     rc = batched ? run_batched(node, rx, tx, &io) : ht_lcm_loop_run(lcm_in, lcm_tick, node);
     struct ht_filter_node_stats s;
     ht_filter_node_get_stats(node, &s);

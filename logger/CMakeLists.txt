@@ -1,5 +1,5 @@
 # Logger: LCM event logs with session metadata, rotation, flush policy, counters.
-add_library(ht_logger STATIC logger.c)
+add_library(ht_logger STATIC logger.c seq_track.c)
 target_include_directories(ht_logger PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ht_logger PRIVATE HT_VERSION="${HT_VERSION_STRING}")
 target_link_libraries(ht_logger PUBLIC ht_lcmtypes ht_common PRIVATE ht_warnings)

@@ -1,4 +1,5 @@
 #include "logger.h"
+#include "seq_track.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -29,7 +30,8 @@
 
 struct stream {
     char chan[96];
-    int64_t last_seq;
+    struct ht_seq_track seq;
+    int64_t last_used; /* n_received when it last had an event: the least recent one is replaced */
 };
 
 struct ht_logger {
@@ -224,18 +226,24 @@ static void track_seq(struct ht_logger *l, const char *chan, const void *data, i
     } else {
         return;
     }
-    for (int i = 0; i < l->n_streams; i++) {
-        if (strcmp(l->streams[i].chan, chan) == 0) {
-            if (seq > l->streams[i].last_seq + 1)
-                l->st.n_seq_gaps += seq - l->streams[i].last_seq - 1;
-            l->streams[i].last_seq = seq;
-            return;
+    struct stream *s = NULL;
+    for (int i = 0; i < l->n_streams && !s; i++)
+        if (strcmp(l->streams[i].chan, chan) == 0)
+            s = &l->streams[i];
+    if (!s) { /* a new stream; with the table full (channels from anywhere), the least recent one's slot */
+        if (l->n_streams < MAX_STREAMS) {
+            s = &l->streams[l->n_streams++];
+        } else {
+            s = &l->streams[0];
+            for (int i = 1; i < l->n_streams; i++)
+                if (l->streams[i].last_used < s->last_used)
+                    s = &l->streams[i];
         }
+        memset(s, 0, sizeof *s);
+        snprintf(s->chan, sizeof s->chan, "%s", chan);
     }
-    if (l->n_streams < MAX_STREAMS) {
-        snprintf(l->streams[l->n_streams].chan, sizeof l->streams[0].chan, "%s", chan);
-        l->streams[l->n_streams++].last_seq = seq;
-    }
+    s->last_used = l->st.n_received;
+    l->st.n_seq_gaps += ht_seq_track_push(&s->seq, seq);
 }
 
 static void publish_status(struct ht_logger *l);

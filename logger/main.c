@@ -34,6 +34,8 @@ static void usage(FILE *f)
                "      --batch-us US      read period of --io batched, microseconds (default 1000)\n"
                "      --queue-mb N       queue of --io batched between reading and writing, MiB (default 64;\n"
                "                         resident once used): how long a disk stall may last\n"
+               "      --ready-file PATH  create PATH once subscribed and the file is open (ht-launch waits\n"
+               "                         for it before starting the drivers)\n"
                "  -v, -q, -h\n"
                "Never overwrites a file: a logger restarted with the same --session-id continues in the next\n"
                "free rotation index (HT_SESSION.run_first_index says where this run began). Exit status: 0,\n"
@@ -93,7 +95,7 @@ int main(int argc, char **argv)
     ht_log_init(argv[0]);
     struct ht_logger_cfg cfg;
     ht_logger_cfg_default(&cfg);
-    const char *url = NULL, *io = NULL;
+    const char *url = NULL, *io = NULL, *ready = NULL;
     char *config = NULL;
     double batch_us = 1000.0, queue_mb = 64.0;
     static const struct option opts[] = {{"dir", required_argument, 0, 'd'},      {"session-id", required_argument, 0, 'S'},
@@ -102,12 +104,13 @@ int main(int argc, char **argv)
                                          {"flush-ms", required_argument, 0, 'F'}, {"lcm-url", required_argument, 0, 'U'},
                                          {"io", required_argument, 0, 'I'},       {"batch-us", required_argument, 0, 'b'},
                                          {"queue-mb", required_argument, 0, 'Q'}, {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
+                                         {"ready-file", required_argument, 0, 'Y'}, {0, 0, 0, 0}};
     int c;
     double v;
     while ((c = getopt_long(argc, argv, "d:c:vqh", opts, NULL)) != -1) {
         switch (c) {
         case 'd': cfg.dir = optarg; break;
+        case 'Y': ready = optarg; break;
         case 'S': cfg.session_id = optarg; break;
         case 'c': cfg.channels = optarg; break;
         case 'C':
@@ -216,6 +219,7 @@ int main(int argc, char **argv)
     }
     HT_DEBUG("reading %s with %s", u, batched ? "batched reads" : "liblcm");
     ht_install_stop_handler();
+    ht_ready_file(ready);
     rc = 0;
     int wait_ms = cfg.flush_ms < 50 ? cfg.flush_ms : 50;
     int64_t lost_seen = 0;

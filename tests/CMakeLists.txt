@@ -20,6 +20,7 @@ target_compile_definitions(test_launch_config PRIVATE HT_SOURCE_DIR="${PROJECT_S
 ht_cmocka_test(test_udpm_interop SOURCES test_udpm_interop.c LIBS ht_common ht_lcmtypes LABELS lcm)
 set_property(TEST test_udpm_interop APPEND PROPERTY ENVIRONMENT "HT_UDPM_TEST_PORT=7841")
 ht_cmocka_test(test_rx_queue SOURCES test_rx_queue.c LIBS ht_rx_queue LABELS lcm)
+ht_cmocka_test(test_seq_track SOURCES logger/test_seq_track.c LIBS ht_logger LABELS unit)
 set_property(TEST test_rx_queue APPEND PROPERTY ENVIRONMENT "HT_RXQ_TEST_PORT=7842")
 
 add_executable(lcm_pubsub lcm_pubsub.c)
@@ -88,7 +89,7 @@ endif()
 
 # End-to-end: the whole pipeline as separate processes over real LCM.
 set(_port 7861)
-foreach(case demo restart logplayer)
+foreach(case demo restart logplayer slow_start)
   add_test(NAME e2e_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
            ${CMAKE_CURRENT_SOURCE_DIR}/e2e/pipeline_test.py ${case} ${_port})
   set_tests_properties(e2e_${case} PROPERTIES LABELS "e2e;lcm" TIMEOUT 180 ENVIRONMENT "${_pyenv}")
@@ -112,6 +113,7 @@ add_test(NAME browser_skeleton COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/skele
 set_tests_properties(browser_skeleton PROPERTIES LABELS "e2e;browser" TIMEOUT 180 SKIP_RETURN_CODE 77
                      ENVIRONMENT "PYTHONPATH=${HT_PYTHONPATH}")
 ht_cmocka_test(test_fiumargdb_convention SOURCES test_fiumargdb_convention.c LIBS ht_dataset LABELS data)
+ht_cmocka_test(test_dataset_reader SOURCES test_dataset_reader.c LIBS ht_dataset LABELS unit)
 set_tests_properties(test_fiumargdb_convention PROPERTIES SKIP_RETURN_CODE 77)
 
 # Accuracy regression guard on the real datasets (skips without them): the robust mode must stay

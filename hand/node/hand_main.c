@@ -31,7 +31,7 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: ht-hand --config FILE [--lcm-url URL] [--step-s S] [--io MODE] [--batch-above-hz HZ]\n"
-               "                [--batch-us US]\n"
+               "                [--batch-us US] [--ready-file PATH]\n"
                "       ht-hand --calibrate [--flex-s S] [--pose-s S] [--lcm-url URL]\n"
                "       ht-hand --config FILE --log IN.lcm --out OUT.lcm   (offline, in the log's order)\n"
                "Runs the session config's hand model ([segment NAME] sections) on the segments' IMU_<SENSOR>\n"
@@ -40,6 +40,7 @@ static void usage(FILE *f)
                "hold the reference pose (hand flat, fingers straight and together) for --pose-s (default 2.5).\n"
                "Receiving (the samples; HAND_JOINTS and HAND_CALIBRATION are published with liblcm):\n"
                HT_UDPM_LOOP_USAGE
+               "--ready-file PATH: created once subscribed (ht-launch waits for it before starting the drivers).\n"
                "Exit: 0 stopped by SIGINT/SIGTERM, 1 LCM failure, 2 bad usage or configuration.\n");
 }
 
@@ -114,7 +115,7 @@ static void on_datagram(const char *chan, const uint8_t *data, uint32_t len, int
 int main(int argc, char **argv)
 {
     ht_log_init("ht-hand");
-    const char *cfg_path = NULL, *url = NULL, *log_in = NULL, *log_out = NULL;
+    const char *cfg_path = NULL, *url = NULL, *log_in = NULL, *log_out = NULL, *ready = NULL;
     double flex_s = 8, pose_s = 2.5, step_s = 0.01;
     int calibrate = 0;
     struct ht_udpm_loop_opts io;
@@ -124,10 +125,12 @@ int main(int argc, char **argv)
                                          {"calibrate", no_argument, 0, 'C'},    {"flex-s", required_argument, 0, 'f'},
                                          {"pose-s", required_argument, 0, 'p'}, {"step-s", required_argument, 0, 's'},
                                          {"log", required_argument, 0, 'l'},    {"out", required_argument, 0, 'o'},
+                                         {"ready-file", required_argument, 0, 'Y'},
                                          {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
     int c;
     while ((c = getopt_long(argc, argv, "vqh", opts, NULL)) != -1) {
         switch (c) {
+        case 'Y': ready = optarg; break;
         case 'c': cfg_path = optarg; break;
         case 'U': url = optarg; break;
         case 'C': calibrate = 1; break;
@@ -275,6 +278,7 @@ int main(int argc, char **argv)
     const int64_t t_start = ht_mono_us();
     HT_INFO("model %s: %d segments, heading %s, step %g s, %s I/O; waiting for %s (ht-hand --calibrate)", nc.model,
             nc.n_segments, cfg.hand_heading, step_s, batched ? "batched" : "liblcm", HT_CHANNEL_HAND_CALIBRATE);
+    ht_ready_file(ready);
     int rc;
     if (batched) {
         const struct ht_udpm_loop_cfg lc = {.batch_above_hz = io.batch_above_hz, .batch_us = (long)io.batch_us};

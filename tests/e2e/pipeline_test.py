@@ -1,7 +1,12 @@
 #!/usr/bin/env python3
 """End-to-end: emulators -> drivers -> filter -> logger as separate processes over real LCM.
 
-usage: pipeline_test.py CASE PORT   (CASE: demo, restart, logplayer)
+usage: pipeline_test.py CASE PORT   (CASE: demo, restart, logplayer, slow_start)
+
+slow_start: the logger and the filter take 2 s to start (wrappers that sleep, then exec them; ht-launch
+copied beside them, as it runs its children from its own directory): the drivers must wait for them
+(--ready-file), so the log still holds every sample the emulators sent, from seq 0, each with its
+estimate. Before the launcher waited, a loaded machine lost the session's first samples this way.
 """
 import glob, os, re, signal, subprocess, sys, tempfile, time
 
@@ -117,6 +122,39 @@ if case == 'demo':
         check(int(n) == len(imu[sensor]) and n == same and no_input == no_rec == '0',
               f'replay {sensor}/{mode}: {same} of {n} bit-identical, {no_input} recorded with no input, '
               f'{no_rec} inputs with no recorded estimate')
+elif case == 'slow_start':
+    import shutil, stat
+    bindir = os.path.join(tmp, 'bin')
+    os.makedirs(bindir)
+    for f in os.listdir(BIN):
+        if f in ('ht-logger', 'ht-filter'):
+            w = os.path.join(bindir, f)
+            with open(w, 'w') as fh:
+                fh.write(f'#!/bin/sh\nsleep 2\nexec "{os.path.join(BIN, f)}" "$@"\n')
+            os.chmod(w, 0o755)
+        elif f == 'ht-launch':
+            shutil.copy2(os.path.join(BIN, f), os.path.join(bindir, f))
+        else:
+            os.symlink(os.path.join(BIN, f), os.path.join(bindir, f))
+    t0 = time.monotonic()
+    p = Proc([os.path.join(bindir, 'ht-launch'), 'demo', '--seconds', '6', '--session-dir', sess,
+              '--modes', 'robust', '--viewer-port', '0'], env=env, name='ht-launch')
+    rc = p.p.wait(90)
+    check(rc == 0, f'ht-launch demo with a slow logger and filter exits 0 (got {rc}; {time.monotonic() - t0:.1f} s)')
+    st = read_json(os.path.join(sess, 'launcher.json'))
+    ready = {c['name']: c.get('ready_ms') for c in st['children']}
+    check(all(ready.get(n) is not None and ready[n] >= 1500 for n in ('logger', 'filter')),
+          f'the launcher waited for the logger and the filter to be subscribed (ready after ms: {ready})')
+    check(not glob.glob(os.path.join(sess, '.ready-*')), 'and removed their ready files at the end')
+    counts, first, imu, orient = read_log(log_path())
+    for s in ('HAND', 'INDEX'):
+        emu = read_json(os.path.join(sess, f'emulator-{s}.json'))
+        got = sorted(imu.get(s, []))
+        check(got == list(range(emu['packets_sent'])) and emu['packets_sent'] > 200,
+              f'{s}: every sample the emulator sent is in the log, from seq 0 ({len(got)} of {emu["packets_sent"]}; '
+              f'first {got[:3]})')
+        seqs = sorted(q for _, q, _ in orient.get((s, 'robust'), []))
+        check(seqs == got, f'{s}: and each has its estimate ({len(seqs)}; first {seqs[:3]})')
 elif case == 'restart':
     p = launch(12)
     st_path = os.path.join(sess, 'launcher.json')

@@ -164,9 +164,17 @@ ht_dataset_err ht_dataset_next(struct ht_dataset *d, struct ht_dataset_row *r, c
             return HT_DATASET_ERR_FORMAT;
         }
     }
+    /* a time that is no finite number of seconds a sample can have (llround of it is undefined) */
+    if (d->kind == HT_DATASET_BROAD && !(fabs(v[C_T]) < 9.2e12)) {
+        snprintf(msg, msglen, "row %lld: the time '%s' is not a finite time in seconds", (long long)d->index + 1,
+                 d->col[C_T] < nf ? fields[d->col[C_T]] : "");
+        return HT_DATASET_ERR_FORMAT;
+    }
     memset(r, 0, sizeof *r);
     r->index = d->index++;
     r->segment = -1;
+    /* the truth is valid only if it says so and all four components are numbers */
+    const int truth_finite = isfinite(v[C_QW]) && isfinite(v[C_QX]) && isfinite(v[C_QY]) && isfinite(v[C_QZ]);
     if (d->kind == HT_DATASET_BROAD) {
         r->t_us = (int64_t)llround(v[C_T] * 1e6);
         for (int j = 0; j < 3; j++) {
@@ -174,7 +182,7 @@ ht_dataset_err ht_dataset_next(struct ht_dataset *d, struct ht_dataset_row *r, c
             r->accel_m_s2[j] = v[C_AX + j];
             r->mag_ut[j] = v[C_MX + j];
         }
-        r->truth_valid = !isnan(v[C_QW]);
+        r->truth_valid = truth_finite;
         for (int j = 0; j < 4; j++)
             r->truth_wxyz[j] = v[C_QW + j];
         r->movement = v[C_MOV] != 0;
@@ -191,7 +199,7 @@ ht_dataset_err ht_dataset_next(struct ht_dataset *d, struct ht_dataset_row *r, c
         r->mag_ut[0] = v[C_MX] * 100.0;
         r->mag_ut[1] = v[C_MY] * 100.0;
         r->mag_ut[2] = -v[C_MZ] * 100.0;
-        r->truth_valid = v[C_TRACK] != 0;
+        r->truth_valid = isfinite(v[C_TRACK]) && v[C_TRACK] != 0 && truth_finite;
         r->truth_wxyz[0] = v[C_QW];
         r->truth_wxyz[1] = -v[C_QX];
         r->truth_wxyz[2] = -v[C_QY];

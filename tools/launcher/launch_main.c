@@ -6,6 +6,9 @@
  *   ht-launch calibrate        send the running session's ht-hand its calibration command
  * A child that dies is restarted with backoff; Ctrl-C (SIGINT/SIGTERM) stops
  * all cleanly: drivers first, the logger last, so the log keeps everything.
+ * The drivers start only once the logger, the filter and ht-hand are subscribed (each creates its
+ * --ready-file; READY_WAIT_US at most, then a warning), so no sample of the session's start is
+ * missing from the log or the estimates however slowly they start.
  *
  * Supervision policy (every decision is a line on stderr, a summary at the end):
  *  - a child that exits or is killed is restarted after a backoff: 0.25 s, doubling at each
@@ -39,6 +42,7 @@
 #define BACKOFF_MAX_MS 10000
 #define HEALTHY_US 30000000 /* a child that ran this long starts its backoff over */
 #define GIVE_UP_AFTER 8     /* deaths in a row, each within HEALTHY_US of the start */
+#define READY_WAIT_US 20000000 /* the receivers' start before the drivers are started anyway */
 
 enum role { ROLE_EMULATOR = 0, ROLE_LOGGER = 1, ROLE_FILTER = 2, ROLE_DRIVER = 3, ROLE_VIEWER = 4, ROLE_HAND = 5 };
 
@@ -55,6 +59,8 @@ struct child {
     int backoff_ms;
     char last_exit[64]; /* "exit status 1", "signal 9 (Killed)"; "" if it never died */
     char wait_path[600]; /* start only once this exists (emulator pty link) */
+    char ready_path[600]; /* a receiver's --ready-file: it exists once the child is subscribed */
+    int ready_ms;         /* how long the first start took to be ready; -1 not (yet) ready */
 };
 
 
@@ -109,9 +115,13 @@ static void write_state(void)
     if (!f)
         return;
     fprintf(f, "{\"launcher_pid\": %d, \"children\": [", (int)getpid());
-    for (int i = 0; i < g_n; i++)
-        fprintf(f, "%s{\"name\": \"%s\", \"pid\": %d, \"restarts\": %d, \"last_exit\": \"%s\"}", i ? ", " : "",
+    for (int i = 0; i < g_n; i++) {
+        fprintf(f, "%s{\"name\": \"%s\", \"pid\": %d, \"restarts\": %d, \"last_exit\": \"%s\"", i ? ", " : "",
                 g_ch[i].name, (int)g_ch[i].pid, g_ch[i].restarts, g_ch[i].last_exit);
+        if (g_ch[i].ready_path[0])
+            fprintf(f, ", \"ready_ms\": %d", g_ch[i].ready_ms);
+        fputc('}', f);
+    }
     fprintf(f, "]}\n");
     fclose(f);
     rename(tmp, g_state_file);
@@ -119,6 +129,8 @@ static void write_state(void)
 
 static int start_child(struct child *c)
 {
+    if (c->ready_path[0])
+        unlink(c->ready_path); /* a stale one would say ready before the child is */
     if (c->wait_path[0]) {
         for (int i = 0; i < 100 && access(c->wait_path, F_OK) != 0; i++)
             usleep(20000);
@@ -184,6 +196,53 @@ static void stop_child(struct child *c)
     c->pid = 0;
 }
 
+/* A receiver: it says when it is subscribed (--ready-file), the drivers wait for it. */
+static void ready_file(struct child *c, const char *session_dir)
+{
+    snprintf(c->ready_path, sizeof c->ready_path, "%s/.ready-%s", session_dir, c->name);
+    c->ready_ms = -1;
+    arg(c, "--ready-file"), arg(c, c->ready_path);
+}
+
+/* Before the first driver: wait until every started receiver is subscribed (or died, or
+ * READY_WAIT_US passed: then a warning; or a stop was asked for). */
+static void wait_receivers_ready(void)
+{
+    const int64_t t0 = ht_mono_us();
+    for (;;) {
+        int waiting = 0;
+        for (int i = 0; i < g_n; i++) {
+            struct child *c = &g_ch[i];
+            if (!c->ready_path[0] || c->pid <= 0 || c->ready_ms >= 0)
+                continue;
+            if (access(c->ready_path, F_OK) == 0) {
+                c->ready_ms = (int)((ht_mono_us() - t0) / 1000);
+                HT_DEBUG("%s ready after %d ms", c->name, c->ready_ms);
+                continue;
+            }
+            siginfo_t si;
+            memset(&si, 0, sizeof si);
+            if (waitid(P_PID, (id_t)c->pid, &si, WEXITED | WNOHANG | WNOWAIT) == 0 && si.si_pid == c->pid)
+                continue; /* it died: the supervision loop reaps it and says why */
+            waiting++;
+        }
+        if (!waiting || ht_stop_requested)
+            break;
+        if (ht_mono_us() - t0 > READY_WAIT_US) {
+            for (int i = 0; i < g_n; i++)
+                if (g_ch[i].ready_path[0] && g_ch[i].pid > 0 && g_ch[i].ready_ms < 0)
+                    HT_WARN("%s not subscribed after %d s: starting the drivers anyway (the session's first samples "
+                            "may be missing from %s)",
+                            g_ch[i].name, READY_WAIT_US / 1000000,
+                            g_ch[i].role == ROLE_LOGGER ? "the log" : g_ch[i].role == ROLE_FILTER ? "the estimates"
+                                                                                                   : "the hand model");
+            break;
+        }
+        usleep(5000);
+    }
+    write_state();
+}
+
 static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir, const char *session_id,
                        const char *cfg_path)
 {
@@ -236,6 +295,7 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
     }
     struct child *lg = add_child("logger", ROLE_LOGGER, "ht-logger");
     arg(lg, "--dir"), arg(lg, session_dir), arg(lg, "--session-id"), arg(lg, session_id);
+    ready_file(lg, session_dir);
     arg(lg, "--flush-ms"), argf(lg, "%.0f", cfg->flush_ms);
     if (strcmp(cfg->logger_io, "auto") != 0)
         arg(lg, "--io"), arg(lg, cfg->logger_io);
@@ -247,6 +307,7 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
         arg(lg, "--rotate-s"), argf(lg, "%g", cfg->rotate_s);
     struct child *fl = add_child("filter", ROLE_FILTER, "ht-filter");
     arg(fl, "--modes"), arg(fl, cfg->modes), arg(fl, "--diag-every"), argf(fl, "%.0f", cfg->diag_every);
+    ready_file(fl, session_dir);
     if (strcmp(cfg->filter_io, "auto") != 0)
         arg(fl, "--io"), arg(fl, cfg->filter_io);
     arg(fl, "--batch-us"), argf(fl, "%g", cfg->filter_batch_us);
@@ -261,6 +322,7 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
         char conf[600];
         snprintf(conf, sizeof conf, "%s/session.conf", session_dir);
         arg(h, "--config"), arg(h, conf);
+        ready_file(h, session_dir);
     }
     if (cfg->viewer_port > 0) {
         struct child *v = add_child("viewer", ROLE_VIEWER, "ht-viewer");
@@ -405,10 +467,15 @@ static pid_t send_calibrate(double flex_s, double pose_s)
 
 static int supervise(double duration_s, const char *session_dir)
 {
-    int failed = 0;
-    for (int i = 0; i < g_n && !failed; i++)
+    int failed = 0, waited = 0;
+    for (int i = 0; i < g_n && !failed; i++) {
+        if (g_ch[i].role == ROLE_DRIVER && !waited) {
+            wait_receivers_ready();
+            waited = 1;
+        }
         if (start_child(&g_ch[i]) != 0)
             failed = 1;
+    }
     int64_t t0 = ht_mono_us();
     while (!ht_stop_requested && !failed) {
         if (duration_s > 0 && ht_mono_us() - t0 > (int64_t)(duration_s * 1e6))
@@ -444,6 +511,9 @@ static int supervise(double duration_s, const char *session_dir)
             if (g_ch[i].role == order[r])
                 stop_child(&g_ch[i]);
     write_state();
+    for (int i = 0; i < g_n; i++)
+        if (g_ch[i].ready_path[0])
+            unlink(g_ch[i].ready_path);
     summary(session_dir);
     if (failed)
         HT_ERROR("the session stopped because a child could not run (see above)");
