@@ -4,10 +4,11 @@
  * by a later one: it closes the gap it was counted in), repeated, or with a jump no loss explains
  * (the publisher restarted and counts from 0 again, or a datagram from another host says
  * anything). The gap count is exact for seqs that arrive at most HT_SEQ_WINDOW behind the highest
- * one. A jump back by more than that, or forward by more than HT_SEQ_MAX_JUMP, is held: if the next
- * seq follows it (within the window), the stream starts over there (counting only the seqs skipped
- * after it); if the next one follows the stream, it was a straggler or a forgery and is ignored.
- * Any int64 seq is safe (no overflow). */
+ * one. A jump of more than HT_SEQ_WINDOW either way is held until the next seq says what it was:
+ * if the next seq follows it (within the window), a forward jump of at most HT_SEQ_MAX_JUMP was a
+ * loss (counted then), anything else a restart of the stream there (nothing counted); if the next
+ * seq follows the stream instead, the held one was a straggler or a forgery and is ignored. Any
+ * int64 seq is safe (no overflow, no shift by 64 or more). */
 #ifndef HT_SEQ_TRACK_H
 #define HT_SEQ_TRACK_H
 

@@ -35,6 +35,7 @@ static void test_broad_times_and_truth(void **st)
              "%s0.01,0,0,0,0,0,9.8,20,0,-40,1,0,0,0,1\n"
              "0.02,0,0,0,0,0,9.8,20,0,-40,1,nan,0,0,1\n"
              "0.03,0,0,0,0,0,9.8,20,0,-40,nan,0,0,0,1\n"
+             "0.04,0,0,0,0,0,9.8,20,0,-40,0,0,0,0,1\n"
              "inf,0,0,0,0,0,9.8,20,0,-40,1,0,0,0,1\n",
              k_broad);
     write_file(text);
@@ -50,8 +51,10 @@ static void test_broad_times_and_truth(void **st)
     assert_false(r.truth_valid); /* q_x NaN */
     assert_int_equal(ht_dataset_next(d, &r, msg, sizeof msg), HT_DATASET_OK);
     assert_false(r.truth_valid); /* q_w NaN */
+    assert_int_equal(ht_dataset_next(d, &r, msg, sizeof msg), HT_DATASET_OK);
+    assert_false(r.truth_valid); /* a zero quaternion */
     assert_int_equal(ht_dataset_next(d, &r, msg, sizeof msg), HT_DATASET_ERR_FORMAT);
-    assert_non_null(strstr(msg, "row 4")); /* the row, and what is wrong with it */
+    assert_non_null(strstr(msg, "row 5")); /* the row, and what is wrong with it */
     assert_non_null(strstr(msg, "not a finite time"));
     ht_dataset_close(d);
     unlink(g_path);

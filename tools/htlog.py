@@ -15,7 +15,10 @@ handtrack's) is counted and skipped.
 
 `log.bad` counts undecodable events per channel; `log.damage` the rest (bytes skipped at damaged
 headers, their number, a truncated tail, non-UTF-8 channels)."""
+import errno
 import mmap
+import os
+import stat
 import struct
 import sys
 
@@ -31,7 +34,12 @@ class Log:
         self.bad = {}
         self.damage = {'damaged_headers': 0, 'skipped_bytes': 0, 'truncated_bytes': 0, 'non_utf8_channels': 0}
         self.n_events = 0
-        with open(path, 'rb') as f:  # raises OSError (no such file, a directory, no permission)
+        st = os.stat(path)  # raises OSError (no such file, no permission)
+        if stat.S_ISDIR(st.st_mode):
+            raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), path)
+        if not stat.S_ISREG(st.st_mode):  # a FIFO would block the open, a device has no end
+            raise OSError(errno.EINVAL, 'not a regular file', path)
+        with open(path, 'rb') as f:
             f.seek(0, 2)
             self._size = f.tell()
             self._buf = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) if self._size else b''
@@ -42,14 +50,18 @@ class Log:
         d = self.damage
         while pos < n:
             if n - pos < _HEAD.size:
-                if buf[pos:pos + 4] == _MAGIC_BYTES[:n - pos] or buf.find(_MAGIC_BYTES, pos + 1) < 0:
+                if buf[pos:pos + min(4, n - pos)] == _MAGIC_BYTES[:min(4, n - pos)] and buf.find(_MAGIC_BYTES, pos + 1) < 0:
                     d['truncated_bytes'] += n - pos  # a header cut short at the end
                     break
             else:
                 magic, _, ts, clen, dlen = _HEAD.unpack_from(buf, pos)
                 end = pos + _HEAD.size + clen + dlen
                 if magic == MAGIC and 0 < clen < MAX_CHANNEL_LEN and dlen >= 0:
-                    if end <= n:
+                    # the event must end where the next one starts (or at the end of the file): a
+                    # damaged length would otherwise swallow the events after it; a magic inside the
+                    # event's span says the length is wrong (one after it: the next header is damaged)
+                    if end <= n and (end == n or buf[end:end + 4] == _MAGIC_BYTES
+                                     or not 0 <= buf.find(_MAGIC_BYTES, pos + 1, end) < end):
                         c0 = pos + _HEAD.size
                         ch, data = bytes(buf[c0:c0 + clen]), bytes(buf[c0 + clen:end])
                         pos = end

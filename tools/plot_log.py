@@ -134,8 +134,7 @@ def main():
     ap.add_argument('--out')
     ap.add_argument('--sensor')
     a = ap.parse_args()
-    if not os.path.isfile(a.log):
-        sys.exit(f'plot_log: {a.log}: no such file')
+    htlog.open_or_exit('plot_log', a.log)  # before any folder is made: a path that is no log file says why
     out = a.out or (a.log[:-4] if a.log.endswith('.lcm') else a.log) + '-plots'
     os.makedirs(out, exist_ok=True)
     imu, orient, diag, truth, hand = load(a.log)

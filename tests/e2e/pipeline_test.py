@@ -7,6 +7,8 @@ slow_start: the logger and the filter take 2 s to start (wrappers that sleep, th
 copied beside them, as it runs its children from its own directory): the drivers must wait for them
 (--ready-file), so the log still holds every sample the emulators sent, from seq 0, each with its
 estimate. Before the launcher waited, a loaded machine lost the session's first samples this way.
+Also: a logger that dies at its first start (the drivers wait for its restart), and Ctrl-C during
+the wait (no driver started).
 """
 import glob, os, re, signal, subprocess, sys, tempfile, time
 
@@ -123,38 +125,63 @@ if case == 'demo':
               f'replay {sensor}/{mode}: {same} of {n} bit-identical, {no_input} recorded with no input, '
               f'{no_rec} inputs with no recorded estimate')
 elif case == 'slow_start':
-    import shutil, stat
-    bindir = os.path.join(tmp, 'bin')
-    os.makedirs(bindir)
-    for f in os.listdir(BIN):
-        if f in ('ht-logger', 'ht-filter'):
-            w = os.path.join(bindir, f)
-            with open(w, 'w') as fh:
-                fh.write(f'#!/bin/sh\nsleep 2\nexec "{os.path.join(BIN, f)}" "$@"\n')
-            os.chmod(w, 0o755)
-        elif f == 'ht-launch':
-            shutil.copy2(os.path.join(BIN, f), os.path.join(bindir, f))
-        else:
-            os.symlink(os.path.join(BIN, f), os.path.join(bindir, f))
+    import shutil
+
+    def session(name, wrappers, seconds):
+        """ht-launch demo copied beside wrappers {exe: shell lines run before exec'ing it}; the rest linked."""
+        bindir, sdir = os.path.join(tmp, name, 'bin'), os.path.join(tmp, name, 'session')
+        os.makedirs(bindir)
+        for f in os.listdir(BIN):
+            if f in wrappers:
+                w = os.path.join(bindir, f)
+                with open(w, 'w') as fh:
+                    fh.write(f'#!/bin/sh\n{wrappers[f]}\nexec "{os.path.join(BIN, f)}" "$@"\n')
+                os.chmod(w, 0o755)
+            elif f == 'ht-launch':
+                shutil.copy2(os.path.join(BIN, f), os.path.join(bindir, f))
+            else:
+                os.symlink(os.path.join(BIN, f), os.path.join(bindir, f))
+        return Proc([os.path.join(bindir, 'ht-launch'), 'demo', '--seconds', str(seconds), '--session-dir', sdir,
+                     '--modes', 'robust', '--viewer-port', '0'], env=env, name=f'ht-launch-{name}'), sdir
+
+    def every_sample_logged(sdir, what):
+        logs = [q for q in glob.glob(os.path.join(sdir, '*.lcm'))]
+        counts, first, imu, orient = read_log(sorted(logs)[0])
+        for s in ('HAND', 'INDEX'):
+            emu = read_json(os.path.join(sdir, f'emulator-{s}.json'))
+            got = sorted(imu.get(s, []))
+            check(got == list(range(emu['packets_sent'])) and emu['packets_sent'] > 200,
+                  f'{what}: {s}: every sample the emulator sent is in the log, from seq 0 ({len(got)} of '
+                  f'{emu["packets_sent"]}; first {got[:3]})')
+            seqs = sorted(q for _, q, _ in orient.get((s, 'robust'), []))
+            check(seqs == got, f'{what}: {s}: and each has its estimate ({len(seqs)}; first {seqs[:3]})')
+
+    # the logger and the filter each take 2 s to start
     t0 = time.monotonic()
-    p = Proc([os.path.join(bindir, 'ht-launch'), 'demo', '--seconds', '6', '--session-dir', sess,
-              '--modes', 'robust', '--viewer-port', '0'], env=env, name='ht-launch')
+    p, sdir = session('slow', {'ht-logger': 'sleep 2', 'ht-filter': 'sleep 2'}, 6)
     rc = p.p.wait(90)
     check(rc == 0, f'ht-launch demo with a slow logger and filter exits 0 (got {rc}; {time.monotonic() - t0:.1f} s)')
-    st = read_json(os.path.join(sess, 'launcher.json'))
+    st = read_json(os.path.join(sdir, 'launcher.json'))
     ready = {c['name']: c.get('ready_ms') for c in st['children']}
     check(all(ready.get(n) is not None and ready[n] >= 1500 for n in ('logger', 'filter')),
           f'the launcher waited for the logger and the filter to be subscribed (ready after ms: {ready})')
-    check(not glob.glob(os.path.join(sess, '.ready-*')), 'and removed their ready files at the end')
-    counts, first, imu, orient = read_log(log_path())
-    for s in ('HAND', 'INDEX'):
-        emu = read_json(os.path.join(sess, f'emulator-{s}.json'))
-        got = sorted(imu.get(s, []))
-        check(got == list(range(emu['packets_sent'])) and emu['packets_sent'] > 200,
-              f'{s}: every sample the emulator sent is in the log, from seq 0 ({len(got)} of {emu["packets_sent"]}; '
-              f'first {got[:3]})')
-        seqs = sorted(q for _, q, _ in orient.get((s, 'robust'), []))
-        check(seqs == got, f'{s}: and each has its estimate ({len(seqs)}; first {seqs[:3]})')
+    check(not glob.glob(os.path.join(sdir, '.ready-*')), 'and removed their ready files at the end')
+    every_sample_logged(sdir, 'slow start')
+    # the logger dies at its first start, and its restart is slow: the drivers wait for the restarted one
+    mark = os.path.join(tmp, 'died-once')
+    p, sdir = session('dies', {'ht-logger': f'if [ ! -e {mark} ]; then touch {mark}; exit 1; fi; sleep 1.5'}, 6)
+    rc = p.p.wait(90)
+    out = p.output()
+    check(rc == 0 and 'restart' in out, f'a logger that dies at its first start: restarted, exit 0 (got {rc})')
+    every_sample_logged(sdir, 'logger restarted before the drivers')
+    # Ctrl-C while the launcher waits: no driver is started at all
+    p, sdir = session('stopped', {'ht-logger': 'sleep 30'}, 20)
+    time.sleep(2.0)
+    p.p.send_signal(signal.SIGINT)
+    rc = p.p.wait(30)
+    out = p.output()
+    check(rc == 0 and 'started driver-' not in out and 'started logger' in out,
+          f'Ctrl-C while waiting for the receivers: exit 0, no driver started (got {rc})')
 elif case == 'restart':
     p = launch(12)
     st_path = os.path.join(sess, 'launcher.json')

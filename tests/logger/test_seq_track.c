@@ -97,11 +97,42 @@ static void test_forged_and_restarts(void **state)
     struct ht_seq_track u = {0};
     const int64_t lim[] = {INT64_MAX, INT64_MIN, INT64_MAX - 1, INT64_MAX, INT64_MIN, INT64_MIN + 2, 0};
     assert_int_equal(push_all(&u, lim, 7), 1); /* INT64_MIN + 2 after INT64_MIN: one skipped */
-    /* the largest forward jump still a loss */
+    /* the largest forward jump still a loss, once the next seq confirms it */
     struct ht_seq_track v = {0};
     ht_seq_track_push(&v, 5);
-    assert_int_equal(ht_seq_track_push(&v, 5 + HT_SEQ_MAX_JUMP), HT_SEQ_MAX_JUMP - 1);
-    assert_int_equal(ht_seq_track_push(&v, 5 + 2 * HT_SEQ_MAX_JUMP + 1), 0);
+    assert_int_equal(ht_seq_track_push(&v, 5 + HT_SEQ_MAX_JUMP), 0); /* held */
+    assert_int_equal(ht_seq_track_push(&v, 6 + HT_SEQ_MAX_JUMP), HT_SEQ_MAX_JUMP - 1);
+    assert_int_equal(ht_seq_track_push(&v, 6 + 2 * HT_SEQ_MAX_JUMP + 10), 0); /* beyond: a restart */
+    assert_int_equal(ht_seq_track_push(&v, 6 + 2 * HT_SEQ_MAX_JUMP + 12), 1);
+    assert_int_equal(v.n_restarts, 1);
+}
+
+static void test_jumps_held(void **state)
+{
+    (void)state;
+    /* one stray datagram far ahead: nothing counted (it would have been 499,900 losses) */
+    struct ht_seq_track t = {0};
+    int64_t gaps = 0;
+    for (int64_t k = 0; k < 100; k++)
+        gaps += ht_seq_track_push(&t, k);
+    gaps += ht_seq_track_push(&t, 500000);
+    for (int64_t k = 100; k < 110; k++)
+        gaps += ht_seq_track_push(&t, k);
+    assert_int_equal(gaps, 0);
+    assert_int_equal(t.n_restarts, 0);
+    /* a real loss of 200: counted when the next seq confirms it */
+    gaps += ht_seq_track_push(&t, 310);
+    assert_int_equal(gaps, 0);
+    gaps += ht_seq_track_push(&t, 311);
+    assert_int_equal(gaps, 200);
+    /* a restart confirmed 64 later (the largest step a confirmation takes: no shift by 64, UBSan) */
+    struct ht_seq_track u = {0};
+    for (int64_t k = 0; k <= 1000; k++)
+        ht_seq_track_push(&u, k);
+    assert_int_equal(ht_seq_track_push(&u, 0), 0);
+    assert_int_equal(ht_seq_track_push(&u, HT_SEQ_WINDOW), HT_SEQ_WINDOW - 1);
+    assert_int_equal(ht_seq_track_push(&u, 5), -1); /* late, inside the window: closes its gap */
+    assert_int_equal(u.n_restarts, 1);
 }
 
 int main(void)
@@ -109,7 +140,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_in_order_and_skips),  cmocka_unit_test(test_reordered_closes_its_gap),
         cmocka_unit_test(test_repeats),             cmocka_unit_test(test_before_the_start),
-        cmocka_unit_test(test_forged_and_restarts),
+        cmocka_unit_test(test_forged_and_restarts), cmocka_unit_test(test_jumps_held),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -8,6 +8,8 @@ bad ones counted.
   event still read (the same table as the clean log), the damage said on stderr;
 - estimates that cannot be scored (a zero and a NaN quaternion as a run's first estimates, no device
   time): left out and counted, never tared on (a zero quaternion tare made every error 0 deg);
+- one event's data length damaged: only that event lost (it swallowed the events after it);
+- a FIFO with no writer, a directory: exit 1 with the reason (the FIFO blocked the tools for ever);
 - nothing to score: exit 1 with a message (also with --out), not a traceback or an empty table.
 usage: tools_bad_event_test.py BIN_DIR SOURCE_DIR"""
 import os, re, struct, subprocess, sys, tempfile
@@ -99,6 +101,22 @@ check(r.returncode == 0 and 'Traceback' not in r.stderr and 'damaged log' in r.s
 r = run([py, os.path.join(tools, 'hand_report.py'), dmg])
 check(r.returncode == 1 and 'Traceback' not in r.stderr and 'nothing to compare' in r.stdout and 'damaged log' in r.stderr,
       f'hand_report on the damaged log without HAND_JOINTS: exit 1, said ({r.returncode}; {r.stdout.strip()[-200:]} {r.stderr.strip()[-200:]})')
+# one event's data length damaged (+5000: inside the file): that event alone is lost, not the ones it
+# would swallow
+raw = bytearray(open(clean, 'rb').read())
+offs, pos = [], 0
+while pos + 28 <= len(raw):
+    _, _, _, cl, dl = hdr.unpack_from(raw, pos)
+    offs.append(pos)
+    pos += 28 + cl + dl
+mid = offs[len(offs) // 2]
+_, _, _, cl, dl = hdr.unpack_from(raw, mid)
+struct.pack_into('>I', raw, mid + 24, dl + 5000)
+onelen = os.path.join(tmp, 'onelen.lcm')
+open(onelen, 'wb').write(bytes(raw))
+r = run([py, os.path.join(tools, 'session_report.py'), onelen])
+check(r.returncode == 0 and f'{len(offs) - 1} event(s) read' in r.stderr and '1 damaged place' in r.stderr,
+      f'a damaged data length: only that event lost, of {len(offs)} ({r.stderr.strip()[-200:]})')
 for name, data in (('empty', b''), ('random', os.urandom(5000))):
     pth = os.path.join(tmp, name + '.lcm')
     open(pth, 'wb').write(data)
@@ -107,6 +125,14 @@ for name, data in (('empty', b''), ('random', os.urandom(5000))):
         check(r.returncode == 1 and 'Traceback' not in r.stderr, f'{tool} on {name} bytes: exit 1, no traceback ({r.stderr.strip()[-200:]})')
 r = run([py, os.path.join(tools, 'session_report.py'), tmp])
 check(r.returncode == 1 and 'Traceback' not in r.stderr and 'directory' in r.stderr.lower(), f'session_report on a directory: {r.stderr.strip()}')
+fifo = os.path.join(tmp, 'fifo.lcm')
+os.mkfifo(fifo)
+for tool in ('session_report.py', 'plot_log.py', 'hand_report.py'):
+    try:
+        r = subprocess.run([py, os.path.join(tools, tool), fifo], capture_output=True, text=True, timeout=60)
+        check(r.returncode == 1 and 'not a regular file' in r.stderr, f'{tool} on a FIFO: exit 1, said ({r.stderr.strip()[-200:]})')
+    except subprocess.TimeoutExpired:
+        check(False, f'{tool} on a FIFO with no writer: it hung')
 
 
 def orient(u, dev, q, flags=orient_t.FLAG_VALID):

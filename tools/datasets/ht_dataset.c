@@ -173,8 +173,10 @@ ht_dataset_err ht_dataset_next(struct ht_dataset *d, struct ht_dataset_row *r, c
     memset(r, 0, sizeof *r);
     r->index = d->index++;
     r->segment = -1;
-    /* the truth is valid only if it says so and all four components are numbers */
-    const int truth_finite = isfinite(v[C_QW]) && isfinite(v[C_QX]) && isfinite(v[C_QY]) && isfinite(v[C_QZ]);
+    /* the truth is valid only if it says so and its four components are numbers of a rotation */
+    const double qn = v[C_QW] * v[C_QW] + v[C_QX] * v[C_QX] + v[C_QY] * v[C_QY] + v[C_QZ] * v[C_QZ];
+    const int truth_finite = isfinite(v[C_QW]) && isfinite(v[C_QX]) && isfinite(v[C_QY]) && isfinite(v[C_QZ]) &&
+                             qn > 0.25; /* and a rotation: a zero quaternion is none */
     if (d->kind == HT_DATASET_BROAD) {
         r->t_us = (int64_t)llround(v[C_T] * 1e6);
         for (int j = 0; j < 3; j++) {

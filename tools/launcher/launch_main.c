@@ -204,43 +204,37 @@ static void ready_file(struct child *c, const char *session_dir)
     arg(c, "--ready-file"), arg(c, c->ready_path);
 }
 
-/* Before the first driver: wait until every started receiver is subscribed (or died, or
- * READY_WAIT_US passed: then a warning; or a stop was asked for). */
-static void wait_receivers_ready(void)
+/* The drivers may start: every receiver is subscribed (its ready file exists; one that died and
+ * is waiting for its restart is not), or READY_WAIT_US passed since t0 (then a warning per
+ * receiver that is not). Ready times are kept for launcher.json. */
+static int receivers_ready(int64_t t0)
 {
-    const int64_t t0 = ht_mono_us();
-    for (;;) {
-        int waiting = 0;
-        for (int i = 0; i < g_n; i++) {
-            struct child *c = &g_ch[i];
-            if (!c->ready_path[0] || c->pid <= 0 || c->ready_ms >= 0)
-                continue;
-            if (access(c->ready_path, F_OK) == 0) {
-                c->ready_ms = (int)((ht_mono_us() - t0) / 1000);
-                HT_DEBUG("%s ready after %d ms", c->name, c->ready_ms);
-                continue;
-            }
-            siginfo_t si;
-            memset(&si, 0, sizeof si);
-            if (waitid(P_PID, (id_t)c->pid, &si, WEXITED | WNOHANG | WNOWAIT) == 0 && si.si_pid == c->pid)
-                continue; /* it died: the supervision loop reaps it and says why */
-            waiting++;
+    const int64_t now = ht_mono_us();
+    int waiting = 0;
+    for (int i = 0; i < g_n; i++) {
+        struct child *c = &g_ch[i];
+        if (!c->ready_path[0] || c->ready_ms >= 0)
+            continue;
+        if (c->pid > 0 && access(c->ready_path, F_OK) == 0) {
+            c->ready_ms = (int)((now - t0) / 1000);
+            HT_DEBUG("%s subscribed after %d ms", c->name, c->ready_ms);
+            continue;
         }
-        if (!waiting || ht_stop_requested)
-            break;
-        if (ht_mono_us() - t0 > READY_WAIT_US) {
-            for (int i = 0; i < g_n; i++)
-                if (g_ch[i].ready_path[0] && g_ch[i].pid > 0 && g_ch[i].ready_ms < 0)
-                    HT_WARN("%s not subscribed after %d s: starting the drivers anyway (the session's first samples "
-                            "may be missing from %s)",
-                            g_ch[i].name, READY_WAIT_US / 1000000,
-                            g_ch[i].role == ROLE_LOGGER ? "the log" : g_ch[i].role == ROLE_FILTER ? "the estimates"
-                                                                                                   : "the hand model");
-            break;
-        }
-        usleep(5000);
+        waiting++;
     }
-    write_state();
+    if (!waiting)
+        return 1;
+    if (now - t0 <= READY_WAIT_US)
+        return 0;
+    for (int i = 0; i < g_n; i++)
+        if (g_ch[i].ready_path[0] && g_ch[i].ready_ms < 0)
+            HT_WARN("%s not subscribed after %d s: starting the drivers anyway (the session's first samples may be "
+                    "missing from %s)",
+                    g_ch[i].name, READY_WAIT_US / 1000000,
+                    g_ch[i].role == ROLE_LOGGER   ? "the log"
+                    : g_ch[i].role == ROLE_FILTER ? "the estimates"
+                                                  : "the hand model");
+    return 1;
 }
 
 static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir, const char *session_id,
@@ -467,17 +461,19 @@ static pid_t send_calibrate(double flex_s, double pose_s)
 
 static int supervise(double duration_s, const char *session_dir)
 {
-    int failed = 0, waited = 0;
-    for (int i = 0; i < g_n && !failed; i++) {
-        if (g_ch[i].role == ROLE_DRIVER && !waited) {
-            wait_receivers_ready();
-            waited = 1;
-        }
-        if (start_child(&g_ch[i]) != 0)
+    int failed = 0, drivers_started = 0;
+    for (int i = 0; i < g_n && !failed; i++) /* the drivers once the receivers are subscribed, below */
+        if (g_ch[i].role != ROLE_DRIVER && start_child(&g_ch[i]) != 0)
             failed = 1;
-    }
     int64_t t0 = ht_mono_us();
     while (!ht_stop_requested && !failed) {
+        if (!drivers_started && receivers_ready(t0)) { /* a receiver that died meanwhile is restarted first */
+            drivers_started = 1;
+            write_state();
+            for (int i = 0; i < g_n && !failed && !ht_stop_requested; i++)
+                if (g_ch[i].role == ROLE_DRIVER && start_child(&g_ch[i]) != 0)
+                    failed = 1;
+        }
         if (duration_s > 0 && ht_mono_us() - t0 > (int64_t)(duration_s * 1e6))
             break;
         int st;
