@@ -13,7 +13,7 @@ import sys
 
 from ht import hand_calibration_t, hand_joints_t
 import htlog
-from handjoints import ANGLES, MATCH_US, compare, hand_ok, in_time_order, rmse_deg
+from handjoints import ANGLES, MATCH_US, TYPE_NAMES, compare, hand_ok, in_time_order, rmse_deg
 
 
 def main():
@@ -43,8 +43,7 @@ def main():
         return 1
     for kind in sorted({k[2] for k in per}):
         errs = [p[1] - p[2] for k, v in per.items() if k[2] == kind for p in v]
-        name = {1: 'hinge', 2: '2dof', 3: '3dof'}[kind]
-        print(f'{name}: RMSE {rmse_deg(errs):.2f} deg over {len(errs)} angle samples')
+        print(f'{TYPE_NAMES[kind]}: RMSE {rmse_deg(errs):.2f} deg over {len(errs)} angle samples')
     worst = sorted(((rmse_deg([p[1] - p[2] for p in v]), k) for k, v in per.items()), reverse=True)[:3]
     print('worst: ' + ', '.join(f'{k[0]} {ANGLES[k[1]]} {r:.2f} deg' for r, k in worst))
     print(f'{len(joints)} HAND_JOINTS ({matched} matched), {len(truth)} truth messages')

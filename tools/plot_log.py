@@ -17,13 +17,13 @@ Every series is drawn in the order of its samples' host time, not the log's (a l
 bus is not in time order). The truth of a HAND_JOINTS step is the HAND_JOINTS_TRUTH with the latest
 utime at or before the step's, within 20 ms (as tools/hand_report.py matches them).
 """
-import argparse, bisect, math, os, sys
+import argparse, math, os, sys
 
 import numpy as np
 from ht import filter_diag_t, ground_truth_t, hand_joints_t, imu_t, orient_t
 import htlog
 from handjoints import ANGLES, DOF, MATCH_US, compare, hand_ok, in_time_order, model_of, rmse_deg, table
-from session_report import tared_errors, truth_index, unit_quat
+from session_report import tared_errors, truth_index
 
 
 def canon(q):
@@ -174,7 +174,7 @@ def main():
         fig.tight_layout()
         p = os.path.join(out, f'quaternions_{s}.png'); fig.savefig(p, dpi=85); plt.close(fig); written.append(p)
         if s in truth:
-            tq = truth_index([(u, d, unit_quat(q)) for u, d, q in truth[s] if d >= 0 and unit_quat(q)])
+            tq = truth_index(truth[s])
             fig, ax = plt.subplots(figsize=(10, 3.2))
             for (ss, mode), v in sorted(orient.items()):
                 if ss != s:

@@ -60,10 +60,13 @@ def truth_at(truth_q, dev, utime):
 
 
 def truth_index(rows):
-    """{dev & 0xFFFFFFFF: [(utime, q), ...]} from [(utime, dev, q)] (truth_at's form)."""
+    """{dev & 0xFFFFFFFF: [(utime, q), ...]} from [(utime, dev, q)] (truth_at's form); rows without a
+    device time (dev < 0) or whose q is not a finite unit quaternion are left out."""
     out = {}
     for utime, dev, q in rows:
-        out.setdefault(dev & 0xFFFFFFFF, []).append((utime, q))
+        q = unit_quat(q)
+        if q is not None and dev >= 0:
+            out.setdefault(dev & 0xFFFFFFFF, []).append((utime, q))
     return out
 
 
