@@ -431,16 +431,22 @@ static void test_robust_rate_independent(void **st)
 }
 
 /* robust on the simulator with its parameters changed by name (key=value pairs, NULL-terminated);
- * the field (reference frame) is turned about the vertical by rot_deg and scaled by norm_scale from t0_s
- * to t1_s (rot_deg alone keeps the norm and dip: a distortion only the heading can tell). Returns the RMS error (deg) from 1 s on; the max
- * error inside [t0_s, t1_s], the error at t_probe_s and the last bias estimate are stored. */
+ * in each phase [t0_s, t1_s) the field (reference frame) is turned about the vertical by rot_deg and scaled
+ * by norm_scale (rot_deg alone keeps the norm and dip: a distortion only the heading can tell). Returns the
+ * RMS error (deg) from 1 s on; the max error inside [win0_s, win1_s), the error at t_probe_s and the last
+ * bias estimate are stored. */
 struct field_run {
     double rmse_deg, max_in_deg, at_probe_deg, rms_late_deg;
     double bias[3];
 };
 
-static void run_robust_field(const char *const *kv, const struct ht_sim_params *sp, double seconds, double rot_deg,
-                             double norm_scale, double t0_s, double t1_s, double t_probe_s, struct field_run *r)
+struct field_phase {
+    double t0_s, t1_s, rot_deg, norm_scale;
+};
+
+static void run_robust_phases(const char *const *kv, const struct ht_sim_params *sp, double seconds,
+                              const struct field_phase *ph, int n_ph, double win0_s, double win1_s,
+                              double t_probe_s, struct field_run *r)
 {
     ht_filter_params p;
     ht_filter_params_default(&p, HT_MODE_ROBUST);
@@ -455,7 +461,6 @@ static void run_robust_field(const char *const *kv, const struct ht_sim_params *
     ht_filter_diag d;
     double se = 0, se_late = 0;
     long n = 0, n_late = 0;
-    const double c = cos(rot_deg * M_PI / 180), sn = sin(rot_deg * M_PI / 180);
     const long total = (long)(seconds * sp->rate_hz);
     for (long i = 0; i < total; i++) {
         struct ht_sim_sample ss;
@@ -463,11 +468,14 @@ static void run_robust_field(const char *const *kv, const struct ht_sim_params *
         ht_filter_sample s;
         ht_test_sim_to_sample(&ss, &s);
         const double t = (double)ss.t_us * 1e-6;
-        if (t >= t0_s && t < t1_s) {
-            const double *F = sp->field_ut;
-            const double m_ref[3] = {norm_scale * (c * F[0] - sn * F[1]), norm_scale * (sn * F[0] + c * F[1]),
-                                     norm_scale * F[2]};
-            ht_qrotate_inv(ss.q_true_wxyz, m_ref, s.mag_ut);
+        for (int k = 0; k < n_ph; k++) {
+            if (t >= ph[k].t0_s && t < ph[k].t1_s) {
+                const double c = cos(ph[k].rot_deg * M_PI / 180), sn = sin(ph[k].rot_deg * M_PI / 180);
+                const double *F = sp->field_ut, g = ph[k].norm_scale;
+                const double m_ref[3] = {g * (c * F[0] - sn * F[1]), g * (sn * F[0] + c * F[1]), g * F[2]};
+                ht_qrotate_inv(ss.q_true_wxyz, m_ref, s.mag_ut);
+                break;
+            }
         }
         assert_int_equal(ht_filter_step(f, &s, &o, &d), HT_FILTER_OK);
         const double e = qangle(o.q_wxyz, ss.q_true_wxyz) * 57.29577951308232;
@@ -479,7 +487,7 @@ static void run_robust_field(const char *const *kv, const struct ht_sim_params *
             se_late += e * e;
             n_late++;
         }
-        if (t >= t0_s && t < t1_s && e > r->max_in_deg)
+        if (t >= win0_s && t < win1_s && e > r->max_in_deg)
             r->max_in_deg = e;
         if (fabs(t - t_probe_s) < 0.5 / sp->rate_hz)
             r->at_probe_deg = e;
@@ -488,6 +496,14 @@ static void run_robust_field(const char *const *kv, const struct ht_sim_params *
     r->rms_late_deg = sqrt(se_late / (double)n_late);
     memcpy(r->bias, d.gyro_bias_rad_s, sizeof r->bias);
     ht_filter_destroy(f);
+}
+
+/* ... with one phase, whose max error is stored */
+static void run_robust_field(const char *const *kv, const struct ht_sim_params *sp, double seconds, double rot_deg,
+                             double norm_scale, double t0_s, double t1_s, double t_probe_s, struct field_run *r)
+{
+    const struct field_phase ph = {t0_s, t1_s, rot_deg, norm_scale};
+    run_robust_phases(kv, sp, seconds, &ph, 1, t0_s, t1_s, t_probe_s, r);
 }
 
 /* Heading that comes back, bounded while it cannot (issue 13, item 3): for 30 s the field keeps the
@@ -587,6 +603,28 @@ static void test_robust_new_field_guard(void **st)
                   "10 s after %.2f deg\n", r.max_in_deg, r.at_probe_deg);
     assert_true(r.max_in_deg < 8.0);
     assert_true(r.at_probe_deg < 3.0);
+}
+
+/* ... and a second reference that replaces another starts with its own drift bound, not the old one's
+ * (which grows to its cap while the start's field is back): the field is 80 % of the reference's norm for
+ * 30 s (the second reference), the reference again for 60 s, then 65 % of it and turned 35 deg for 60 s
+ * (a new candidate, accepted as the replacement after mag_new_s). Within 8 s of its start the heading
+ * may move only as far as it does when that field is the first second reference (its candidate's own
+ * bound: a few degrees); inheriting the old bound (0.2 rad) pulled it 12.7 deg. */
+static void test_robust_second_field_replaced(void **st)
+{
+    (void)st;
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.disturbance = 0;
+    const struct field_phase ph[] = {{15.0, 45.0, 0.0, 0.8}, {105.0, 165.0, 35.0, 0.65}};
+    struct field_run two, one;
+    run_robust_phases(NULL, &sp, 175.0, ph, 2, 105.0, 113.0, -1.0, &two);
+    run_robust_phases(NULL, &sp, 175.0, ph + 1, 1, 105.0, 113.0, -1.0, &one);
+    print_message("robust, a second reference replaced by a field turned 35 deg: max error in its first 8 s "
+                  "%.2f deg (as the first second reference %.2f)\n", two.max_in_deg, one.max_in_deg);
+    assert_true(one.max_in_deg < 5.0);
+    assert_true(two.max_in_deg < one.max_in_deg + 0.5);
 }
 
 /* Golden outputs: each mode on the simulator's synthetic input reproduces the
@@ -756,6 +794,7 @@ int main(void)
         cmocka_unit_test(test_robust_motion_bias),
         cmocka_unit_test(test_robust_new_field_norm),
         cmocka_unit_test(test_robust_new_field_guard),
+        cmocka_unit_test(test_robust_second_field_replaced),
         cmocka_unit_test(test_golden_outputs),
     };
     return cmocka_run_group_tests_name("filter_api", tests, NULL, NULL);

@@ -61,7 +61,8 @@ struct ht_filter {
     bool alt_on;
     double alt_norm, alt_dip, alt_norm_var, alt_dip_var;
     double cand_s, cand_n1, cand_n2, cand_d1, cand_d2;
-    double alt_unc_rad;          // the drift bound of the second reference: grown from 0 since its candidate began
+    double alt_unc_rad;          // the drift bound of the second reference: cand_unc_rad when it was accepted, then grown
+    double cand_unc_rad;         // the drift bound of the candidate: grown from 0 since it began
     double heading_unc_rad;      // robust: how far the heading may have drifted since the field last corrected it
     double acc_lp[3];            // robust: low-passed accelerometer in the reference frame, m/s^2
     bool have_acc_lp;
@@ -438,9 +439,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                         const double r = mn / Mn;
                         if (f->cand_s <= 0.0) {
                             f->cand_n1 = f->cand_d1 = f->cand_n2 = f->cand_d2 = 0.0;
-                            if (!f->alt_on) {
-                                f->alt_unc_rad = 0.0;
-                            }
+                            f->cand_unc_rad = 0.0;
                         }
                         const double k = dt / (f->cand_s + dt); // running mean since the candidate began
                         f->cand_n1 += k * (r - f->cand_n1);
@@ -459,6 +458,7 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                             f->alt_dip = f->cand_d1;
                             f->alt_norm_var = vn;
                             f->alt_dip_var = vd;
+                            f->alt_unc_rad = f->cand_unc_rad; // a replacement does not inherit the old bound
                             f->cand_s = 0.0;
                         }
                     }
@@ -473,7 +473,9 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 // of it right after one, as the in-motion bias gain)
                 const double g_unc = max2(0.1, f->since_rest_s / (f->since_rest_s + p.bias_motion_rest_s));
                 f->heading_unc_rad = min2(M_PI, f->heading_unc_rad + g_unc * p.heading_drift_rad_s * dt);
-                f->alt_unc_rad = min2(p.mag_heading_tol_rad, f->alt_unc_rad + g_unc * p.heading_drift_rad_s * dt);
+                const double d_unc = g_unc * p.heading_drift_rad_s * dt;
+                f->alt_unc_rad = min2(p.mag_heading_tol_rad, f->alt_unc_rad + d_unc);
+                f->cand_unc_rad = min2(p.mag_heading_tol_rad, f->cand_unc_rad + d_unc);
                 // the second reference may turn the heading only by what the gyro can have drifted since
                 // its candidate began (a steady distorted field must not pull the heading to itself)
                 const double psi_ok =
