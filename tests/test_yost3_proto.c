@@ -268,9 +268,13 @@ static void test_settings_errors(void **st)
     ht_yost3_build_key_error(&b);
     size_t n = ht_yost3_build_end(&b);
     assert_int_equal(ht_yost3_parse_read_reply(f, n, kv, N(kv), &nkv, &used), HT_YOST3_ERR_KEY);
-    /* a key this table does not know cannot be sized */
+    /* a key this table does not know cannot be sized: in a reply, damage (the device answers an
+     * unknown key with <KEY_ERROR>), not a refusal; in a write request (emulator side), a key the
+     * device does not store */
     ne = unhex("E1 B5 95 C6 66 6F 6F 00 01 00 D1", e, sizeof e);
-    assert_int_equal(ht_yost3_parse_read_reply(e, ne, kv, N(kv), &nkv, &used), HT_YOST3_ERR_KEY);
+    assert_int_equal(ht_yost3_parse_read_reply(e, ne, kv, N(kv), &nkv, &used), HT_YOST3_ERR_PROTO);
+    ne = unhex("FD 66 6F 6F 00 01 00 D1", e, sizeof e);
+    assert_int_equal(ht_yost3_parse_write(e, ne, kv, N(kv), &nkv, &used), HT_YOST3_ERR_KEY);
     /* wrong id, bad checksum, bad separator */
     ne = unhex("E1 B5 95 C7 68 65 61 64 65 72 00 2C 00 95", e, sizeof e);
     assert_int_equal(ht_yost3_parse_read_reply(e, ne, kv, N(kv), &nkv, &used), HT_YOST3_ERR_PROTO);
@@ -320,6 +324,82 @@ static void test_settings_errors(void **st)
     assert_int_equal(ht_yost3_build_end(&b), 0);
     ht_yost3_build_begin(&b, o, sizeof o, HT_YOST3_START_WRITE_ID);
     assert_int_equal(ht_yost3_build_end(&b), 0); /* no key */
+}
+
+/* A reply damaged in a key is damage, never the device's refusal (review s10, finding 1: one bit
+ * flipped in a key, serial_number -> rerial_number, read as <KEY_ERROR> and configuration stopped):
+ * every single bit flip of every key byte of the driver's identification reply, of the reply from
+ * Yost's API (tests/vectors: serial_number) and of a <KEY_ERROR> entry is PROTO or CHECKSUM; KEY
+ * only for an intact frame with <KEY_ERROR>, and a damaged checksum is seen behind <KEY_ERROR>. */
+static void test_settings_key_damage(void **st)
+{
+    (void)st;
+    uint8_t f[3][256];
+    size_t n[3];
+    struct ht_yost3_build b;
+    ht_yost3_build_begin(&b, f[0], sizeof f[0], HT_YOST3_BUILD_READ_REPLY_ID);
+    ht_yost3_build_u(&b, "serial_number", HT_YOST3_T_U64, 0x1100000012345678ull);
+    ht_yost3_build_str(&b, "version_firmware", "handtrack emulator 3.x");
+    ht_yost3_build_str(&b, "valid_commands", "0,6,37,38,39,40,84,85,86,94,95,96");
+    ht_yost3_build_str(&b, "axis_order", "xzy");
+    n[0] = ht_yost3_build_end(&b);
+    assert_true(n[0] > 0);
+    n[1] = unhex("E1 B5 95 C6 73 65 72 69 61 6C 5F 6E 75 6D 62 65 72 00 F1 E0 D0 C0 B0 A0 00 11 00 2A", f[1],
+                 sizeof f[1]);
+    ht_yost3_build_begin(&b, f[2], sizeof f[2], HT_YOST3_BUILD_READ_REPLY_ID);
+    ht_yost3_build_u(&b, "header", HT_YOST3_T_U8, 0x2C);
+    ht_yost3_build_key_error(&b);
+    n[2] = ht_yost3_build_end(&b);
+    struct ht_yost3_kv kv[8];
+    size_t nkv = 0, used = 0;
+    assert_int_equal(ht_yost3_parse_read_reply(f[0], n[0], kv, N(kv), &nkv, &used), HT_YOST3_OK);
+    assert_int_equal(nkv, 4);
+    assert_int_equal(ht_yost3_parse_read_reply(f[1], n[1], kv, N(kv), &nkv, &used), HT_YOST3_OK);
+    static const char *const keys[3][4] = {{"serial_number", "version_firmware", "valid_commands", "axis_order"},
+                                            {"serial_number"},
+                                            {"header", "<KEY_ERROR>"}};
+    int n_flips = 0;
+    for (int r = 0; r < 3; r++) {
+        size_t at = 4; /* each key after the previous one */
+        for (int j = 0; j < 4 && keys[r][j]; j++) {
+            size_t kl = strlen(keys[r][j]);
+            while (at + kl <= n[r] && memcmp(f[r] + at, keys[r][j], kl + 1) != 0)
+                at++;
+            assert_true(at + kl <= n[r]);
+            for (size_t i = at; i < at + kl; i++) {
+                for (int bit = 0; bit < 8; bit++) {
+                    uint8_t g[256];
+                    memcpy(g, f[r], n[r]);
+                    g[i] ^= (uint8_t)(1u << bit);
+                    ht_yost3_err e = ht_yost3_parse_read_reply(g, n[r], kv, N(kv), &nkv, &used);
+                    if (e != HT_YOST3_ERR_PROTO && e != HT_YOST3_ERR_CHECKSUM)
+                        print_error("reply %d, key %s, byte %zu bit %d: %s\n", r, keys[r][j], i - at, bit,
+                                    ht_yost3_strerror(e));
+                    assert_true(e == HT_YOST3_ERR_PROTO || e == HT_YOST3_ERR_CHECKSUM);
+                    n_flips++;
+                }
+            }
+            at += kl;
+        }
+    }
+    /* 13 + 16 + 14 + 10 key bytes, 13, 6 + 11 */
+    assert_int_equal(n_flips, 8 * (53 + 13 + 17));
+    /* intact, <KEY_ERROR> is the device's answer (the frame's length known); behind it, a bad checksum or
+     * a bad separator are damage */
+    assert_int_equal(ht_yost3_parse_read_reply(f[2], n[2], kv, N(kv), &nkv, &used), HT_YOST3_ERR_KEY);
+    assert_int_equal(used, n[2]);
+    for (int bit = 0; bit < 8; bit++) {
+        uint8_t g[256];
+        memcpy(g, f[2], n[2]);
+        g[n[2] - 1] ^= (uint8_t)(1u << bit);
+        assert_int_equal(ht_yost3_parse_read_reply(g, n[2], kv, N(kv), &nkv, &used), HT_YOST3_ERR_CHECKSUM);
+    }
+    uint8_t g[256];
+    memcpy(g, f[2], n[2]);
+    g[n[2] - 2] = ',';
+    assert_int_equal(ht_yost3_parse_read_reply(g, n[2], kv, N(kv), &nkv, &used), HT_YOST3_ERR_PROTO);
+    for (size_t k = 0; k < n[2]; k++) /* and <KEY_ERROR> waits for its whole frame */
+        assert_int_equal(ht_yost3_parse_read_reply(f[2], k, kv, N(kv), &nkv, &used), HT_YOST3_ERR_SHORT);
 }
 
 static void test_slots_text(void **st)
@@ -632,6 +712,7 @@ int main(void)
         cmocka_unit_test(test_settings_examples),
         cmocka_unit_test(test_settings_multi_and_truncated),
         cmocka_unit_test(test_settings_errors),
+        cmocka_unit_test(test_settings_key_damage),
         cmocka_unit_test(test_slots_text),
         cmocka_unit_test(test_framer_cases),
         cmocka_unit_test(test_probe_lines_and_usb),

@@ -393,12 +393,49 @@ ht_yost3_err ht_yost3_parse_read(const uint8_t *p, size_t n, char *keys, size_t 
     return HT_YOST3_OK;
 }
 
-ht_yost3_err ht_yost3_parse_kv(const uint8_t *p, size_t n, struct ht_yost3_kv *kv, size_t max, size_t *n_kv,
-                               size_t *used)
+/* An entry's value of type e->type at p[*i]: e filled, *i past it. */
+static ht_yost3_err parse_value(const uint8_t *p, size_t n, size_t *i, struct ht_yost3_kv *e)
+{
+    enum ht_yost3_type t = e->type;
+    if (t == HT_YOST3_T_STR) {
+        size_t s0 = *i, j = *i;
+        while (j < n && p[j] != 0) {
+            if (j - s0 >= HT_YOST3_STR_MAX)
+                return HT_YOST3_ERR_PROTO;
+            j++;
+        }
+        if (j >= n)
+            return HT_YOST3_ERR_SHORT;
+        e->str = (const char *)p + s0;
+        e->str_len = j - s0;
+        *i = j + 1;
+        return HT_YOST3_OK;
+    }
+    size_t vs = (size_t)ht_yost3_type_size(t);
+    if (n - *i < vs)
+        return HT_YOST3_ERR_SHORT;
+    if (t == HT_YOST3_T_F32)
+        e->f = ht_yost3_le_f32(p + *i);
+    else if (t == HT_YOST3_T_U8)
+        e->u = p[*i];
+    else if (t == HT_YOST3_T_U32)
+        e->u = ht_yost3_le_u32(p + *i);
+    else if (t == HT_YOST3_T_U64)
+        e->u = ht_yost3_le_u64(p + *i);
+    *i += vs;
+    return HT_YOST3_OK;
+}
+
+/* unknown: what a key the table does not know means (PROTO in a reply: damage, for the device
+ * answers <KEY_ERROR> to a key it does not know; KEY in a write request: the host asked for a
+ * setting the device does not store) */
+static ht_yost3_err parse_kv(const uint8_t *p, size_t n, struct ht_yost3_kv *kv, size_t max, size_t *n_kv,
+                             size_t *used, ht_yost3_err unknown)
 {
     if (!p || !n_kv || !used || (max && !kv))
         return HT_YOST3_ERR_ARG;
     size_t i = 0, cnt = 0;
+    int key_error = 0;
     *n_kv = 0;
     for (;;) {
         /* the key */
@@ -417,47 +454,27 @@ ht_yost3_err ht_yost3_parse_kv(const uint8_t *p, size_t n, struct ht_yost3_kv *k
             return HT_YOST3_ERR_PROTO;
         memcpy(key, p + k0, kl);
         key[kl] = 0;
-        if (strcmp(key, "<KEY_ERROR>") == 0)
-            return HT_YOST3_ERR_KEY;
-        if (kl > HT_YOST3_KEY_MAX || strpbrk(key, " :;"))
-            return HT_YOST3_ERR_PROTO;
-        enum ht_yost3_type t = ht_yost3_setting_type(key);
-        if (t == HT_YOST3_T_UNKNOWN)
-            return HT_YOST3_ERR_KEY;
-        if (cnt >= max)
-            return HT_YOST3_ERR_PROTO;
-        struct ht_yost3_kv *e = &kv[cnt];
-        memset(e, 0, sizeof *e);
-        memcpy(e->key, key, kl + 1);
-        e->type = t;
-        /* the value */
-        if (t == HT_YOST3_T_STR) {
-            size_t s0 = i;
-            while (i < n && p[i] != 0) {
-                if (i - s0 >= HT_YOST3_STR_MAX)
-                    return HT_YOST3_ERR_PROTO;
-                i++;
-            }
-            if (i >= n)
-                return HT_YOST3_ERR_SHORT;
-            e->str = (const char *)p + s0;
-            e->str_len = i - s0;
-            i++;
+        if (strcmp(key, "<KEY_ERROR>") == 0) {
+            /* the device's answer to a key it does not know: no value; the rest of the frame and its
+             * checksum are still checked (a damaged frame is no refusal by the device) */
+            key_error = 1;
         } else {
-            size_t vs = (size_t)ht_yost3_type_size(t);
-            if (n - i < vs)
-                return HT_YOST3_ERR_SHORT;
-            if (t == HT_YOST3_T_F32)
-                e->f = ht_yost3_le_f32(p + i);
-            else if (t == HT_YOST3_T_U8)
-                e->u = p[i];
-            else if (t == HT_YOST3_T_U32)
-                e->u = ht_yost3_le_u32(p + i);
-            else if (t == HT_YOST3_T_U64)
-                e->u = ht_yost3_le_u64(p + i);
-            i += vs;
+            if (kl > HT_YOST3_KEY_MAX || strpbrk(key, " :;"))
+                return HT_YOST3_ERR_PROTO;
+            enum ht_yost3_type t = ht_yost3_setting_type(key);
+            if (t == HT_YOST3_T_UNKNOWN)
+                return unknown; /* its value cannot be sized */
+            if (cnt >= max)
+                return HT_YOST3_ERR_PROTO;
+            struct ht_yost3_kv *e = &kv[cnt];
+            memset(e, 0, sizeof *e);
+            memcpy(e->key, key, kl + 1);
+            e->type = t;
+            ht_yost3_err ve = parse_value(p, n, &i, e);
+            if (ve != HT_YOST3_OK)
+                return ve;
+            cnt++;
         }
-        cnt++;
         /* the separator */
         if (i >= n)
             return HT_YOST3_ERR_SHORT;
@@ -473,7 +490,13 @@ ht_yost3_err ht_yost3_parse_kv(const uint8_t *p, size_t n, struct ht_yost3_kv *k
         return HT_YOST3_ERR_CHECKSUM;
     *n_kv = cnt;
     *used = i + 1;
-    return HT_YOST3_OK;
+    return key_error ? HT_YOST3_ERR_KEY : HT_YOST3_OK;
+}
+
+ht_yost3_err ht_yost3_parse_kv(const uint8_t *p, size_t n, struct ht_yost3_kv *kv, size_t max, size_t *n_kv,
+                               size_t *used)
+{
+    return parse_kv(p, n, kv, max, n_kv, used, HT_YOST3_ERR_PROTO);
 }
 
 ht_yost3_err ht_yost3_parse_read_reply(const uint8_t *p, size_t n, struct ht_yost3_kv *kv, size_t max, size_t *n_kv,
@@ -486,7 +509,7 @@ ht_yost3_err ht_yost3_parse_read_reply(const uint8_t *p, size_t n, struct ht_yos
     if (ht_yost3_le_u32(p) != HT_YOST3_READ_ID)
         return HT_YOST3_ERR_PROTO;
     ht_yost3_err e = ht_yost3_parse_kv(p + 4, n - 4, kv, max, n_kv, used);
-    if (e == HT_YOST3_OK)
+    if (e == HT_YOST3_OK || e == HT_YOST3_ERR_KEY) /* KEY: an intact frame, *used its length */
         *used += 4;
     return e;
 }
@@ -500,7 +523,7 @@ ht_yost3_err ht_yost3_parse_write(const uint8_t *p, size_t n, struct ht_yost3_kv
         return HT_YOST3_ERR_SHORT;
     if (p[0] != HT_YOST3_START_WRITE && p[0] != HT_YOST3_START_WRITE_ID)
         return HT_YOST3_ERR_PROTO;
-    ht_yost3_err e = ht_yost3_parse_kv(p + 1, n - 1, kv, max, n_kv, used);
+    ht_yost3_err e = parse_kv(p + 1, n - 1, kv, max, n_kv, used, HT_YOST3_ERR_KEY);
     if (e == HT_YOST3_OK)
         *used += 1;
     return e;

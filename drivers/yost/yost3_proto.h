@@ -30,7 +30,7 @@ typedef enum ht_yost3_err {
     HT_YOST3_ERR_SHORT = 2,    /* incomplete: more bytes are needed (not an error in a stream) */
     HT_YOST3_ERR_PROTO = 3,    /* malformed data (bad start, separator, length, text, number) */
     HT_YOST3_ERR_CHECKSUM = 4, /* a frame whose checksum does not match */
-    HT_YOST3_ERR_KEY = 5,      /* a settings key unknown (to the device: <KEY_ERROR>, or to this table) */
+    HT_YOST3_ERR_KEY = 5,      /* a settings key unknown: to the device (its <KEY_ERROR>), or, in a write request, to this table */
     HT_YOST3_ERR_REFUSED = 6,  /* the device answered with an error (write err != 0, status != 0) */
     HT_YOST3_ERR_SPACE = 7,    /* the output buffer is too small */
 } ht_yost3_err;
@@ -196,18 +196,22 @@ size_t ht_yost3_encode_read(uint8_t *out, size_t cap, uint8_t start, const char 
  * keys (cap >= 2) gets the key string; *used the frame's length. */
 ht_yost3_err ht_yost3_parse_read(const uint8_t *p, size_t n, char *keys, size_t cap, size_t *used);
 
-/* Parse a key/value body (a read reply without its id, or a write request
- * without its start byte) at p: up to max entries into kv, *n_kv entries,
- * *used bytes (including the checksum). Values are checked against the key
- * table. SHORT: incomplete; KEY: an unknown key (a read reply's <KEY_ERROR>,
- * or a key the table does not know: its value cannot be sized); PROTO: a bad
- * separator, a key or string too long, more than max entries. */
+/* Parse a key/value body (a read reply without its id) at p: up to max
+ * entries into kv, *n_kv entries, *used bytes (including the checksum).
+ * Values are typed by the key table. SHORT: incomplete; KEY: an intact frame
+ * (checksum checked) with a <KEY_ERROR> entry, the device's answer to a key it
+ * does not know (*used its length; its other entries not returned); CHECKSUM:
+ * a checksum that does not match; PROTO: a key the table does not know (in a
+ * reply to keys of the table it is damage: its value cannot be sized, so the
+ * checksum cannot be reached), a bad separator, a key or string too long,
+ * more than max entries. */
 ht_yost3_err ht_yost3_parse_kv(const uint8_t *p, size_t n, struct ht_yost3_kv *kv, size_t max, size_t *n_kv,
                                size_t *used);
 /* A read reply to FC: checks the id then parse_kv. */
 ht_yost3_err ht_yost3_parse_read_reply(const uint8_t *p, size_t n, struct ht_yost3_kv *kv, size_t max, size_t *n_kv,
                                        size_t *used);
-/* A write request (emulator side): start FB/FD, then parse_kv. */
+/* A write request (emulator side): start FB/FD, then parse_kv, except that a key the table does
+ * not know is KEY (the host asked for a setting the device does not store: refused). */
 ht_yost3_err ht_yost3_parse_write(const uint8_t *p, size_t n, struct ht_yost3_kv *kv, size_t max, size_t *n_kv,
                                   size_t *used);
 

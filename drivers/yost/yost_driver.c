@@ -352,7 +352,9 @@ static int send3(struct drv *d, const uint8_t *p, size_t n)
 
 /* One 3.x settings exchange: req out, then the reply (a read reply when n_write_keys == 0,
  * else a write reply for that many keys) from d->rx3, skipping bytes before it one at a time.
- * kv points into d->rx3 until the next exchange. */
+ * kv points into d->rx3 until the next exchange. A reply with the right id that fails its check
+ * (its checksum, or, read, a key that cannot be in it) is damage: counted in n_checksum_errors and
+ * skipped; no valid reply after it in time is PROTO (message set), nothing at all TIMEOUT. */
 static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsigned n_write_keys, struct ht_yost3_kv *kv,
                              size_t max, size_t *nkv, int timeout_ms)
 {
@@ -361,6 +363,7 @@ static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsign
     size_t have = 0;
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
     int late_reads = 0;
+    const char *damage = NULL; /* what the last damaged reply failed */
     while (!*d->stop) {
         while (have) {
             size_t used;
@@ -384,14 +387,48 @@ static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsign
                 return HT_YOST_OK;
             if (e == HT_YOST3_ERR_SHORT && have < sizeof d->rx3)
                 break;
+            if ((e == HT_YOST3_ERR_CHECKSUM || (e == HT_YOST3_ERR_PROTO && !n_write_keys)) && have >= 4 &&
+                ht_yost3_le_u32(d->rx3) == (n_write_keys ? HT_YOST3_WRITE_ID : HT_YOST3_READ_ID)) {
+                d->st.n_checksum_errors++; /* the reply, damaged on the line: dropped */
+                damage = e == HT_YOST3_ERR_CHECKSUM ? "a bad checksum" : "a key or separator that cannot be in it";
+            }
             memmove(d->rx3, d->rx3 + 1, --have); /* not a reply here: one byte on */
         }
         ssize_t k = read_reply(d, d->rx3 + have, sizeof d->rx3 - have, end, &late_reads);
+        if (k == -1)
+            return HT_YOST_ERR_IO;
         if (k < 0)
-            return k == -1 ? HT_YOST_ERR_IO : HT_YOST_ERR_TIMEOUT;
+            break;
         have += (size_t)k;
     }
+    if (damage) {
+        set_error(d, "%s: a damaged reply to a 3.x settings %s (%s): dropped", d->port_path,
+                  n_write_keys ? "write" : "read", damage);
+        return HT_YOST_ERR_PROTO;
+    }
     return HT_YOST_ERR_TIMEOUT;
+}
+
+/* A 3.x settings read of keys (';' between them), tried up to 3 times while no reply or only a
+ * damaged one comes: PROTO (message set) when a damaged one came and no valid one, TIMEOUT when
+ * nothing came. A damaged reply that a retry made good leaves no message (it is counted). */
+static ht_yost_err read3(struct drv *d, const char *keys, struct ht_yost3_kv *kv, size_t max, size_t *nkv)
+{
+    uint8_t req[512];
+    size_t n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, keys);
+    if (!n)
+        return HT_YOST_ERR_ARG;
+    char before[sizeof d->last_error];
+    memcpy(before, d->last_error, sizeof before);
+    ht_yost_err e = HT_YOST_ERR_TIMEOUT;
+    int damaged = 0;
+    for (int i = 0; i < 3 && (e == HT_YOST_ERR_TIMEOUT || e == HT_YOST_ERR_PROTO); i++) {
+        e = settings3(d, req, n, 0, kv, max, nkv, 500);
+        damaged |= e == HT_YOST_ERR_PROTO;
+    }
+    if (e == HT_YOST_OK)
+        memcpy(d->last_error, before, sizeof before);
+    return e == HT_YOST_ERR_TIMEOUT && damaged ? HT_YOST_ERR_PROTO : e;
 }
 
 /* One 3.x F9 command: the reply frame with echo == cmd (no data expected). */
@@ -507,12 +544,8 @@ static ht_yost_err configure3(struct drv *d)
         return e;
     uint8_t req[512];
     struct ht_yost3_kv kv[16];
-    size_t nkv = 0;
-    size_t n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID,
-                                    "serial_number;version_firmware;valid_commands;axis_order");
-    e = HT_YOST_ERR_TIMEOUT;
-    for (int i = 0; i < 3 && e == HT_YOST_ERR_TIMEOUT; i++)
-        e = settings3(d, req, n, 0, kv, 16, &nkv, 500);
+    size_t nkv = 0, n;
+    e = read3(d, "serial_number;version_firmware;valid_commands;axis_order", kv, 16, &nkv);
     if (e == HT_YOST_ERR_TIMEOUT)
         return HT_YOST_ERR_NOTYOST;
     if (e != HT_YOST_OK)
@@ -536,10 +569,12 @@ static ht_yost_err configure3(struct drv *d)
         set_error(d, "%s: the sensor's axis_order '%s' is not one the driver can convert", d->port_path, order);
         return HT_YOST_ERR_PROTO;
     }
-    n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, "version_hardware");
     d->hardware[0] = 0;
-    if (settings3(d, req, n, 0, kv, 16, &nkv, 500) == HT_YOST_OK && nkv == 1) /* optional */
+    char before[sizeof d->last_error];
+    memcpy(before, d->last_error, sizeof before);
+    if (read3(d, "version_hardware", kv, 16, &nkv) == HT_YOST_OK && nkv == 1) /* optional */
         copy_ascii(d->hardware, sizeof d->hardware, (const uint8_t *)kv[0].str, kv[0].str_len);
+    memcpy(d->last_error, before, sizeof before); /* not an error of this configuration */
     ht_yost3_slots_driver(&d->slots3);
     char slots[128];
     ht_yost3_slots_format(&d->slots3, slots, sizeof slots);
@@ -557,8 +592,7 @@ static ht_yost_err configure3(struct drv *d)
         return HT_YOST_ERR_ARG;
     if ((e = settings3(d, req, n, b.keys, NULL, 0, &nkv, 500)) != HT_YOST_OK)
         return e;
-    n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, "header;stream_slots");
-    if ((e = settings3(d, req, n, 0, kv, 16, &nkv, 500)) != HT_YOST_OK)
+    if ((e = read3(d, "header;stream_slots", kv, 16, &nkv)) != HT_YOST_OK)
         return e;
     struct ht_yost3_slots back;
     char txt[256];

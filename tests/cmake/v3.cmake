@@ -16,9 +16,10 @@ set_tests_properties(yostlabs_api_emulator PROPERTIES LABELS "yost-api;pty" TIME
                      ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
 
 # The driver against the 3.x emulator (it detects the generation: --protocol auto), the cases of the
-# 2.x driver tests (tests/pty/driver_test.py with PROTOCOL 3): ports 7201-7205.
+# 2.x driver tests (tests/pty/driver_test.py with PROTOCOL 3), and keyflip (a settings reply damaged in a
+# key): ports 7201-7206.
 set(_port3 7201)
-foreach(case clean faults replug stall notyost)
+foreach(case clean faults replug stall notyost keyflip)
   add_test(NAME pty_driver3_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
            ${PROJECT_SOURCE_DIR}/tests/pty/driver_test.py ${case} ${_port3} 3)
   set_tests_properties(pty_driver3_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120 SKIP_RETURN_CODE 77

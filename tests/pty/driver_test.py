@@ -2,7 +2,7 @@
 """The real driver process against the emulator on a pty, over real LCM.
 
 usage: driver_test.py CASE PORT [PROTOCOL]     (CASE: clean, faults, replug, stall, notyost, replay, axes,
-filterrate; PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
+filterrate, keyflip (3.x); PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
 HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
 """
 import csv, math, os, sys, tempfile, time
@@ -192,6 +192,35 @@ try:
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
         print(f'stalls counted: {st.n_stalls}')
+    elif case == 'keyflip':
+        # 3.x: one bit flipped in a key of the first settings reply (serial_number -> rerial_number): damage on
+        # the line, dropped, counted and read again; not "refused by the sensor", which stopped the
+        # configuration (exit 2 without --wait) before the checksum was looked at (review s10, finding 1)
+        if proto != 3:
+            fail('keyflip is a 3.x case (binary settings replies)')
+        emu = emulator('--flip-reply-key', '1')
+        drv = driver()  # no --wait: a first configuration that fails exits 2
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 30)
+        check(m is not None, 'the driver streams after a damaged settings reply' +
+              ('' if m is not None else f' (exit {drv.p.poll()}; its output:\n' + drv.output()[-1200:] + ')'))
+        check(m.serial_number == SERIAL, f'the serial number read again, intact: {m.serial_number:#x}')
+        n0 = len(bus.get('IMU_HAND'))
+        end = time.monotonic() + 30
+        while len(bus.get('IMU_HAND')) < n0 + 50 and time.monotonic() < end:
+            time.sleep(0.05)
+        check(len(bus.get('IMU_HAND')) >= n0 + 50, 'samples flow')
+        check(drv.stop() == 0, 'driver exits 0')
+        time.sleep(1.2)  # the emulator's stats, rewritten once a second
+        s = read_json(stats)
+        emu.stop()
+        st = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STOPPED, 5) or status_last(bus)
+        check(s['damaged_replies'] == 1, f'the emulator damaged {s["damaged_replies"]} reply')
+        # the stream itself is clean: the one damaged reply is the only fault, counted once
+        check(st.n_checksum_errors == 1 and st.n_rejected == 0 and st.n_reconnects == 0,
+              f'the damaged reply counted: n_checksum_errors {st.n_checksum_errors} (1), n_rejected {st.n_rejected}, '
+              f'n_reconnects {st.n_reconnects}')
+        check('refused' not in drv.output(), 'nothing said about a refusal by the sensor')
+        check(st.last_error == '', f'no error left once the read was made good: "{st.last_error}"')
     elif case == 'replay':
         # FIUMARGDB (recorded with this sensor family, in its left-handed axes) replayed at its real rate:
         # the driver's output equals the dataset's values in handtrack's right-handed frame

@@ -49,6 +49,7 @@ struct opts {
     int dongle_n; /* --dongle N: a wireless dongle with N sensors at logical ids 0..N-1 (0: a wired sensor) */
     int oor_lid;  /* --out-of-range LID:AT[:FOR]: that sensor leaves the radio's range AT s into streaming */
     double oor_at, oor_for;
+    int flip_reply_keys; /* --flip-reply-key N: 3.x, the first N settings read replies damaged in a key */
 };
 
 struct stats {
@@ -150,7 +151,7 @@ static void write_stats(struct emu_run *r)
             "\"bits_flipped\": %llu, \"garbage_bytes\": %llu, \"disconnects\": %llu, \"stall_windows\": %llu, "
             "\"commands\": %llu, \"bad_checksum\": %llu, \"unsupported\": %llu, \"commits\": %llu, "
             "\"resets\": %llu, \"truths\": %llu, \"streaming\": %d, \"interval_us\": %u, \"repeated\": %llu, "
-            "\"write_drops\": %llu}\n",
+            "\"write_drops\": %llu, \"damaged_replies\": %llu}\n",
             (unsigned long long)r->st.packets_sent, (unsigned long long)r->st.packets_faulted,
             (unsigned long long)r->st.ts_only_faults, (unsigned long long)r->st.bytes_dropped,
             (unsigned long long)r->st.bits_flipped, (unsigned long long)r->st.garbage_bytes,
@@ -158,7 +159,8 @@ static void write_stats(struct emu_run *r)
             (unsigned long long)r->emu.n_commands, (unsigned long long)r->emu.n_bad_checksum,
             (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits,
             (unsigned long long)r->emu.n_resets, (unsigned long long)r->st.truths, r->emu.streaming,
-            r->emu.interval_us, (unsigned long long)r->st.repeated, (unsigned long long)r->st.write_drops);
+            r->emu.interval_us, (unsigned long long)r->st.repeated, (unsigned long long)r->st.write_drops,
+            (unsigned long long)r->emu3.n_damaged_replies);
     if (r->o.dongle_n) { /* the dongle's counters and each sensor's, one line each (the file stays one JSON object) */
         fseek(f, -2, SEEK_CUR); /* before the closing "}\n" */
         fprintf(f, ", \"wl_commands\": %llu, \"wl_failures\": %llu, \"paused_drops\": %llu, \"queue_drops\": %llu, "
@@ -656,6 +658,8 @@ static void usage(FILE *f)
             "                         the faults below hit the dongle's link; --sent-csv lines start with the lid\n"
             "      --out-of-range LID:AT[:FOR]  with --dongle: the sensor at LID leaves the radio's range AT s into\n"
             "                         streaming, for FOR s (default: for good); its commands fail meanwhile\n"
+            "      --flip-reply-key N --protocol 3: flip one bit in the first key of the first N binary settings\n"
+            "                         read replies (serial_number -> rerial_number; the checksum then fails)\n"
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --source hand16:SENSOR / hand2:SENSOR  one sensor of the simulated glove (docs/hand.md): every\n"
             "                         emulator with the same --seed and --epoch-us steps the same hand; the root's\n"
@@ -704,7 +708,7 @@ int main(int argc, char **argv)
         {"axis-dir", required_argument, 0, 'X'},   {"protocol", required_argument, 0, 'R'},
         {"rx-log", required_argument, 0, 'x'},    {"epoch-us", required_argument, 0, 'E'},
         {"dongle", required_argument, 0, 'o'},     {"out-of-range", required_argument, 0, 'O'},
-        {"flip-lid", required_argument, 0, 'l'},
+        {"flip-lid", required_argument, 0, 'l'},   {"flip-reply-key", required_argument, 0, 'K'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -728,6 +732,7 @@ int main(int argc, char **argv)
         {'o', 1, 15, 1, "a number of wireless sensors in 1..15"},
         {'l', 0, 1, 0, "a probability in [0, 1]"},
         {'E', 1, 9007199254740992.0, 1, "a wall-clock time in microseconds since the epoch"},
+        {'K', 0, 1000, 1, "a number of replies in 0..1000"},
     };
     int c;
     while ((c = getopt_long(argc, argv, "L:s:vqh", lo, NULL)) != -1) {
@@ -795,6 +800,7 @@ int main(int argc, char **argv)
         case 'x': r->o.rx_log = optarg; break;
         case 'o': r->o.dongle_n = (int)v; break;
         case 'l': r->o.flip_lid_p = v; break;
+        case 'K': r->o.flip_reply_keys = (int)v; break;
         case 'O': {
             int lid = -1, used = 0;
             double at = -1, dur = 0;
@@ -839,6 +845,10 @@ int main(int argc, char **argv)
     }
     if (!r->o.dongle_n && r->o.flip_lid_p > 0) {
         HT_ERROR("option --flip-lid: only with --dongle");
+        return 2;
+    }
+    if (r->o.flip_reply_keys && r->o.protocol != 3) {
+        HT_ERROR("option --flip-reply-key: only with --protocol 3 (binary settings replies)");
         return 2;
     }
     if (!r->o.dongle_n && r->o.oor_lid >= 0) {
@@ -966,6 +976,7 @@ int main(int argc, char **argv)
         }
     }
     emu_setup(r);
+    r->emu3.flip_reply_keys = (unsigned)r->o.flip_reply_keys; /* at power-up only: not again after a replug */
     r->master = r->slave = -1;
     if (open_pty(r) != 0)
         return 1;

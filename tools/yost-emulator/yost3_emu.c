@@ -464,7 +464,14 @@ static size_t settings_read(struct ht_yost3_emu *e, int with_id, char *keys, uin
         else
             ht_yost3_build_u(&b, k, t, v.u);
     }
-    return ht_yost3_build_end(&b);
+    size_t n = ht_yost3_build_end(&b);
+    size_t first_key = with_id ? 4 : 0;
+    if (e->flip_reply_keys && n > first_key) { /* a fault on the line: one bit of a key */
+        out[first_key] ^= 1;
+        e->flip_reply_keys--;
+        e->n_damaged_replies++;
+    }
+    return n;
 }
 
 static size_t settings_write(struct ht_yost3_emu *e, int with_id, const struct ht_yost3_kv *kv, size_t n,

@@ -55,6 +55,10 @@ struct ht_yost3_emu {
     /* counters */
     uint64_t n_commands, n_bad_checksum, n_unsupported, n_commits, n_packets, n_settings_reads, n_settings_writes,
         n_ascii, n_dropped;
+    /* injected faults (set by the caller after init) */
+    unsigned flip_reply_keys;   /* binary settings read replies still to damage: bit 0 of their first key's
+                                   first byte flipped (serial_number -> rerial_number), the checksum left */
+    uint64_t n_damaged_replies; /* replies so damaged */
 };
 
 void ht_yost3_emu_init(struct ht_yost3_emu *e, uint64_t serial);
