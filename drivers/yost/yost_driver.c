@@ -602,6 +602,7 @@ static ht_yost_err configure3(struct drv *d)
         set_error(d, "%s: the header or slots read back differ from what the driver wrote", d->port_path);
         return HT_YOST_ERR_PROTO;
     }
+    bank_framer(d); /* the framer's counters so far (a stall's re-initialisation comes here) go into the totals */
     ht_yost3_framer_init(&d->framer3, HT_YOST3_DRIVER_HEADER, -1);
     d->fr_checksum0 = d->fr_resync0 = d->fr_dropped0 = 0;
     d->stream_len = ht_yost3_slots_data_len(&d->slots3);

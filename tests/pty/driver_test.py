@@ -182,16 +182,29 @@ try:
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
     elif case == 'stall':
-        emu = emulator('--stall-at', '1.0', '--stall-for', '2.5')
+        # bits flipped on the line too: the link counters of the stream before the stall must survive the
+        # re-initialisation (3.x wiped them: review s10, finding 2)
+        emu = emulator('--stall-at', '1.0', '--stall-for', '2.5', '--flip-bits', '0.001')
         drv = driver()
         m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.n_stalls >= 1, 6)
         check(m is not None, 'stall detected (n_stalls >= 1)')
-        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == 2 and m.measured_rate_hz > RATE * 0.8, 8)
+        # a status of the stream after the stall (n_stalls counted): one from before it proved nothing
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.n_stalls >= 1 and m.state == 2 and
+                         m.measured_rate_hz > RATE * 0.8, 15)
         check(m is not None, 'streaming again at rate after the stall')
         st = status_last(bus)
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
         print(f'stalls counted: {st.n_stalls}')
+        sts = [m for _, m in bus.get('DRIVER_STATUS_HAND')]
+        first_stall = next(i for i, m in enumerate(sts) if m.n_stalls >= 1)
+        before = sts[first_stall].n_checksum_errors
+        check(before > 0, f'line damage counted before the stall: n_checksum_errors {before}')
+        for f in ('n_checksum_errors', 'n_resyncs', 'n_bytes_dropped'):
+            back = [(a, b) for a, b in zip(sts, sts[1:]) if getattr(b, f) < getattr(a, f)]
+            check(not back, f'{f} never decreases over {len(sts)} statuses' + ('' if not back else
+                  ': ' + ', '.join(f'{getattr(a, f)} ({a.state}, {a.n_stalls} stalls) -> {getattr(b, f)} '
+                                   f'({b.state}, {b.n_stalls} stalls)' for a, b in back[:4])))
     elif case == 'keyflip':
         # 3.x: one bit flipped in a key of the first settings reply (serial_number -> rerial_number): damage on
         # the line, dropped, counted and read again; not "refused by the sensor", which stopped the
