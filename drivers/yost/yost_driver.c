@@ -24,6 +24,7 @@ struct drv {
     struct ht_yost_framer framer;
     struct ht_yost_slots slots;
     int proto;                     /* 2 or 3 once known (cfg->protocol, or detected), 0 not yet */
+    int proto_from;                /* how proto was known: PROTO_FROM_* */
     int usb_generation;            /* --port auto: what the USB ids say (2, 3), 0 nothing */
     struct ht_yost3_framer framer3; /* 3.x */
     struct ht_yost3_slots slots3;
@@ -46,6 +47,8 @@ struct drv {
     int64_t last_data_mono;
     double measured_rate;
 };
+
+enum { PROTO_FROM_OPTION = 1, PROTO_FROM_USB, PROTO_FROM_PROBE };
 
 void ht_yost_driver_cfg_default(struct ht_yost_driver_cfg *c)
 {
@@ -232,8 +235,11 @@ static ht_yost_err txn(struct drv *d, uint8_t cmd, const uint8_t *params, size_t
                     continue;
                 if (fr.h.status != 0)
                     return HT_YOST_ERR_SUPP;
-                if (fr.len != want)
+                if (fr.len != want) {
+                    set_error(d, "%s: the reply to command 0x%02X has %u data bytes, not %zu", d->port_path, cmd,
+                              (unsigned)fr.len, want);
                     return HT_YOST_ERR_PROTO;
+                }
                 if (want)
                     memcpy(out, fr.data, want);
                 return HT_YOST_OK;
@@ -291,8 +297,11 @@ static ht_yost_err configure2(struct drv *d)
     d->serial_number = ht_yost_be_u32(r);
     if ((e = txn(d, HT_YOST_CMD_GET_HEADER, NULL, 0, r, 4, 400)) != HT_YOST_OK)
         return e;
-    if (ht_yost_be_u32(r) != HT_YOST_DRIVER_HEADER)
+    if (ht_yost_be_u32(r) != HT_YOST_DRIVER_HEADER) {
+        set_error(d, "%s: the sensor reads back header 0x%08X (0xDE) after the driver set 0x%08X (0xDD): it did not "
+                     "take the header", d->port_path, (unsigned)ht_yost_be_u32(r), (unsigned)HT_YOST_DRIVER_HEADER);
         return HT_YOST_ERR_PROTO;
+    }
     if ((e = txn(d, HT_YOST_CMD_FIRMWARE, NULL, 0, r, 12, 400)) != HT_YOST_OK)
         return e;
     copy_ascii(d->firmware, sizeof d->firmware, r, 12);
@@ -453,6 +462,9 @@ static ht_yost_err txn3(struct drv *d, uint8_t cmd, int timeout_ms)
             while (ht_yost3_framer_next(&d->framer3, &fr)) {
                 if (fr.h.echo != cmd)
                     continue;
+                if (fr.h.status == 0 && fr.len)
+                    set_error(d, "%s: the 3.x reply to command %u carries %u data bytes, none expected", d->port_path,
+                              cmd, (unsigned)fr.len);
                 return fr.h.status != 0 ? HT_YOST_ERR_SUPP : fr.len ? HT_YOST_ERR_PROTO : HT_YOST_OK;
             }
         }
@@ -489,6 +501,7 @@ static ht_yost_err detect(struct drv *d)
             if (c == HT_YOST3_LINE_FIRMWARE) {
                 drain(d, 30, 500);
                 d->proto = 3;
+                d->proto_from = PROTO_FROM_PROBE;
                 return HT_YOST_OK;
             }
             if (c == HT_YOST3_LINE_BOOTLOADER) {
@@ -519,6 +532,7 @@ static ht_yost_err detect(struct drv *d)
     if (!date)
         return HT_YOST_ERR_NOTYOST;
     d->proto = 2;
+    d->proto_from = PROTO_FROM_PROBE;
     return HT_YOST_OK;
 }
 
@@ -550,8 +564,10 @@ static ht_yost_err configure3(struct drv *d)
         return HT_YOST_ERR_NOTYOST;
     if (e != HT_YOST_OK)
         return e;
-    if (nkv != 4)
+    if (nkv != 4) {
+        set_error(d, "%s: the 3.x identification read returned %zu of its 4 settings", d->port_path, nkv);
         return HT_YOST_ERR_PROTO;
+    }
     d->serial_number = (int64_t)kv[0].u;
     copy_ascii(d->firmware, sizeof d->firmware, (const uint8_t *)kv[1].str, kv[1].str_len);
     static const int need[] = {HT_YOST3_CMD_CORRECTED_GYRO, HT_YOST3_CMD_CORRECTED_ACCEL, HT_YOST3_CMD_CORRECTED_MAG,
@@ -595,8 +611,9 @@ static ht_yost_err configure3(struct drv *d)
     if ((e = read3(d, "header;stream_slots", kv, 16, &nkv)) != HT_YOST_OK)
         return e;
     struct ht_yost3_slots back;
-    char txt[256];
-    copy_ascii(txt, sizeof txt, (const uint8_t *)kv[1].str, kv[1].str_len);
+    char txt[256] = "";
+    if (nkv == 2)
+        copy_ascii(txt, sizeof txt, (const uint8_t *)kv[1].str, kv[1].str_len);
     if (nkv != 2 || kv[0].u != HT_YOST3_DRIVER_HEADER || ht_yost3_slots_parse(&back, txt) != HT_YOST3_OK ||
         memcmp(back.cmd, d->slots3.cmd, sizeof back.cmd) != 0) {
         set_error(d, "%s: the header or slots read back differ from what the driver wrote", d->port_path);
@@ -621,6 +638,7 @@ static ht_yost_err configure3(struct drv *d)
 static ht_yost_err configure(struct drv *d)
 {
     set_state(d, HT_DRIVER_STATUS_T_STATE_CONFIGURING);
+    d->last_error[0] = 0; /* an attempt of its own: an earlier error (disconnected, stalled) is not its */
     if (!d->proto) {
         ht_yost_err e = detect(d);
         if (e != HT_YOST_OK)
@@ -828,6 +846,24 @@ static int resolve_port(struct drv *d)
     return -1;
 }
 
+/* NOT YOST: what was sent and got no answer, by the generation and how it was known */
+static void notyost_error(struct drv *d)
+{
+    const char *from = d->proto_from == PROTO_FROM_OPTION ? "as --protocol says"
+                       : d->proto_from == PROTO_FROM_USB  ? "as its USB ids say; no probe sent"
+                       : d->proto == 3                    ? "as its answer to the 3.x probe says"
+                                                          : "as its answer to the 2.x firmware query says";
+    if (d->proto == 2)
+        set_error(d, "%s: configuring: no answer to 'get serial number' (a 2.x sensor, %s): not a Yost 3-Space "
+                     "sensor (or wrong baud rate)", d->port_path, from);
+    else if (d->proto == 3)
+        set_error(d, "%s: configuring: no answer to a 3.x settings read (a 3.x sensor, %s): not a Yost 3-Space "
+                     "sensor (or wrong baud rate)", d->port_path, from);
+    else
+        set_error(d, "%s: configuring: no answer to the 3.x probe nor to the 2.x firmware query: not a Yost 3-Space "
+                     "sensor (or wrong baud rate)", d->port_path);
+}
+
 /* Open + configure with backoff. Returns 0 streaming, 2 fatal (no wait), 1 stop requested. */
 static int connect(struct drv *d, int first)
 {
@@ -835,6 +871,7 @@ static int connect(struct drv *d, int first)
     while (!*d->stop) {
         char msg[600] = "";
         ht_yost_err e = HT_YOST_ERR_IO;
+        d->last_error[0] = 0; /* this attempt's error only */
         if (resolve_port(d) == 0) {
             e = ht_serial_open(&d->port, d->port_path, d->cfg->baud, d->cfg->open_path, msg, sizeof msg);
             if (e == HT_YOST_OK) {
@@ -845,17 +882,14 @@ static int connect(struct drv *d, int first)
                 /* auto: from the USB ids when they tell, else probed; again on every connection (a
                  * replug may be another sensor) */
                 d->proto = d->cfg->protocol ? d->cfg->protocol : d->usb_generation;
+                d->proto_from = d->cfg->protocol ? PROTO_FROM_OPTION : d->proto ? PROTO_FROM_USB : 0;
                 e = configure(d);
                 if (e != HT_YOST_OK) {
-                    if (!d->last_error[0] || e != HT_YOST_ERR_PROTO)
+                    if (e == HT_YOST_ERR_NOTYOST)
+                        notyost_error(d);
+                    else if (!d->last_error[0] || e != HT_YOST_ERR_PROTO)
                         snprintf(d->last_error, sizeof d->last_error, "%s: configuring: %s", d->port_path,
-                                 e != HT_YOST_ERR_NOTYOST ? ht_yost_strerror(e)
-                                 : d->cfg->protocol == 2  ? "no answer to 'get serial number': not a Yost 3-Space "
-                                                            "sensor (or wrong baud rate)"
-                                 : d->cfg->protocol == 3  ? "no answer to a 3.x settings read: not a Yost 3-Space 3.x "
-                                                            "sensor (or wrong baud rate)"
-                                                          : "no answer to the 3.x probe nor to the 2.x firmware query: "
-                                                            "not a Yost 3-Space sensor (or wrong baud rate)");
+                                 ht_yost_strerror(e));
                     close_port(d);
                 }
             } else {

@@ -35,9 +35,10 @@ set_tests_properties(pty_driver_corruption PROPERTIES LABELS "pty;lcm" TIMEOUT 3
 
 # Sensors the driver meets in labs (issue #14): committed axis directions other than the default
 # (the values published equal the default's), and a stream faster than the sensor's filter (repeated
-# samples published once, counted as n_repeated, not as faults).
+# samples published once, counted as n_repeated, not as faults); and the error a failed
+# re-configuration reports (badheader: a sensor back from a replug that reads back another header).
 set(_drv_port 7150)
-foreach(case axes filterrate)
+foreach(case axes filterrate badheader)
   add_test(NAME pty_driver_${case} COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
            ${PROJECT_SOURCE_DIR}/tests/pty/driver_test.py ${case} ${_drv_port})
   set_tests_properties(pty_driver_${case} PROPERTIES LABELS "pty;lcm" TIMEOUT 120

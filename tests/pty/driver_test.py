@@ -2,7 +2,7 @@
 """The real driver process against the emulator on a pty, over real LCM.
 
 usage: driver_test.py CASE PORT [PROTOCOL]     (CASE: clean, faults, replug, stall, notyost, replay, axes,
-filterrate, keyflip (3.x); PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
+filterrate, keyflip (3.x), badheader (2.x); PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
 HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
 """
 import csv, math, os, sys, tempfile, time
@@ -234,6 +234,28 @@ try:
               f'n_reconnects {st.n_reconnects}')
         check('refused' not in drv.output(), 'nothing said about a refusal by the sensor')
         check(st.last_error == '', f'no error left once the read was made good: "{st.last_error}"')
+    elif case == 'badheader':
+        # after a replug the sensor reads back another header than the one the driver set (0xDD/0xDE): the error
+        # the driver reports names the header; it said "disconnected" (or the open error of the unplug) for
+        # good, as the failure set no message and connect() never cleared the last one (review s10, finding 6)
+        if proto != 2:
+            fail('badheader is a 2.x case (0xDD / 0xDE)')
+        emu = emulator('--disconnect-at', '1.5', '--disconnect-for', '1.5', '--bad-get-header', 'after-replug')
+        drv = driver()
+        wait_streaming()
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_DISCONNECTED and
+                         'disconnected' in m.last_error, 15)
+        check(m is not None, 'the unplug reported: ' + (m.last_error if m else '(no DISCONNECTED status)'))
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: 'header 0x' in m.last_error, 20)  # (the path holds 'header')
+        last = status_last(bus)
+        check(m is not None, 'after the replug, last_error names the header: "' + (m or last).last_error + '"')
+        check('0x0000000F' in m.last_error and '0x0000004F' in m.last_error,
+              'it says what was read back (0x0F) and what was set (0x4F)')
+        check(m.state == driver_status_t.STATE_DISCONNECTED and m.n_reconnects == 0,
+              'not streaming (state DISCONNECTED, no reconnect counted)')
+        check(drv.stop() == 0, 'driver exits 0')
+        emu.stop()
+        check('did not take the header' in drv.output(), 'and it is said on stderr')
     elif case == 'replay':
         # FIUMARGDB (recorded with this sensor family, in its left-handed axes) replayed at its real rate:
         # the driver's output equals the dataset's values in handtrack's right-handed frame

@@ -50,6 +50,7 @@ struct opts {
     int oor_lid;  /* --out-of-range LID:AT[:FOR]: that sensor leaves the radio's range AT s into streaming */
     double oor_at, oor_for;
     int flip_reply_keys; /* --flip-reply-key N: 3.x, the first N settings read replies damaged in a key */
+    int bad_get_header;  /* --bad-get-header: 2.x, 0xDE reads back another header: 1 always, 2 after a replug */
 };
 
 struct stats {
@@ -660,6 +661,8 @@ static void usage(FILE *f)
             "                         streaming, for FOR s (default: for good); its commands fail meanwhile\n"
             "      --flip-reply-key N --protocol 3: flip one bit in the first key of the first N binary settings\n"
             "                         read replies (serial_number -> rerial_number; the checksum then fails)\n"
+            "      --bad-get-header always|after-replug  2.x: 0xDE (get header) reads back another header than\n"
+            "                         the one set (bit 0x40 flipped), from the start or from the first replug on\n"
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --source hand16:SENSOR / hand2:SENSOR  one sensor of the simulated glove (docs/hand.md): every\n"
             "                         emulator with the same --seed and --epoch-us steps the same hand; the root's\n"
@@ -709,6 +712,7 @@ int main(int argc, char **argv)
         {"rx-log", required_argument, 0, 'x'},    {"epoch-us", required_argument, 0, 'E'},
         {"dongle", required_argument, 0, 'o'},     {"out-of-range", required_argument, 0, 'O'},
         {"flip-lid", required_argument, 0, 'l'},   {"flip-reply-key", required_argument, 0, 'K'},
+        {"bad-get-header", required_argument, 0, 'B'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -801,6 +805,13 @@ int main(int argc, char **argv)
         case 'o': r->o.dongle_n = (int)v; break;
         case 'l': r->o.flip_lid_p = v; break;
         case 'K': r->o.flip_reply_keys = (int)v; break;
+        case 'B':
+            if (strcmp(optarg, "always") != 0 && strcmp(optarg, "after-replug") != 0) {
+                HT_ERROR("option --bad-get-header: '%s' is not 'always' or 'after-replug'", optarg);
+                return 2;
+            }
+            r->o.bad_get_header = optarg[0] == 'a' && optarg[1] == 'l' ? 1 : 2;
+            break;
         case 'O': {
             int lid = -1, used = 0;
             double at = -1, dur = 0;
@@ -845,6 +856,10 @@ int main(int argc, char **argv)
     }
     if (!r->o.dongle_n && r->o.flip_lid_p > 0) {
         HT_ERROR("option --flip-lid: only with --dongle");
+        return 2;
+    }
+    if (r->o.bad_get_header && (r->o.protocol != 2 || r->o.dongle_n)) {
+        HT_ERROR("option --bad-get-header: only for a wired 2.x sensor");
         return 2;
     }
     if (r->o.flip_reply_keys && r->o.protocol != 3) {
@@ -977,6 +992,8 @@ int main(int argc, char **argv)
     }
     emu_setup(r);
     r->emu3.flip_reply_keys = (unsigned)r->o.flip_reply_keys; /* at power-up only: not again after a replug */
+    if (r->o.bad_get_header == 1)
+        r->emu.get_header_xor = 0x40;
     r->master = r->slave = -1;
     if (open_pty(r) != 0)
         return 1;
@@ -999,6 +1016,8 @@ int main(int argc, char **argv)
             if (open_pty(r) != 0)
                 break;
             emu_setup(r); /* a replugged sensor starts afresh */
+            if (r->o.bad_get_header)
+                r->emu.get_header_xor = 0x40;
             reconnect_at = -1;
         }
         int64_t wait_us = 100000;

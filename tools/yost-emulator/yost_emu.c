@@ -490,7 +490,7 @@ static size_t execute(struct ht_yost_emu *e, int hdr, uint8_t cmd, const uint8_t
     case HT_YOST_CMD_HARDWARE: memcpy(d, e->hardware, 32); n = 32; break;
     /* header, slots, timing, streaming */
     case HT_YOST_CMD_SET_HEADER: e->header_bits = ht_yost_be_u32(p) & 0x7F; break;
-    case HT_YOST_CMD_GET_HEADER: ht_yost_put_u32(d, e->header_bits); n = 4; break;
+    case HT_YOST_CMD_GET_HEADER: ht_yost_put_u32(d, e->header_bits ^ e->get_header_xor); n = 4; break;
     case HT_YOST_CMD_SET_SLOTS: {
         struct ht_yost_slots sl;
         memcpy(sl.cmd, p, 8);

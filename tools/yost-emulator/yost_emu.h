@@ -88,6 +88,8 @@ struct ht_yost_emu {
     size_t n_in;
     /* counters */
     uint64_t n_commands, n_bad_checksum, n_unsupported, n_commits, n_packets, n_resets;
+    /* injected faults (set by the caller after init) */
+    uint32_t get_header_xor; /* 0xDE (get header) answers the header set XOR this (a unit that did not take it) */
 };
 
 void ht_yost_emu_init(struct ht_yost_emu *e, uint32_t serial);
