@@ -472,9 +472,33 @@ static ht_yost_err txn3(struct drv *d, uint8_t cmd, int timeout_ms)
     return HT_YOST_ERR_TIMEOUT;
 }
 
+/* 1 when bytes hold a 3.x settings answer, or its start: a run of printable bytes with <KEY_ERROR
+ * or a key=... (the probe's answer arriving late, read where the 2.x firmware date was expected) */
+static int looks_3x_answer(const char *b, size_t n)
+{
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        while (j < n && (unsigned char)b[j] >= 0x20 && (unsigned char)b[j] <= 0x7E)
+            j++;
+        size_t k = i;
+        while (k < j && ((b[k] >= 'a' && b[k] <= 'z') || (b[k] >= '0' && b[k] <= '9') || b[k] == '_'))
+            k++;
+        for (size_t m = i; m + 10 <= j; m++)
+            if (memcmp(b + m, "<KEY_ERROR", 10) == 0)
+                return 1;
+        if (k > i && k < j && b[k] == '=')
+            return 1;
+        i = j + 1;
+    }
+    return 0;
+}
+
 /* The generation, by the safe probe order (docs/yost-v3.md): after the stop and drain, the 3.x
  * probe line (no 2.x start byte in it); only when nothing answers it, the 2.x firmware query
- * F7 DF DF (a get: no 2.x set-command ever reaches a sensor before its generation is known). */
+ * F7 DF DF (a get: no 2.x set-command ever reaches a sensor before its generation is known).
+ * Lines end at \r or \n; any other byte outside 0x20-0x7E (line noise) starts a new one. Past each
+ * deadline one read at timeout 0 takes what already arrived (a driver kept off the CPU must not
+ * call an answer waiting in the buffer silence). */
 static ht_yost_err detect(struct drv *d)
 {
     ht_yost_err q = quiesce(d);
@@ -486,25 +510,30 @@ static ht_yost_err detect(struct drv *d)
     size_t n = 0;
     int64_t end = ht_mono_us() + 500000;
     uint8_t buf[256];
-    while (!*d->stop && ht_mono_us() < end) {
-        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, (int)((end - ht_mono_us()) / 1000) + 1);
+    for (int last = 0; !last && !*d->stop;) {
+        int64_t left = end - ht_mono_us();
+        last = left <= 0;
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, last ? 0 : (int)(left / 1000) + 1);
         if (k < 0)
             return HT_YOST_ERR_IO;
         for (ssize_t i = 0; i < k; i++) {
-            if (buf[i] != '\n') {
-                if (n < sizeof line - 1)
-                    line[n++] = (char)buf[i];
+            uint8_t c = buf[i];
+            if (c != '\n' && c != '\r') {
+                if (c < 0x20 || c > 0x7E)
+                    n = 0; /* noise: the line starts after it */
+                else if (n < sizeof line - 1)
+                    line[n++] = (char)c;
                 continue;
             }
-            enum ht_yost3_line c = ht_yost3_classify_line(line, n);
+            enum ht_yost3_line cl = ht_yost3_classify_line(line, n);
             n = 0;
-            if (c == HT_YOST3_LINE_FIRMWARE) {
+            if (cl == HT_YOST3_LINE_FIRMWARE) {
                 drain(d, 30, 500);
                 d->proto = 3;
                 d->proto_from = PROTO_FROM_PROBE;
                 return HT_YOST_OK;
             }
-            if (c == HT_YOST3_LINE_BOOTLOADER) {
+            if (cl == HT_YOST3_LINE_BOOTLOADER) {
                 set_error(d, "%s: a 3.x sensor in its bootloader (it answers 'OK'): start its firmware (3-Space "
                              "Suite) first", d->port_path);
                 return HT_YOST_ERR_PROTO;
@@ -516,8 +545,10 @@ static ht_yost_err detect(struct drv *d)
         return HT_YOST_ERR_IO;
     n = 0;
     end = ht_mono_us() + 500000;
-    while (!*d->stop && ht_mono_us() < end && n < 12) {
-        ssize_t k = ht_serial_read(&d->port, buf, 12 - n, (int)((end - ht_mono_us()) / 1000) + 1);
+    for (int last = 0; !last && !*d->stop && n < 12;) {
+        int64_t left = end - ht_mono_us();
+        last = left <= 0;
+        ssize_t k = ht_serial_read(&d->port, buf, 12 - n, last ? 0 : (int)(left / 1000) + 1);
         if (k < 0)
             return HT_YOST_ERR_IO;
         memcpy(line + n, buf, (size_t)k);
@@ -528,6 +559,14 @@ static ht_yost_err detect(struct drv *d)
     for (int i = 0; date && i < 9; i++) {
         int c = (unsigned char)line[i];
         date = (i < 2 || i >= 5) ? (c >= '0' && c <= '9') : ((c | 0x20) >= 'a' && (c | 0x20) <= 'z');
+    }
+    if (!date && looks_3x_answer(line, n)) { /* the probe's answer, late */
+        HT_WARN("%s: the answer to the 3.x probe came after its 0.5 s (the 2.x firmware query was sent meanwhile): "
+                "a 3.x sensor", d->port_path);
+        drain(d, 30, 500);
+        d->proto = 3;
+        d->proto_from = PROTO_FROM_PROBE;
+        return HT_YOST_OK;
     }
     if (!date)
         return HT_YOST_ERR_NOTYOST;

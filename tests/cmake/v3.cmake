@@ -36,3 +36,9 @@ foreach(gen 2 3)
   set_tests_properties(pty_detect_bytes_${gen} PROPERTIES LABELS "pty;lcm" TIMEOUT 120
                        ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")
 endforeach()
+# The same with one 0x00 of line noise before the 3.x probe's answer (--ascii-noise): still 3.x, and
+# no 2.x firmware get F7 DF DF sent to it. Port 7212.
+add_test(NAME pty_detect_bytes_3_noise COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python
+         ${PROJECT_SOURCE_DIR}/tests/yost3/detect_bytes_test.py 3 7212 --ascii-noise)
+set_tests_properties(pty_detect_bytes_3_noise PROPERTIES LABELS "pty;lcm" TIMEOUT 120
+                     ENVIRONMENT "HT_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};PYTHONPATH=${HT_PYTHONPATH}")

@@ -2,14 +2,16 @@
 """Generation detection, byte by byte: every byte ht-yost-driver (--protocol auto) writes to a 2.x
 and to a 3.x emulator (their --rx-log) until it streams, parsed with each generation's framing.
 
-usage: detect_bytes_test.py GENERATION PORT     (GENERATION: 2 or 3)
+usage: detect_bytes_test.py GENERATION PORT [EMULATOR-OPTION...]     (GENERATION: 2 or 3)
 HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
 
 3.x: the driver detected 3.x; what it sent is F7 56 56 (stop, the same in both generations), the
 probe line, then only 3.x frames (settings reads FC, writes FD, F7/F9 commands of the 3.x table):
 every byte is accounted for, and no F7/F9 frame carries a 2.x command that means something else or
 has another length in 3.x (0xDD set header = setGpsData, 0x5F, 0xEE, 0x50, 0x52, 0x61, 0x74, ...):
-the only commands are stop (56) and start (55). 2.x: the driver detected 2.x; before its first
+the only commands are stop (56) and start (55). With --ascii-noise the 3.x emulator sends one 0x00
+before its answer to the probe: the answer must still be read as 3.x, and the 2.x firmware get
+F7 DF DF must not be sent (a stray byte kept in the line made it "no answer": review s10, finding 7). 2.x: the driver detected 2.x; before its first
 2.x set-command it sent nothing but the stops, the probe line (no 2.x start byte in it: ignored)
 and the 2.x firmware get F7 DF DF.
 """
@@ -19,7 +21,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 from harness import BIN, Bus, Proc, check, fail, wait_file  # noqa: E402
 from ht import driver_status_t  # noqa: E402
 
-gen, port = int(sys.argv[1]), int(sys.argv[2])
+gen, port, emu_extra = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3:]
 url = f'udpm://239.255.76.67:{port}?ttl=0'
 env = dict(os.environ, LCM_DEFAULT_URL=url)
 tmp = tempfile.mkdtemp(prefix=f'ht-detect{gen}-')
@@ -28,11 +30,18 @@ STOP, PROBE = bytes([0xF7, 0x56, 0x56]), b'UUU?UUU\n'
 
 bus = Bus(url, {'DRIVER_STATUS_HAND': driver_status_t})
 emu = Proc([os.path.join(BIN, 'ht-yost-emulator'), '--protocol', str(gen), '--link', link, '--no-truth',
-            '--rx-log', rx_log], env=env)
+            '--rx-log', rx_log, *emu_extra], env=env)
 if not wait_file(link, 10):
     fail('the emulator did not create its pty link')
 drv = Proc([os.path.join(BIN, 'ht-yost-driver'), '--port', link, '--sensor', 'HAND', '--rate', '200'], env=env)
 m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 20)
+if gen == 3 and m is None:  # what it sent, before saying it did not stream
+    drv.stop()
+    emu.stop()
+    rx = open(rx_log, 'rb').read()
+    check(bytes([0xF7, 0xDF, 0xDF]) not in rx, 'no 2.x firmware get F7 DF DF sent to the 3.x sensor' +
+          ('' if bytes([0xF7, 0xDF, 0xDF]) not in rx else f' (sent: {rx.hex(" ")}; the driver said:\n'
+                                                          + drv.output()[-600:] + ')'))
 check(m is not None, 'the driver streams' + ('' if m is not None else '; its output:\n' + drv.output()[-1500:]))
 check(m.protocol == gen, f'DRIVER_STATUS reports protocol {m.protocol}')
 time.sleep(0.3)
@@ -82,6 +91,7 @@ if gen == 3:
             settings += 1
         else:
             fail(f'offset {i}: byte {b:#04x} starts no 3.x frame')
+    check(bytes([0xF7, 0xDF, 0xDF]) not in rx, 'no 2.x firmware get F7 DF DF sent')
     check(set(cmds) <= {0x56, 0x55}, f'3.x commands sent: {sorted(set(cmds))} (stop, start only)')
     for bad in (0xDD, 0x5F, 0xEE, 0x50, 0x52, 0x61, 0x74, 0xDF, 0xE6, 0xED):
         check(bad not in cmds, f'no 2.x command {bad:#04x} in an F7/F9 frame')

@@ -51,6 +51,7 @@ struct opts {
     double oor_at, oor_for;
     int flip_reply_keys; /* --flip-reply-key N: 3.x, the first N settings read replies damaged in a key */
     int bad_get_header;  /* --bad-get-header: 2.x, 0xDE reads back another header: 1 always, 2 after a replug */
+    int ascii_noise;     /* --ascii-noise: 3.x, a 0x00 byte before each ASCII answer (the probe's) */
 };
 
 struct stats {
@@ -663,6 +664,8 @@ static void usage(FILE *f)
             "                         read replies (serial_number -> rerial_number; the checksum then fails)\n"
             "      --bad-get-header always|after-replug  2.x: 0xDE (get header) reads back another header than\n"
             "                         the one set (bit 0x40 flipped), from the start or from the first replug on\n"
+            "      --ascii-noise      --protocol 3: one 0x00 byte (line noise) before each ASCII answer, the\n"
+            "                         probe's included\n"
             "      --no-truth         do not publish TRUTH_<NAME>\n"
             "      --source hand16:SENSOR / hand2:SENSOR  one sensor of the simulated glove (docs/hand.md): every\n"
             "                         emulator with the same --seed and --epoch-us steps the same hand; the root's\n"
@@ -712,7 +715,7 @@ int main(int argc, char **argv)
         {"rx-log", required_argument, 0, 'x'},    {"epoch-us", required_argument, 0, 'E'},
         {"dongle", required_argument, 0, 'o'},     {"out-of-range", required_argument, 0, 'O'},
         {"flip-lid", required_argument, 0, 'l'},   {"flip-reply-key", required_argument, 0, 'K'},
-        {"bad-get-header", required_argument, 0, 'B'},
+        {"bad-get-header", required_argument, 0, 'B'}, {"ascii-noise", no_argument, 0, 'A'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -805,6 +808,7 @@ int main(int argc, char **argv)
         case 'o': r->o.dongle_n = (int)v; break;
         case 'l': r->o.flip_lid_p = v; break;
         case 'K': r->o.flip_reply_keys = (int)v; break;
+        case 'A': r->o.ascii_noise = 1; break;
         case 'B':
             if (strcmp(optarg, "always") != 0 && strcmp(optarg, "after-replug") != 0) {
                 HT_ERROR("option --bad-get-header: '%s' is not 'always' or 'after-replug'", optarg);
@@ -860,6 +864,10 @@ int main(int argc, char **argv)
     }
     if (r->o.bad_get_header && (r->o.protocol != 2 || r->o.dongle_n)) {
         HT_ERROR("option --bad-get-header: only for a wired 2.x sensor");
+        return 2;
+    }
+    if (r->o.ascii_noise && r->o.protocol != 3) {
+        HT_ERROR("option --ascii-noise: only with --protocol 3 (ASCII settings answers)");
         return 2;
     }
     if (r->o.flip_reply_keys && r->o.protocol != 3) {
@@ -992,6 +1000,7 @@ int main(int argc, char **argv)
     }
     emu_setup(r);
     r->emu3.flip_reply_keys = (unsigned)r->o.flip_reply_keys; /* at power-up only: not again after a replug */
+    r->emu3.ascii_noise = r->o.ascii_noise;
     if (r->o.bad_get_header == 1)
         r->emu.get_header_xor = 0x40;
     r->master = r->slave = -1;
@@ -1018,6 +1027,7 @@ int main(int argc, char **argv)
             emu_setup(r); /* a replugged sensor starts afresh */
             if (r->o.bad_get_header)
                 r->emu.get_header_xor = 0x40;
+            r->emu3.ascii_noise = r->o.ascii_noise;
             reconnect_at = -1;
         }
         int64_t wait_us = 100000;

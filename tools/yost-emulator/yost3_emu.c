@@ -657,7 +657,11 @@ static long frame(struct ht_yost3_emu *e, uint64_t now, uint8_t *out, size_t cap
                 return -1;
         memcpy(line, p + 1, l);
         line[l] = 0;
-        *produced = s == '?' ? ascii_read(e, line, now, out, cap) : ascii_write(e, line, now, out, cap);
+        size_t pre = e->ascii_noise && cap ? 1 : 0; /* a fault: line noise before the answer */
+        if (pre)
+            out[0] = 0x00;
+        *produced = pre + (s == '?' ? ascii_read(e, line, now, out + pre, cap - pre)
+                                    : ascii_write(e, line, now, out + pre, cap - pre));
         return (long)len;
     }
     return -1; /* starts nothing: the probe's U's, garbage */

@@ -59,6 +59,7 @@ struct ht_yost3_emu {
     unsigned flip_reply_keys;   /* binary settings read replies still to damage: bit 0 of their first key's
                                    first byte flipped (serial_number -> rerial_number), the checksum left */
     uint64_t n_damaged_replies; /* replies so damaged */
+    int ascii_noise;            /* a 0x00 byte (line noise) before each ASCII answer, the probe's included */
 };
 
 void ht_yost3_emu_init(struct ht_yost3_emu *e, uint64_t serial);
