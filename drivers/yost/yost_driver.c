@@ -24,6 +24,7 @@ struct drv {
     struct ht_yost_framer framer;
     struct ht_yost_slots slots;
     int proto;                     /* 2 or 3 once known (cfg->protocol, or detected), 0 not yet */
+    int proto_from;                /* how proto was known: PROTO_FROM_* */
     int usb_generation;            /* --port auto: what the USB ids say (2, 3), 0 nothing */
     struct ht_yost3_framer framer3; /* 3.x */
     struct ht_yost3_slots slots3;
@@ -46,6 +47,8 @@ struct drv {
     int64_t last_data_mono;
     double measured_rate;
 };
+
+enum { PROTO_FROM_OPTION = 1, PROTO_FROM_USB, PROTO_FROM_PROBE };
 
 void ht_yost_driver_cfg_default(struct ht_yost_driver_cfg *c)
 {
@@ -232,8 +235,11 @@ static ht_yost_err txn(struct drv *d, uint8_t cmd, const uint8_t *params, size_t
                     continue;
                 if (fr.h.status != 0)
                     return HT_YOST_ERR_SUPP;
-                if (fr.len != want)
+                if (fr.len != want) {
+                    set_error(d, "%s: the reply to command 0x%02X has %u data bytes, not %zu", d->port_path, cmd,
+                              (unsigned)fr.len, want);
                     return HT_YOST_ERR_PROTO;
+                }
                 if (want)
                     memcpy(out, fr.data, want);
                 return HT_YOST_OK;
@@ -291,8 +297,11 @@ static ht_yost_err configure2(struct drv *d)
     d->serial_number = ht_yost_be_u32(r);
     if ((e = txn(d, HT_YOST_CMD_GET_HEADER, NULL, 0, r, 4, 400)) != HT_YOST_OK)
         return e;
-    if (ht_yost_be_u32(r) != HT_YOST_DRIVER_HEADER)
+    if (ht_yost_be_u32(r) != HT_YOST_DRIVER_HEADER) {
+        set_error(d, "%s: the sensor reads back header 0x%08X (0xDE) after the driver set 0x%08X (0xDD): it did not "
+                     "take the header", d->port_path, (unsigned)ht_yost_be_u32(r), (unsigned)HT_YOST_DRIVER_HEADER);
         return HT_YOST_ERR_PROTO;
+    }
     if ((e = txn(d, HT_YOST_CMD_FIRMWARE, NULL, 0, r, 12, 400)) != HT_YOST_OK)
         return e;
     copy_ascii(d->firmware, sizeof d->firmware, r, 12);
@@ -352,7 +361,9 @@ static int send3(struct drv *d, const uint8_t *p, size_t n)
 
 /* One 3.x settings exchange: req out, then the reply (a read reply when n_write_keys == 0,
  * else a write reply for that many keys) from d->rx3, skipping bytes before it one at a time.
- * kv points into d->rx3 until the next exchange. */
+ * kv points into d->rx3 until the next exchange. A reply with the right id that fails its check
+ * (its checksum, or, read, a key that cannot be in it) is damage: counted in n_checksum_errors and
+ * skipped; no valid reply after it in time is PROTO (message set), nothing at all TIMEOUT. */
 static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsigned n_write_keys, struct ht_yost3_kv *kv,
                              size_t max, size_t *nkv, int timeout_ms)
 {
@@ -361,6 +372,7 @@ static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsign
     size_t have = 0;
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
     int late_reads = 0;
+    const char *damage = NULL; /* what the last damaged reply failed */
     while (!*d->stop) {
         while (have) {
             size_t used;
@@ -384,14 +396,48 @@ static ht_yost_err settings3(struct drv *d, const uint8_t *req, size_t n, unsign
                 return HT_YOST_OK;
             if (e == HT_YOST3_ERR_SHORT && have < sizeof d->rx3)
                 break;
+            if ((e == HT_YOST3_ERR_CHECKSUM || (e == HT_YOST3_ERR_PROTO && !n_write_keys)) && have >= 4 &&
+                ht_yost3_le_u32(d->rx3) == (n_write_keys ? HT_YOST3_WRITE_ID : HT_YOST3_READ_ID)) {
+                d->st.n_checksum_errors++; /* the reply, damaged on the line: dropped */
+                damage = e == HT_YOST3_ERR_CHECKSUM ? "a bad checksum" : "a key or separator that cannot be in it";
+            }
             memmove(d->rx3, d->rx3 + 1, --have); /* not a reply here: one byte on */
         }
         ssize_t k = read_reply(d, d->rx3 + have, sizeof d->rx3 - have, end, &late_reads);
+        if (k == -1)
+            return HT_YOST_ERR_IO;
         if (k < 0)
-            return k == -1 ? HT_YOST_ERR_IO : HT_YOST_ERR_TIMEOUT;
+            break;
         have += (size_t)k;
     }
+    if (damage) {
+        set_error(d, "%s: a damaged reply to a 3.x settings %s (%s): dropped", d->port_path,
+                  n_write_keys ? "write" : "read", damage);
+        return HT_YOST_ERR_PROTO;
+    }
     return HT_YOST_ERR_TIMEOUT;
+}
+
+/* A 3.x settings read of keys (';' between them), tried up to 3 times while no reply or only a
+ * damaged one comes: PROTO (message set) when a damaged one came and no valid one, TIMEOUT when
+ * nothing came. A damaged reply that a retry made good leaves no message (it is counted). */
+static ht_yost_err read3(struct drv *d, const char *keys, struct ht_yost3_kv *kv, size_t max, size_t *nkv)
+{
+    uint8_t req[512];
+    size_t n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, keys);
+    if (!n)
+        return HT_YOST_ERR_ARG;
+    char before[sizeof d->last_error];
+    memcpy(before, d->last_error, sizeof before);
+    ht_yost_err e = HT_YOST_ERR_TIMEOUT;
+    int damaged = 0;
+    for (int i = 0; i < 3 && (e == HT_YOST_ERR_TIMEOUT || e == HT_YOST_ERR_PROTO); i++) {
+        e = settings3(d, req, n, 0, kv, max, nkv, 500);
+        damaged |= e == HT_YOST_ERR_PROTO;
+    }
+    if (e == HT_YOST_OK)
+        memcpy(d->last_error, before, sizeof before);
+    return e == HT_YOST_ERR_TIMEOUT && damaged ? HT_YOST_ERR_PROTO : e;
 }
 
 /* One 3.x F9 command: the reply frame with echo == cmd (no data expected). */
@@ -416,6 +462,9 @@ static ht_yost_err txn3(struct drv *d, uint8_t cmd, int timeout_ms)
             while (ht_yost3_framer_next(&d->framer3, &fr)) {
                 if (fr.h.echo != cmd)
                     continue;
+                if (fr.h.status == 0 && fr.len)
+                    set_error(d, "%s: the 3.x reply to command %u carries %u data bytes, none expected", d->port_path,
+                              cmd, (unsigned)fr.len);
                 return fr.h.status != 0 ? HT_YOST_ERR_SUPP : fr.len ? HT_YOST_ERR_PROTO : HT_YOST_OK;
             }
         }
@@ -423,9 +472,33 @@ static ht_yost_err txn3(struct drv *d, uint8_t cmd, int timeout_ms)
     return HT_YOST_ERR_TIMEOUT;
 }
 
+/* 1 when bytes hold a 3.x settings answer, or its start: a run of printable bytes with <KEY_ERROR
+ * or a key=... (the probe's answer arriving late, read where the 2.x firmware date was expected) */
+static int looks_3x_answer(const char *b, size_t n)
+{
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        while (j < n && (unsigned char)b[j] >= 0x20 && (unsigned char)b[j] <= 0x7E)
+            j++;
+        size_t k = i;
+        while (k < j && ((b[k] >= 'a' && b[k] <= 'z') || (b[k] >= '0' && b[k] <= '9') || b[k] == '_'))
+            k++;
+        for (size_t m = i; m + 10 <= j; m++)
+            if (memcmp(b + m, "<KEY_ERROR", 10) == 0)
+                return 1;
+        if (k > i && k < j && b[k] == '=')
+            return 1;
+        i = j + 1;
+    }
+    return 0;
+}
+
 /* The generation, by the safe probe order (docs/yost-v3.md): after the stop and drain, the 3.x
  * probe line (no 2.x start byte in it); only when nothing answers it, the 2.x firmware query
- * F7 DF DF (a get: no 2.x set-command ever reaches a sensor before its generation is known). */
+ * F7 DF DF (a get: no 2.x set-command ever reaches a sensor before its generation is known).
+ * Lines end at \r or \n; any other byte outside 0x20-0x7E (line noise) starts a new one. Past each
+ * deadline one read at timeout 0 takes what already arrived (a driver kept off the CPU must not
+ * call an answer waiting in the buffer silence). */
 static ht_yost_err detect(struct drv *d)
 {
     ht_yost_err q = quiesce(d);
@@ -437,24 +510,30 @@ static ht_yost_err detect(struct drv *d)
     size_t n = 0;
     int64_t end = ht_mono_us() + 500000;
     uint8_t buf[256];
-    while (!*d->stop && ht_mono_us() < end) {
-        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, (int)((end - ht_mono_us()) / 1000) + 1);
+    for (int last = 0; !last && !*d->stop;) {
+        int64_t left = end - ht_mono_us();
+        last = left <= 0;
+        ssize_t k = ht_serial_read(&d->port, buf, sizeof buf, last ? 0 : (int)(left / 1000) + 1);
         if (k < 0)
             return HT_YOST_ERR_IO;
         for (ssize_t i = 0; i < k; i++) {
-            if (buf[i] != '\n') {
-                if (n < sizeof line - 1)
-                    line[n++] = (char)buf[i];
+            uint8_t c = buf[i];
+            if (c != '\n' && c != '\r') {
+                if (c < 0x20 || c > 0x7E)
+                    n = 0; /* noise: the line starts after it */
+                else if (n < sizeof line - 1)
+                    line[n++] = (char)c;
                 continue;
             }
-            enum ht_yost3_line c = ht_yost3_classify_line(line, n);
+            enum ht_yost3_line cl = ht_yost3_classify_line(line, n);
             n = 0;
-            if (c == HT_YOST3_LINE_FIRMWARE) {
+            if (cl == HT_YOST3_LINE_FIRMWARE) {
                 drain(d, 30, 500);
                 d->proto = 3;
+                d->proto_from = PROTO_FROM_PROBE;
                 return HT_YOST_OK;
             }
-            if (c == HT_YOST3_LINE_BOOTLOADER) {
+            if (cl == HT_YOST3_LINE_BOOTLOADER) {
                 set_error(d, "%s: a 3.x sensor in its bootloader (it answers 'OK'): start its firmware (3-Space "
                              "Suite) first", d->port_path);
                 return HT_YOST_ERR_PROTO;
@@ -466,8 +545,10 @@ static ht_yost_err detect(struct drv *d)
         return HT_YOST_ERR_IO;
     n = 0;
     end = ht_mono_us() + 500000;
-    while (!*d->stop && ht_mono_us() < end && n < 12) {
-        ssize_t k = ht_serial_read(&d->port, buf, 12 - n, (int)((end - ht_mono_us()) / 1000) + 1);
+    for (int last = 0; !last && !*d->stop && n < 12;) {
+        int64_t left = end - ht_mono_us();
+        last = left <= 0;
+        ssize_t k = ht_serial_read(&d->port, buf, 12 - n, last ? 0 : (int)(left / 1000) + 1);
         if (k < 0)
             return HT_YOST_ERR_IO;
         memcpy(line + n, buf, (size_t)k);
@@ -479,9 +560,18 @@ static ht_yost_err detect(struct drv *d)
         int c = (unsigned char)line[i];
         date = (i < 2 || i >= 5) ? (c >= '0' && c <= '9') : ((c | 0x20) >= 'a' && (c | 0x20) <= 'z');
     }
+    if (!date && looks_3x_answer(line, n)) { /* the probe's answer, late */
+        HT_WARN("%s: the answer to the 3.x probe came after its 0.5 s (the 2.x firmware query was sent meanwhile): "
+                "a 3.x sensor", d->port_path);
+        drain(d, 30, 500);
+        d->proto = 3;
+        d->proto_from = PROTO_FROM_PROBE;
+        return HT_YOST_OK;
+    }
     if (!date)
         return HT_YOST_ERR_NOTYOST;
     d->proto = 2;
+    d->proto_from = PROTO_FROM_PROBE;
     return HT_YOST_OK;
 }
 
@@ -507,18 +597,16 @@ static ht_yost_err configure3(struct drv *d)
         return e;
     uint8_t req[512];
     struct ht_yost3_kv kv[16];
-    size_t nkv = 0;
-    size_t n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID,
-                                    "serial_number;version_firmware;valid_commands;axis_order");
-    e = HT_YOST_ERR_TIMEOUT;
-    for (int i = 0; i < 3 && e == HT_YOST_ERR_TIMEOUT; i++)
-        e = settings3(d, req, n, 0, kv, 16, &nkv, 500);
+    size_t nkv = 0, n;
+    e = read3(d, "serial_number;version_firmware;valid_commands;axis_order", kv, 16, &nkv);
     if (e == HT_YOST_ERR_TIMEOUT)
         return HT_YOST_ERR_NOTYOST;
     if (e != HT_YOST_OK)
         return e;
-    if (nkv != 4)
+    if (nkv != 4) {
+        set_error(d, "%s: the 3.x identification read returned %zu of its 4 settings", d->port_path, nkv);
         return HT_YOST_ERR_PROTO;
+    }
     d->serial_number = (int64_t)kv[0].u;
     copy_ascii(d->firmware, sizeof d->firmware, (const uint8_t *)kv[1].str, kv[1].str_len);
     static const int need[] = {HT_YOST3_CMD_CORRECTED_GYRO, HT_YOST3_CMD_CORRECTED_ACCEL, HT_YOST3_CMD_CORRECTED_MAG,
@@ -536,10 +624,12 @@ static ht_yost_err configure3(struct drv *d)
         set_error(d, "%s: the sensor's axis_order '%s' is not one the driver can convert", d->port_path, order);
         return HT_YOST_ERR_PROTO;
     }
-    n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, "version_hardware");
     d->hardware[0] = 0;
-    if (settings3(d, req, n, 0, kv, 16, &nkv, 500) == HT_YOST_OK && nkv == 1) /* optional */
+    char before[sizeof d->last_error];
+    memcpy(before, d->last_error, sizeof before);
+    if (read3(d, "version_hardware", kv, 16, &nkv) == HT_YOST_OK && nkv == 1) /* optional */
         copy_ascii(d->hardware, sizeof d->hardware, (const uint8_t *)kv[0].str, kv[0].str_len);
+    memcpy(d->last_error, before, sizeof before); /* not an error of this configuration */
     ht_yost3_slots_driver(&d->slots3);
     char slots[128];
     ht_yost3_slots_format(&d->slots3, slots, sizeof slots);
@@ -557,17 +647,18 @@ static ht_yost_err configure3(struct drv *d)
         return HT_YOST_ERR_ARG;
     if ((e = settings3(d, req, n, b.keys, NULL, 0, &nkv, 500)) != HT_YOST_OK)
         return e;
-    n = ht_yost3_encode_read(req, sizeof req, HT_YOST3_START_READ_ID, "header;stream_slots");
-    if ((e = settings3(d, req, n, 0, kv, 16, &nkv, 500)) != HT_YOST_OK)
+    if ((e = read3(d, "header;stream_slots", kv, 16, &nkv)) != HT_YOST_OK)
         return e;
     struct ht_yost3_slots back;
-    char txt[256];
-    copy_ascii(txt, sizeof txt, (const uint8_t *)kv[1].str, kv[1].str_len);
+    char txt[256] = "";
+    if (nkv == 2)
+        copy_ascii(txt, sizeof txt, (const uint8_t *)kv[1].str, kv[1].str_len);
     if (nkv != 2 || kv[0].u != HT_YOST3_DRIVER_HEADER || ht_yost3_slots_parse(&back, txt) != HT_YOST3_OK ||
         memcmp(back.cmd, d->slots3.cmd, sizeof back.cmd) != 0) {
         set_error(d, "%s: the header or slots read back differ from what the driver wrote", d->port_path);
         return HT_YOST_ERR_PROTO;
     }
+    bank_framer(d); /* the framer's counters so far (a stall's re-initialisation comes here) go into the totals */
     ht_yost3_framer_init(&d->framer3, HT_YOST3_DRIVER_HEADER, -1);
     d->fr_checksum0 = d->fr_resync0 = d->fr_dropped0 = 0;
     d->stream_len = ht_yost3_slots_data_len(&d->slots3);
@@ -586,6 +677,7 @@ static ht_yost_err configure3(struct drv *d)
 static ht_yost_err configure(struct drv *d)
 {
     set_state(d, HT_DRIVER_STATUS_T_STATE_CONFIGURING);
+    d->last_error[0] = 0; /* an attempt of its own: an earlier error (disconnected, stalled) is not its */
     if (!d->proto) {
         ht_yost_err e = detect(d);
         if (e != HT_YOST_OK)
@@ -793,6 +885,24 @@ static int resolve_port(struct drv *d)
     return -1;
 }
 
+/* NOT YOST: what was sent and got no answer, by the generation and how it was known */
+static void notyost_error(struct drv *d)
+{
+    const char *from = d->proto_from == PROTO_FROM_OPTION ? "as --protocol says"
+                       : d->proto_from == PROTO_FROM_USB  ? "as its USB ids say; no probe sent"
+                       : d->proto == 3                    ? "as its answer to the 3.x probe says"
+                                                          : "as its answer to the 2.x firmware query says";
+    if (d->proto == 2)
+        set_error(d, "%s: configuring: no answer to 'get serial number' (a 2.x sensor, %s): not a Yost 3-Space "
+                     "sensor (or wrong baud rate)", d->port_path, from);
+    else if (d->proto == 3)
+        set_error(d, "%s: configuring: no answer to a 3.x settings read (a 3.x sensor, %s): not a Yost 3-Space "
+                     "sensor (or wrong baud rate)", d->port_path, from);
+    else
+        set_error(d, "%s: configuring: no answer to the 3.x probe nor to the 2.x firmware query: not a Yost 3-Space "
+                     "sensor (or wrong baud rate)", d->port_path);
+}
+
 /* Open + configure with backoff. Returns 0 streaming, 2 fatal (no wait), 1 stop requested. */
 static int connect(struct drv *d, int first)
 {
@@ -800,6 +910,7 @@ static int connect(struct drv *d, int first)
     while (!*d->stop) {
         char msg[600] = "";
         ht_yost_err e = HT_YOST_ERR_IO;
+        d->last_error[0] = 0; /* this attempt's error only */
         if (resolve_port(d) == 0) {
             e = ht_serial_open(&d->port, d->port_path, d->cfg->baud, d->cfg->open_path, msg, sizeof msg);
             if (e == HT_YOST_OK) {
@@ -810,17 +921,14 @@ static int connect(struct drv *d, int first)
                 /* auto: from the USB ids when they tell, else probed; again on every connection (a
                  * replug may be another sensor) */
                 d->proto = d->cfg->protocol ? d->cfg->protocol : d->usb_generation;
+                d->proto_from = d->cfg->protocol ? PROTO_FROM_OPTION : d->proto ? PROTO_FROM_USB : 0;
                 e = configure(d);
                 if (e != HT_YOST_OK) {
-                    if (!d->last_error[0] || e != HT_YOST_ERR_PROTO)
+                    if (e == HT_YOST_ERR_NOTYOST)
+                        notyost_error(d);
+                    else if (!d->last_error[0] || e != HT_YOST_ERR_PROTO)
                         snprintf(d->last_error, sizeof d->last_error, "%s: configuring: %s", d->port_path,
-                                 e != HT_YOST_ERR_NOTYOST ? ht_yost_strerror(e)
-                                 : d->cfg->protocol == 2  ? "no answer to 'get serial number': not a Yost 3-Space "
-                                                            "sensor (or wrong baud rate)"
-                                 : d->cfg->protocol == 3  ? "no answer to a 3.x settings read: not a Yost 3-Space 3.x "
-                                                            "sensor (or wrong baud rate)"
-                                                          : "no answer to the 3.x probe nor to the 2.x firmware query: "
-                                                            "not a Yost 3-Space sensor (or wrong baud rate)");
+                                 ht_yost_strerror(e));
                     close_port(d);
                 }
             } else {

@@ -2,7 +2,7 @@
 """The real driver process against the emulator on a pty, over real LCM.
 
 usage: driver_test.py CASE PORT [PROTOCOL]     (CASE: clean, faults, replug, stall, notyost, replay, axes,
-filterrate; PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
+filterrate, keyflip (3.x), badheader (2.x); PROTOCOL: 2 (default) or 3, the emulator's; the driver detects it: --protocol auto)
 HT_BIN = the build's bin directory; PYTHONPATH holds the generated ht types.
 """
 import csv, math, os, sys, tempfile, time
@@ -182,16 +182,80 @@ try:
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
     elif case == 'stall':
-        emu = emulator('--stall-at', '1.0', '--stall-for', '2.5')
+        # bits flipped on the line too: the link counters of the stream before the stall must survive the
+        # re-initialisation (3.x wiped them: review s10, finding 2)
+        emu = emulator('--stall-at', '1.0', '--stall-for', '2.5', '--flip-bits', '0.001')
         drv = driver()
         m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.n_stalls >= 1, 6)
         check(m is not None, 'stall detected (n_stalls >= 1)')
-        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == 2 and m.measured_rate_hz > RATE * 0.8, 8)
+        # a status of the stream after the stall (n_stalls counted): one from before it proved nothing
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.n_stalls >= 1 and m.state == 2 and
+                         m.measured_rate_hz > RATE * 0.8, 15)
         check(m is not None, 'streaming again at rate after the stall')
         st = status_last(bus)
         check(drv.stop() == 0, 'driver exits 0')
         emu.stop()
         print(f'stalls counted: {st.n_stalls}')
+        sts = [m for _, m in bus.get('DRIVER_STATUS_HAND')]
+        first_stall = next(i for i, m in enumerate(sts) if m.n_stalls >= 1)
+        before = sts[first_stall].n_checksum_errors
+        check(before > 0, f'line damage counted before the stall: n_checksum_errors {before}')
+        for f in ('n_checksum_errors', 'n_resyncs', 'n_bytes_dropped'):
+            back = [(a, b) for a, b in zip(sts, sts[1:]) if getattr(b, f) < getattr(a, f)]
+            check(not back, f'{f} never decreases over {len(sts)} statuses' + ('' if not back else
+                  ': ' + ', '.join(f'{getattr(a, f)} ({a.state}, {a.n_stalls} stalls) -> {getattr(b, f)} '
+                                   f'({b.state}, {b.n_stalls} stalls)' for a, b in back[:4])))
+    elif case == 'keyflip':
+        # 3.x: one bit flipped in a key of the first settings reply (serial_number -> rerial_number): damage on
+        # the line, dropped, counted and read again; not "refused by the sensor", which stopped the
+        # configuration (exit 2 without --wait) before the checksum was looked at (review s10, finding 1)
+        if proto != 3:
+            fail('keyflip is a 3.x case (binary settings replies)')
+        emu = emulator('--flip-reply-key', '1')
+        drv = driver()  # no --wait: a first configuration that fails exits 2
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STREAMING, 30)
+        check(m is not None, 'the driver streams after a damaged settings reply' +
+              ('' if m is not None else f' (exit {drv.p.poll()}; its output:\n' + drv.output()[-1200:] + ')'))
+        check(m.serial_number == SERIAL, f'the serial number read again, intact: {m.serial_number:#x}')
+        n0 = len(bus.get('IMU_HAND'))
+        end = time.monotonic() + 30
+        while len(bus.get('IMU_HAND')) < n0 + 50 and time.monotonic() < end:
+            time.sleep(0.05)
+        check(len(bus.get('IMU_HAND')) >= n0 + 50, 'samples flow')
+        check(drv.stop() == 0, 'driver exits 0')
+        time.sleep(1.2)  # the emulator's stats, rewritten once a second
+        s = read_json(stats)
+        emu.stop()
+        st = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_STOPPED, 5) or status_last(bus)
+        check(s['damaged_replies'] == 1, f'the emulator damaged {s["damaged_replies"]} reply')
+        # the stream itself is clean: the one damaged reply is the only fault, counted once
+        check(st.n_checksum_errors == 1 and st.n_rejected == 0 and st.n_reconnects == 0,
+              f'the damaged reply counted: n_checksum_errors {st.n_checksum_errors} (1), n_rejected {st.n_rejected}, '
+              f'n_reconnects {st.n_reconnects}')
+        check('refused' not in drv.output(), 'nothing said about a refusal by the sensor')
+        check(st.last_error == '', f'no error left once the read was made good: "{st.last_error}"')
+    elif case == 'badheader':
+        # after a replug the sensor reads back another header than the one the driver set (0xDD/0xDE): the error
+        # the driver reports names the header; it said "disconnected" (or the open error of the unplug) for
+        # good, as the failure set no message and connect() never cleared the last one (review s10, finding 6)
+        if proto != 2:
+            fail('badheader is a 2.x case (0xDD / 0xDE)')
+        emu = emulator('--disconnect-at', '1.5', '--disconnect-for', '1.5', '--bad-get-header', 'after-replug')
+        drv = driver()
+        wait_streaming()
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: m.state == driver_status_t.STATE_DISCONNECTED and
+                         'disconnected' in m.last_error, 15)
+        check(m is not None, 'the unplug reported: ' + (m.last_error if m else '(no DISCONNECTED status)'))
+        m = bus.wait_for('DRIVER_STATUS_HAND', lambda m: 'header 0x' in m.last_error, 20)  # (the path holds 'header')
+        last = status_last(bus)
+        check(m is not None, 'after the replug, last_error names the header: "' + (m or last).last_error + '"')
+        check('0x0000000F' in m.last_error and '0x0000004F' in m.last_error,
+              'it says what was read back (0x0F) and what was set (0x4F)')
+        check(m.state == driver_status_t.STATE_DISCONNECTED and m.n_reconnects == 0,
+              'not streaming (state DISCONNECTED, no reconnect counted)')
+        check(drv.stop() == 0, 'driver exits 0')
+        emu.stop()
+        check('did not take the header' in drv.output(), 'and it is said on stderr')
     elif case == 'replay':
         # FIUMARGDB (recorded with this sensor family, in its left-handed axes) replayed at its real rate:
         # the driver's output equals the dataset's values in handtrack's right-handed frame

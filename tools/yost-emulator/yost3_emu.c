@@ -464,7 +464,14 @@ static size_t settings_read(struct ht_yost3_emu *e, int with_id, char *keys, uin
         else
             ht_yost3_build_u(&b, k, t, v.u);
     }
-    return ht_yost3_build_end(&b);
+    size_t n = ht_yost3_build_end(&b);
+    size_t first_key = with_id ? 4 : 0;
+    if (e->flip_reply_keys && n > first_key) { /* a fault on the line: one bit of a key */
+        out[first_key] ^= 1;
+        e->flip_reply_keys--;
+        e->n_damaged_replies++;
+    }
+    return n;
 }
 
 static size_t settings_write(struct ht_yost3_emu *e, int with_id, const struct ht_yost3_kv *kv, size_t n,
@@ -650,7 +657,11 @@ static long frame(struct ht_yost3_emu *e, uint64_t now, uint8_t *out, size_t cap
                 return -1;
         memcpy(line, p + 1, l);
         line[l] = 0;
-        *produced = s == '?' ? ascii_read(e, line, now, out, cap) : ascii_write(e, line, now, out, cap);
+        size_t pre = e->ascii_noise && cap ? 1 : 0; /* a fault: line noise before the answer */
+        if (pre)
+            out[0] = 0x00;
+        *produced = pre + (s == '?' ? ascii_read(e, line, now, out + pre, cap - pre)
+                                    : ascii_write(e, line, now, out + pre, cap - pre));
         return (long)len;
     }
     return -1; /* starts nothing: the probe's U's, garbage */
