@@ -49,6 +49,11 @@ struct opts {
     int dongle_n; /* --dongle N: a wireless dongle with N sensors at logical ids 0..N-1 (0: a wired sensor) */
     int oor_lid;  /* --out-of-range LID:AT[:FOR]: that sensor leaves the radio's range AT s into streaming */
     double oor_at, oor_for;
+    int stray_cmd;          /* --stray-byte CMD: a 0x00 before every F9 reply to CMD; -1 none */
+    double clock_set_at;    /* --clock-set AT:US: the sensor clock set to US AT s into the first stream; -1 none */
+    uint64_t clock_set_us;
+    double bad_at;          /* --bad-packet-at AT:KIND: one streamed packet AT s into the first stream; -1 none */
+    int bad_kind;           /* 1 status (a failure status byte), 2 ts63 (3.x: a time stamp >= 2^63) */
 };
 
 struct stats {
@@ -58,6 +63,8 @@ struct stats {
                           outran the filter loop: same time stamp, same values) */
     uint64_t write_drops; /* writes given up on: nobody read the pty for 100 ms */
     uint64_t lid_flips;   /* --flip-lid: packets whose logical id byte was changed */
+    uint64_t stray_bytes; /* --stray-byte: bytes written before replies */
+    uint64_t bad_packets; /* --bad-packet-at: packets sent with the fault */
 };
 
 struct emu_run {
@@ -94,6 +101,8 @@ struct emu_run {
     struct emu_run *wl;
     int lid; /* a wireless sensor's logical id; -1 a wired sensor or the dongle */
     char name_buf[64];
+    int bad_pending; /* --bad-packet-at: the next streamed packet gets the fault */
+    int inject_faulted; /* the packet being sent was faulted on purpose (counted as faulted by emit) */
 };
 
 static double urand(struct emu_run *r)
@@ -150,7 +159,7 @@ static void write_stats(struct emu_run *r)
             "\"bits_flipped\": %llu, \"garbage_bytes\": %llu, \"disconnects\": %llu, \"stall_windows\": %llu, "
             "\"commands\": %llu, \"bad_checksum\": %llu, \"unsupported\": %llu, \"commits\": %llu, "
             "\"resets\": %llu, \"truths\": %llu, \"streaming\": %d, \"interval_us\": %u, \"repeated\": %llu, "
-            "\"write_drops\": %llu}\n",
+            "\"write_drops\": %llu, \"stray_bytes\": %llu, \"bad_packets\": %llu}\n",
             (unsigned long long)r->st.packets_sent, (unsigned long long)r->st.packets_faulted,
             (unsigned long long)r->st.ts_only_faults, (unsigned long long)r->st.bytes_dropped,
             (unsigned long long)r->st.bits_flipped, (unsigned long long)r->st.garbage_bytes,
@@ -158,7 +167,8 @@ static void write_stats(struct emu_run *r)
             (unsigned long long)r->emu.n_commands, (unsigned long long)r->emu.n_bad_checksum,
             (unsigned long long)r->emu.n_unsupported, (unsigned long long)r->emu.n_commits,
             (unsigned long long)r->emu.n_resets, (unsigned long long)r->st.truths, r->emu.streaming,
-            r->emu.interval_us, (unsigned long long)r->st.repeated, (unsigned long long)r->st.write_drops);
+            r->emu.interval_us, (unsigned long long)r->st.repeated, (unsigned long long)r->st.write_drops,
+            (unsigned long long)r->st.stray_bytes, (unsigned long long)r->st.bad_packets);
     if (r->o.dongle_n) { /* the dongle's counters and each sensor's, one line each (the file stays one JSON object) */
         fseek(f, -2, SEEK_CUR); /* before the closing "}\n" */
         fprintf(f, ", \"wl_commands\": %llu, \"wl_failures\": %llu, \"paused_drops\": %llu, \"queue_drops\": %llu, "
@@ -405,19 +415,33 @@ static void send_packet(struct emu_run *r, int64_t now_mono, int64_t due_mono)
         now_mono = now_mono > r->last_mono_stamp ? now_mono : r->last_mono_stamp + 1;
         r->last_mono_stamp = now_mono;
     }
+    int bad = r->bad_pending ? r->o.bad_kind : 0;
     if (r->o.protocol == 3) {
         uint64_t c = sensor_clock64(r, r->o.clock_mono ? now_mono : r->start_mono + (int64_t)r->cur.t_us);
+        int64_t offset = r->emu3.clock_offset_us;
+        if (bad == 2) /* --bad-packet-at AT:ts63: this packet's u64 time stamp 2^63 later, its checksum valid */
+            r->emu3.clock_offset_us = (int64_t)((uint64_t)offset + (1ull << 63));
         ts = ht_yost3_emu_time(&r->emu3, c);
         ht_yost3_emu_set_sample(&r->emu3, &d);
         n = ht_yost3_emu_packet(&r->emu3, &d, c, pkt, sizeof pkt);
+        r->emu3.clock_offset_us = offset;
+        if (bad == 1 && n && (r->emu3.header & HT_YOST3_HDR_STATUS))
+            pkt[0] = 0x01; /* the status byte (first; outside the checksum): a failure */
         emu3_mirror(r);
     } else {
         ht_yost_emu_set_sample(&r->emu, &r->cur);
         ts = r->o.clock_mono ? ht_yost_emu_stamp(&r->emu, (uint64_t)now_mono) : ht_yost_emu_stamp(&r->emu, r->cur.t_us);
         n = ht_yost_emu_packet(&r->emu, &d, (uint32_t)ts, pkt, sizeof pkt);
+        if (bad == 1 && n && r->emu.stream_header && (r->emu.header_bits & HT_YOST_HDR_SUCCESS))
+            pkt[0] = 0x01;
     }
     if (!n)
         return;
+    if (bad) {
+        r->bad_pending = 0;
+        r->inject_faulted = 1;
+        r->st.bad_packets++;
+    }
     emit(r, r, pkt, n, ts, &d, -1);
 }
 
@@ -439,7 +463,8 @@ static void emit(struct emu_run *r, struct emu_run *s, uint8_t *pkt, size_t n, u
             r->st.repeated++;
     }
     s->sent_tick = s->tick;
-    int faulted = 0, ts_only = 1;
+    int faulted = r->inject_faulted, ts_only = !r->inject_faulted;
+    r->inject_faulted = 0;
     if (r->o.flip_p > 0) {
         for (size_t i = 0; i < n; i++) {
             if (urand(r) < r->o.flip_p) {
@@ -513,6 +538,12 @@ static void send_packet_wl(struct emu_run *r, struct emu_run *s, int64_t now_mon
                       ? (int)(ht_yost_header_size(b & (HT_YOST_HDR_SUCCESS | HT_YOST_HDR_TIMESTAMP | HT_YOST_HDR_ECHO |
                                                          HT_YOST_HDR_CHECKSUM)))
                       : -1;
+    if (n && r->bad_pending && r->o.bad_kind == 1 && r->dongle.stream_wl_hdr[s->lid] && (b & HT_YOST_HDR_SUCCESS)) {
+        pkt[0] = 0x01; /* --bad-packet-at AT:status: the wireless header's status byte, outside the checksum */
+        r->bad_pending = 0;
+        r->inject_faulted = 1;
+        r->st.bad_packets++;
+    }
     if (n)
         emit(r, s, pkt, n, ts, &d, lid_off);
 }
@@ -661,6 +692,13 @@ static void usage(FILE *f)
             "                         emulator with the same --seed and --epoch-us steps the same hand; the root's\n"
             "                         (HAND) publishes the joint-angle truth on HAND_JOINTS_TRUTH; filter loop 200 Hz\n"
             "      --epoch-us T       the motion's t = 0 on the wall clock (default: this process's start)\n"
+            "      --stray-byte CMD   2.x: write one 0x00 byte before every F9 reply to command CMD (0x00..0xFF): noise\n"
+            "                         on the line before a reply\n"
+            "      --clock-set AT:US  the sensor clock is set to US microseconds AT s into the first stream (as 0x5F\n"
+            "                         does; 3.x: the 64-bit clock): a real clock jump, or a wrap soon after\n"
+            "      --bad-packet-at AT:KIND  one streamed packet AT s into the first stream: KIND status (a failure\n"
+            "                         status byte, outside the checksum) or ts63 (3.x: its time stamp slot >= 2^63, the\n"
+            "                         checksum valid); counted as faulted\n"
             "      --stats-file F     write counters (JSON) to F every second and at exit\n"
             "      --sent-csv F       log every streamed sample (index, time stamp, faulted, values) to F\n"
             "      --rx-log F         write every byte the host sends to F (raw, unbuffered)\n"
@@ -685,6 +723,8 @@ int main(int argc, char **argv)
     r->o.truth = 1;
     r->o.filter_hz = 1000;
     r->o.oor_lid = -1;
+    r->o.stray_cmd = -1;
+    r->o.clock_set_at = r->o.bad_at = -1;
     r->lid = -1;
     double phase = 0;
     int sensor_given = 0;
@@ -705,6 +745,8 @@ int main(int argc, char **argv)
         {"rx-log", required_argument, 0, 'x'},    {"epoch-us", required_argument, 0, 'E'},
         {"dongle", required_argument, 0, 'o'},     {"out-of-range", required_argument, 0, 'O'},
         {"flip-lid", required_argument, 0, 'l'},
+        {"stray-byte", required_argument, 0, 'y'}, {"clock-set", required_argument, 0, 'K'},
+        {"bad-packet-at", required_argument, 0, 'B'},
         {0, 0, 0, 0}};
     /* numeric options: finite, in range (NaN, inf, 1e999 and trailing text refused); '-': integers */
     static const struct {
@@ -808,6 +850,52 @@ int main(int argc, char **argv)
             r->o.oor_for = dur;
             break;
         }
+        case 'y': {
+            char *end = NULL;
+            errno = 0;
+            long b = strtol(optarg, &end, 0);
+            if (!*optarg || *end || errno || b < 0 || b > 0xFF) {
+                HT_ERROR("option --stray-byte: '%s' is not a command byte 0x00..0xFF", optarg);
+                return 2;
+            }
+            r->o.stray_cmd = (int)b;
+            break;
+        }
+        case 'K': {
+            char *end = NULL;
+            double at = strtod(optarg, &end);
+            unsigned long long us = 0;
+            int ok = end != optarg && *end == ':' && isfinite(at) && at >= 0 && at <= 86400 && end[1] && end[1] != '-';
+            if (ok) {
+                const char *u = end + 1;
+                errno = 0;
+                us = strtoull(u, &end, 0);
+                ok = !*end && !errno;
+            }
+            if (!ok) {
+                HT_ERROR("option --clock-set: '%s' is not AT:US (seconds in [0, 86400], a clock value in microseconds)",
+                         optarg);
+                return 2;
+            }
+            r->o.clock_set_at = at;
+            r->o.clock_set_us = us;
+            break;
+        }
+        case 'B': {
+            char *end = NULL;
+            double at = strtod(optarg, &end);
+            int kind = end != optarg && *end == ':' && isfinite(at) && at >= 0 && at <= 86400
+                           ? strcmp(end + 1, "status") == 0 ? 1 : strcmp(end + 1, "ts63") == 0 ? 2 : 0
+                           : 0;
+            if (!kind) {
+                HT_ERROR("option --bad-packet-at: '%s' is not AT:KIND (seconds in [0, 86400]; KIND status or ts63)",
+                         optarg);
+                return 2;
+            }
+            r->o.bad_at = at;
+            r->o.bad_kind = kind;
+            break;
+        }
         case 'v': ht_log_adjust(1); break;
         case 'q': ht_log_adjust(-1); break;
         case 'h': usage(stdout); return 0;
@@ -835,6 +923,18 @@ int main(int argc, char **argv)
     }
     if (r->o.dongle_n && (r->o.protocol != 2 || strcmp(r->o.source, "sim") != 0)) {
         HT_ERROR("option --dongle: a 2.x dongle with simulated sensors only (not with --protocol 3 or a replay)");
+        return 2;
+    }
+    if (r->o.stray_cmd >= 0 && r->o.protocol != 2) {
+        HT_ERROR("option --stray-byte: 2.x replies only (not with --protocol 3)");
+        return 2;
+    }
+    if (r->o.bad_kind == 2 && r->o.protocol != 3) {
+        HT_ERROR("option --bad-packet-at: ts63 is a 3.x fault (a u64 time stamp): only with --protocol 3");
+        return 2;
+    }
+    if (r->o.protocol == 2 && r->o.clock_set_at >= 0 && r->o.clock_set_us > 0xFFFFFFFFull) {
+        HT_ERROR("option --clock-set: a 2.x clock is 32 bits (at most 0xFFFFFFFF)");
         return 2;
     }
     if (!r->o.dongle_n && r->o.flip_lid_p > 0) {
@@ -977,7 +1077,8 @@ int main(int argc, char **argv)
     }
     r->tick = r->truth_tick = -1;
     int64_t last_stats = 0, reconnect_at = -1;
-    int was_streaming = 0, garbage_done = 0, disc_done = 0, stall_counted = 0, oor_done = 0;
+    int was_streaming = 0, garbage_done = 0, disc_done = 0, stall_counted = 0, oor_done = 0, clock_set_done = 0;
+    int bad_done = 0;
     for (int i = 0; i < r->o.dongle_n; i++)
         r->wl[i].start_mono = r->start_mono;
     while (!ht_stop_requested) {
@@ -1031,6 +1132,14 @@ int main(int argc, char **argv)
                     r->emu.cur_used = 0;
                     m = ht_yost_emu_input(&r->emu, in, (size_t)k, (uint64_t)now, out, sizeof out);
                 }
+                /* --stray-byte: a reply to that command (its echo, where the F9 header puts it) gets a 0x00 first */
+                uint32_t hb = r->o.dongle_n ? r->dongle.header_bits : r->emu.header_bits;
+                size_t eo = ht_yost_header_size(hb & (HT_YOST_HDR_SUCCESS | HT_YOST_HDR_TIMESTAMP));
+                if (r->o.stray_cmd >= 0 && (hb & HT_YOST_HDR_ECHO) && m > eo && out[eo] == (uint8_t)r->o.stray_cmd) {
+                    const uint8_t z = 0x00;
+                    if (write_out(r, &z, 1))
+                        r->st.stray_bytes++;
+                }
                 write_out(r, out, m);
                 if (r->emu.cur_used)
                     publish_truth(r, ht_yost_emu_stamp(&r->emu, r->cur.t_us));
@@ -1056,6 +1165,23 @@ int main(int argc, char **argv)
                 *in_range = 1;
                 oor_done = 2;
             }
+        }
+        if (r->o.clock_set_at >= 0 && !clock_set_done && since >= r->o.clock_set_at) {
+            /* the sensor clock (what the packets are stamped with) reads clock_set_us now */
+            uint64_t t = (uint64_t)(now - r->start_mono);
+            if (r->o.protocol == 3)
+                r->emu3.clock_offset_us = (int64_t)(r->o.clock_set_us - sensor_clock64(r, now));
+            else
+                r->emu.clock_adjust_us = (int32_t)((uint32_t)r->o.clock_set_us - (uint32_t)t);
+            for (int i = 0; i < r->o.dongle_n; i++)
+                r->wl[i].emu.clock_adjust_us = r->emu.clock_adjust_us;
+            clock_set_done = 1;
+            HT_INFO("fault: the sensor clock set to %llu us", (unsigned long long)r->o.clock_set_us);
+        }
+        if (r->o.bad_at >= 0 && !bad_done && since >= r->o.bad_at) {
+            r->bad_pending = 1; /* the next packet */
+            bad_done = 1;
+            HT_INFO("fault: a packet with %s", r->o.bad_kind == 1 ? "a failure status" : "a time stamp >= 2^63");
         }
         uint64_t due;
         int which, n_burst = 0;
