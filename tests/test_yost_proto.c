@@ -643,6 +643,63 @@ static void test_framer_failure_replies(void **st)
     assert_true(f.checksum_errors == 1);
 }
 
+/* A transaction (nothing streamed) knows the reply's length: a candidate header giving more is no frame
+ * (Yost's "header length <= expected size"). One stray byte before the GET_HEADER reply makes a header
+ * whose length is the reply's checksum byte (0x4F = 79): without the bound the framer waits for 87
+ * bytes that never come and the reply is lost (review s10, finding 3). */
+static void test_framer_reply_bound(void **st)
+{
+    (void)st;
+    uint8_t b[128];
+    size_t n;
+    /* 00, then status 0, time stamp 0x10, echo DE, checksum 4F, length 4, data 00 00 00 4F (header 0x4F) */
+    hex("00 | 00 00 00 00 10 DE 4F 04 00 00 00 4F", b, &n);
+    struct ht_yost_framer f;
+    struct ht_yost_frame fr;
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, -1); /* no bound (any frame): the reply waits behind */
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, -1);
+    f.max_len = 4; /* what the driver's transaction sets: the data it wants */
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.echo, HT_YOST_CMD_GET_HEADER);
+    assert_int_equal(fr.len, 4);
+    assert_int_equal(ht_yost_be_u32(fr.data), HT_YOST_DRIVER_HEADER);
+    assert_true(f.bytes_dropped == 1 && f.length_errors == 1 && f.resyncs == 1);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+    /* a reply of exactly the bound, and a failure reply (no data), still frame */
+    hex("00 00 00 00 11 DE 4F 04 00 00 00 4F | 01 00 00 00 12 DE 00 00", b, &n);
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.timestamp_us, 0x11);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.status, 1);
+    /* a dongle's transaction while packets stream: the packets (their length), then a reply behind a stray
+     * byte; a packet of another length is no frame */
+    struct ht_yost_slots s;
+    ht_yost_slots_driver(&s);
+    int sl = ht_yost_slots_data_len(&s);
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, sl);
+    f.max_len = 4;
+    size_t k = make_packet(&s, 1000, 0.0f, b);
+    b[k++] = 0x00;
+    size_t m;
+    hex("00 00 00 00 13 ED 0A 04 00 00 00 0A", b + k, &m);
+    k += m;
+    ht_yost_framer_feed(&f, b, k);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_true(fr.h.echo == 0xFF && (int)fr.len == sl);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_true(fr.h.echo == HT_YOST_CMD_SERIAL && ht_yost_be_u32(fr.data) == 10u);
+    assert_int_equal(f.bytes_dropped, 1);
+    /* streaming (no bound): a reply other than the bare start/stop is refused, as before */
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, sl);
+    hex("00 00 00 00 13 ED 0A 04 00 00 00 0A", b, &n);
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+}
+
 /* Repeats: a stream faster than the sensor's filter carries the last sample again (same time stamp,
  * same values). Not a fault: counted apart, and only a bit-identical sample at the same time is one. */
 static void test_check_repeat(void **st)
@@ -892,6 +949,7 @@ int main(void)
         cmocka_unit_test(test_check_stream_reasons),
         cmocka_unit_test(test_framer_failure_replies),
         cmocka_unit_test(test_check_repeat),
+        cmocka_unit_test(test_framer_reply_bound),
         cmocka_unit_test(test_axes_all_48),
     };
     return cmocka_run_group_tests_name("yost_proto", tests, NULL, NULL);

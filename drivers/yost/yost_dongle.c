@@ -274,8 +274,9 @@ static ht_yost_err txn(struct dng *d, int lid, uint8_t cmd, const uint8_t *param
     if (send_pkt(d, lid < 0 ? HT_YOST_START_WIRED_HDR : HT_YOST_START_WL_HDR, (uint8_t)(lid < 0 ? 0 : lid), cmd,
                  params, np) != 0)
         return HT_YOST_ERR_IO;
-    int keep = d->framer.expect_stream_len;
-    d->framer.expect_stream_len = -1; /* replies of any length between the packets */
+    /* replies of at most the length wanted (a stray byte before one is passed), between the streamed packets
+     * of the length kept (or, before anything streams, no packets) */
+    d->framer.max_len = (int)want;
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
     uint8_t buf[512];
     ht_yost_err e = HT_YOST_ERR_TIMEOUT;
@@ -320,7 +321,7 @@ static ht_yost_err txn(struct dng *d, int lid, uint8_t cmd, const uint8_t *param
             goto out;
     }
 out:
-    d->framer.expect_stream_len = keep;
+    d->framer.max_len = -1;
     return e;
 }
 

@@ -217,6 +217,7 @@ static ht_yost_err txn(struct drv *d, uint8_t cmd, const uint8_t *params, size_t
         return HT_YOST_ERR_IO;
     ht_yost_framer_reset(&d->framer);
     d->framer.expect_stream_len = -1;
+    d->framer.max_len = (int)want; /* a longer candidate is no frame: a stray byte before the reply is passed */
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
     uint8_t buf[256];
     int late_reads = 0;
@@ -333,6 +334,7 @@ static ht_yost_err configure2(struct drv *d)
     if ((e = txn(d, HT_YOST_CMD_START_STREAM, NULL, 0, NULL, 0, 400)) != HT_YOST_OK)
         return e;
     d->framer.expect_stream_len = d->stream_len;
+    d->framer.max_len = -1; /* streaming: packets and the bare start/stop replies only */
     d->repeat_reported = 0;
     memset(&d->unwrap, 0, sizeof d->unwrap);
     d->st.n_rejected += ht_yost_check_end(&d->check); /* a sample held from the last stream */

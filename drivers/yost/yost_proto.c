@@ -634,6 +634,7 @@ ht_yost_err ht_yost_framer_init(struct ht_yost_framer *f, uint32_t bits, int exp
     f->bits = bits;
     f->hdr = ht_yost_header_size(bits);
     f->expect_stream_len = expect_stream_len;
+    f->max_len = -1;
     f->in_sync = 1;
     return HT_YOST_OK;
 }
@@ -696,14 +697,21 @@ int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out)
         ht_yost_header_decode(f->bits, f->buf, f->n, &h);
         /* cheap structural check first: the stream length. Any status byte and any length are
          * framed as Yost's API reads them (non-zero = failure, then the length given) */
-        if (h.echo == 0xFF && f->expect_stream_len >= 0 && h.length != f->expect_stream_len) {
+        int stream_pkt = h.echo == 0xFF && f->expect_stream_len >= 0;
+        if (stream_pkt && h.length != f->expect_stream_len) {
+            f->length_errors++;
+            slide(f);
+            continue;
+        }
+        /* a reply longer than the longest expected (ht_yost_framer_init: the modes) */
+        if (!stream_pkt && f->max_len >= 0 && h.length > f->max_len) {
             f->length_errors++;
             slide(f);
             continue;
         }
         /* while streaming, only streamed packets (echo 0xFF) and the bare
          * start/stop replies are expected: anything else is garbage */
-        if (f->expect_stream_len >= 0 && h.echo != 0xFF &&
+        if (!stream_pkt && f->expect_stream_len >= 0 && f->max_len < 0 &&
             !(h.length == 0 && (h.echo == HT_YOST_CMD_START_STREAM || h.echo == HT_YOST_CMD_STOP_STREAM))) {
             slide(f);
             continue;

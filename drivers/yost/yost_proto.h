@@ -347,6 +347,7 @@ struct ht_yost_framer {
     uint32_t bits;
     size_t hdr;
     int expect_stream_len;    /* >= 0: streamed packets (echo 0xFF) must have this length */
+    int max_len;              /* >= 0: the longest reply expected (see below); -1 any (ht_yost_framer_init) */
     uint8_t buf[HT_YOST_FRAMER_BUF];
     size_t n;                 /* bytes in buf */
     size_t consumed;          /* bytes of the frame returned last, dropped on the next call */
@@ -354,6 +355,14 @@ struct ht_yost_framer {
     /* counters */
     uint64_t frames, bytes_dropped, checksum_errors, resyncs, length_errors;
 };
+/* The modes: expect_stream_len >= 0 and max_len < 0: streaming: streamed packets of that length and the bare
+ * (length 0) start/stop replies only. expect_stream_len >= 0 and max_len >= 0: a transaction while packets
+ * stream (a dongle's): those packets, and replies of at most max_len data bytes. expect_stream_len < 0 and
+ * max_len >= 0: a transaction, nothing streamed: every frame at most max_len bytes. Both < 0: any frame. A
+ * candidate header giving a longer length is no frame and the framer slides past it (counted as a length
+ * error), as Yost's API does ("header length <= expected size", v3 notes 2.4): one stray byte before a
+ * reply otherwise reads the reply's checksum byte as a length, and the reply waits behind that candidate
+ * until the transaction times out. A failure reply (status != 0) is bounded too (real ones carry no data). */
 ht_yost_err ht_yost_framer_init(struct ht_yost_framer *f, uint32_t header_bits, int expect_stream_len);
 /* Append bytes; returns the number accepted (less than n when the buffer is full: call next first). */
 size_t ht_yost_framer_feed(struct ht_yost_framer *f, const uint8_t *p, size_t n);
