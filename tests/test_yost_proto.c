@@ -700,6 +700,30 @@ static void test_framer_reply_bound(void **st)
     assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
 }
 
+/* At --rate 1 the interval is the old fixed 1 s time-order limit: jitter upwards made genuine samples
+ * time-order faults (review s10, finding 5). The largest gap is max(1 s, 2 intervals + 10 ms). */
+static void test_check_low_rate_gap(void **st)
+{
+    (void)st;
+    struct ht_yost_check c = {0};
+    struct ht_yost_data d = sample();
+    ht_yost_check_init(&c, 1.0);
+    const int64_t t[] = {0, 1000050, 2000020, 3000090, 5000100 /* one sample lost, +10 us */};
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+        d.gyro_rad_s[0] = 0.1f + 0.001f * (float)i;
+        assert_int_equal(ht_yost_check_sample(&c, &d, t[i], t[i] + 20000), HT_YOST_REJ_NONE);
+    }
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_ORDER], 0);
+    assert_true(c.max_gap_us == 2010000);
+    /* beyond the gap it is still a time-order fault (until the next sample confirms the jump) */
+    assert_int_equal(ht_yost_check_sample(&c, &d, 7100000, 7120000), HT_YOST_REJ_TIME_ORDER);
+    /* at the usual rates the limit stays 1 s */
+    ht_yost_check_init(&c, 100.0);
+    assert_true(c.max_gap_us == HT_YOST_TIME_MAX_GAP_US);
+    ht_yost_check_init(&c, 2.0);
+    assert_true(c.max_gap_us == HT_YOST_TIME_MAX_GAP_US + 10000);
+}
+
 /* Repeats: a stream faster than the sensor's filter carries the last sample again (same time stamp,
  * same values). Not a fault: counted apart, and only a bit-identical sample at the same time is one. */
 static void test_check_repeat(void **st)
@@ -950,6 +974,7 @@ int main(void)
         cmocka_unit_test(test_framer_failure_replies),
         cmocka_unit_test(test_check_repeat),
         cmocka_unit_test(test_framer_reply_bound),
+        cmocka_unit_test(test_check_low_rate_gap),
         cmocka_unit_test(test_axes_all_48),
     };
     return cmocka_run_group_tests_name("yost_proto", tests, NULL, NULL);

@@ -357,6 +357,9 @@ int ht_yost_data_plausible(const struct ht_yost_data *d)
 void ht_yost_check_init(struct ht_yost_check *c, double rate_hz)
 {
     c->interval_us = rate_hz > 0 ? (int64_t)(1e6 / rate_hz) : 0;
+    /* at 1 Hz a fixed 1 s equals the interval: any jitter upwards was a time-order fault */
+    int64_t gap = 2 * c->interval_us + HT_YOST_TIME_AHEAD_SLACK_US;
+    c->max_gap_us = gap > HT_YOST_TIME_MAX_GAP_US ? gap : HT_YOST_TIME_MAX_GAP_US;
     if (c->have_acand) { /* a held sample of the old stream: never confirmed */
         c->rejected[HT_YOST_REJ_TIME_AHEAD]++;
         c->held_rejected++;
@@ -414,18 +417,19 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
     c->held_release = 0;
     int confirmed = 0;
     int r = ht_yost_data_check(d);
+    const int64_t max_gap = c->max_gap_us > 0 ? c->max_gap_us : HT_YOST_TIME_MAX_GAP_US; /* (never initialised: 1 s) */
     if (r == HT_YOST_REJ_NONE && c->have_prev) {
         int64_t dt = dev_us - c->prev_dev_us;
-        if (!(dt > 0 && dt <= HT_YOST_TIME_MAX_GAP_US)) {
-            /* a jump of more than 1 s either way (a clock reset, a glitch) is accepted when the next
-             * packet follows it; a smaller step back never is: the previous sample's time stamp was
-             * too late (a flip within the slack), and the stream is published again once it has
-             * passed it, so that published times always increase */
+        if (!(dt > 0 && dt <= max_gap)) {
+            /* a jump of more than the largest gap (1 s; more at low rates) either way (a clock reset, a
+             * glitch) is accepted when the next packet follows it; a smaller step back never is: the
+             * previous sample's time stamp was too late (a flip within the slack), and the stream is
+             * published again once it has passed it, so that published times always increase */
             int64_t dc = dev_us - c->cand_dev_us;
-            if (dt > -HT_YOST_TIME_MAX_GAP_US && dt <= 0) {
+            if (dt > -max_gap && dt <= 0) {
                 c->have_cand = 0;
                 r = HT_YOST_REJ_TIME_ORDER;
-            } else if (c->have_cand && dc > 0 && dc <= HT_YOST_TIME_MAX_GAP_US) {
+            } else if (c->have_cand && dc > 0 && dc <= max_gap) {
                 c->have_anchor = 0; /* the jump was real (the sensor clock was reset): start afresh */
                 dt = dc;
             } else {

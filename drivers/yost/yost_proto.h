@@ -197,9 +197,11 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
  *    no jump limit: a shock takes it from rest to full scale within a sample.
  *    A jump the next sample confirms was real: that one is accepted;
  *  - TIME_ORDER: the time stamp does not follow the previous one (backwards,
- *    equal, or more than 1 s later). A jump of more than 1 s either way that
- *    the next packet follows (within 1 s) was real (a clock reset): that one
- *    is accepted. A smaller step back never is: published time stamps always
+ *    equal, or more than the largest gap later: 1 s, or at rates below
+ *    about 2 Hz two sample intervals + 10 ms, so that jitter and one lost
+ *    sample pass at 1 Hz). A jump of more than that either way that the next
+ *    packet follows (within the gap) was real (a clock reset): that one is
+ *    accepted. A smaller step back never is: published time stamps always
  *    increase (the stream is published again once it has passed the last);
  *  - TIME_AHEAD: the time stamp is later than the host clock allows: the
  *    host-minus-device offset is below its running minimum (the fastest
@@ -233,7 +235,7 @@ const char *ht_yost_reject_name(int reason);
 #define HT_YOST_QUAT_NORM_TOL 1e-5
 #define HT_YOST_GYRO_MAX_RAD_S2 5000.0
 #define HT_YOST_MAG_MAX_STEP_UT 100.0
-#define HT_YOST_TIME_MAX_GAP_US 1000000
+#define HT_YOST_TIME_MAX_GAP_US 1000000 /* the largest gap between two samples; more at low rates (check_init) */
 #define HT_YOST_TIME_AHEAD_SLACK_US 10000
 
 /* The value checks alone (NONFINITE, RANGE, TINY, QUAT, CONFIDENCE); no state. */
@@ -243,6 +245,7 @@ int ht_yost_data_plausible(const struct ht_yost_data *d);
 
 struct ht_yost_check {
     int64_t interval_us;      /* the configured sample interval: the shortest time a jump is given */
+    int64_t max_gap_us;       /* TIME_ORDER's largest step: max(1 s, 2 intervals + 10 ms) (check_init) */
     int have_prev;
     struct ht_yost_data prev; /* the last accepted sample */
     int64_t prev_dev_us;
