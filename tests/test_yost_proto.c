@@ -724,6 +724,37 @@ static void test_check_low_rate_gap(void **st)
     assert_true(c.max_gap_us == HT_YOST_TIME_MAX_GAP_US + 10000);
 }
 
+/* The driver keeps the time-stamp unwrap across a stall's re-initialisation (only the checks start
+ * afresh): past the sensor's 32-bit wrap, device time goes on increasing (review s10, finding 4; the
+ * driver's side is pty_framing_wrap) */
+static void test_unwrap_across_reinit(void **st)
+{
+    (void)st;
+    struct ht_yost_unwrap u = {0};
+    struct ht_yost_check c = {0};
+    struct ht_yost_data d = sample();
+    ht_yost_check_init(&c, 100.0);
+    int64_t last = -1;
+    uint32_t ts = 0xFFFFF000u;
+    for (int i = 0; i < 20; i++, ts += 10000u) { /* across the wrap */
+        int64_t dev = ht_yost_unwrap_push(&u, ts);
+        assert_true(dev > last);
+        assert_int_equal(ht_yost_check_sample(&c, &d, dev, dev + 5000), HT_YOST_REJ_NONE);
+        last = dev;
+    }
+    assert_true(last > (int64_t)1 << 32);
+    /* the stall: 2.5 s without data, the stream re-initialised (check_end + check_init, the unwrap kept) */
+    ht_yost_check_end(&c);
+    ht_yost_check_init(&c, 100.0);
+    ts += 2500000u;
+    int64_t dev = ht_yost_unwrap_push(&u, ts);
+    assert_true(dev > last && dev - last < 3000000);
+    assert_int_equal(ht_yost_check_sample(&c, &d, dev, dev + 5000), HT_YOST_REJ_NONE);
+    /* a fresh unwrap (what the driver did) would have given a time 2^32 us earlier */
+    struct ht_yost_unwrap fresh = {0};
+    assert_true(ht_yost_unwrap_push(&fresh, ts) == dev - ((int64_t)1 << 32));
+}
+
 /* Repeats: a stream faster than the sensor's filter carries the last sample again (same time stamp,
  * same values). Not a fault: counted apart, and only a bit-identical sample at the same time is one. */
 static void test_check_repeat(void **st)
@@ -975,6 +1006,7 @@ int main(void)
         cmocka_unit_test(test_check_repeat),
         cmocka_unit_test(test_framer_reply_bound),
         cmocka_unit_test(test_check_low_rate_gap),
+        cmocka_unit_test(test_unwrap_across_reinit),
         cmocka_unit_test(test_axes_all_48),
     };
     return cmocka_run_group_tests_name("yost_proto", tests, NULL, NULL);

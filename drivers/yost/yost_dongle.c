@@ -394,7 +394,8 @@ static ht_yost_err configure_sensor(struct dng *d, struct wls *w, int index, int
     ht_yost_put_u32(p + 8, (uint32_t)((uint64_t)interval * (uint64_t)index / (uint64_t)d->n));
     if ((e = txn_wl(d, lid, HT_YOST_CMD_SET_TIMING, p, 12, NULL, 0, tries)) != HT_YOST_OK)
         return e;
-    memset(&w->unwrap, 0, sizeof w->unwrap);
+    /* the unwrap is kept: re-configuring does not reset the sensor's clock (past its 2^32 us wrap a fresh
+     * unwrap would take device time back by 2^32 us); another sensor under this name gets a new one (configure) */
     w->n_rejected += ht_yost_check_end(&w->check); /* a sample held from the last stream */
     ht_yost_check_init(&w->check, d->cfg->rate_hz);
     w->repeat_reported = 0;
@@ -493,6 +494,8 @@ static ht_yost_err configure(struct dng *d, int first)
                     "table: %s)", d->port_path, (unsigned)d->serial, want, w->cfg->name, k ? paired : "empty");
             return HT_YOST_ERR_PROTO;
         }
+        if (w->serial != d->table[w->lid]) /* another sensor under this name (or the first): its own clock */
+            memset(&w->unwrap, 0, sizeof w->unwrap);
         w->serial = d->table[w->lid];
     }
     HT_INFO("%s: dongle %08X (firmware %s, %s): %d sensors", d->port_path, (unsigned)d->serial, d->firmware,
@@ -585,8 +588,7 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     if (w->silent) { /* back after a silence (still streaming): a new stream, as after a re-configuration; the
                         time stamp gap of the silence is no fault */
         w->n_rejected += ht_yost_check_end(&w->check); /* a sample held from the last stream */
-        ht_yost_check_init(&w->check, d->cfg->rate_hz);
-        memset(&w->unwrap, 0, sizeof w->unwrap);
+        ht_yost_check_init(&w->check, d->cfg->rate_hz); /* the unwrap is kept: the sensor's clock ran on */
     }
     struct ht_yost_unwrap uw = w->unwrap;
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);

@@ -336,7 +336,8 @@ static ht_yost_err configure2(struct drv *d)
     d->framer.expect_stream_len = d->stream_len;
     d->framer.max_len = -1; /* streaming: packets and the bare start/stop replies only */
     d->repeat_reported = 0;
-    memset(&d->unwrap, 0, sizeof d->unwrap);
+    /* the unwrap is kept: a stall's re-initialisation does not reset the sensor's clock, and after its 2^32 us
+     * wrap a fresh unwrap would take device time back by 2^32 us (it is reset with the connection: close_port) */
     d->st.n_rejected += ht_yost_check_end(&d->check); /* a sample held from the last stream */
     ht_yost_check_init(&d->check, d->cfg->rate_hz);
     d->last_data_mono = ht_mono_us();
@@ -754,6 +755,7 @@ static void close_port(struct drv *d)
         ht_serial_close(&d->port);
         d->open = 0;
     }
+    memset(&d->unwrap, 0, sizeof d->unwrap); /* the next connection (a replug, or another sensor) starts a clock anew */
 }
 
 static void sleep_ms(int ms)
