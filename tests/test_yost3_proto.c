@@ -491,8 +491,10 @@ static void test_framer_cases(void **st)
         assert_int_equal(echo[(got - 1) % 16], 85);
         assert_true(f.length_errors >= 1);
     }
-    /* while streaming, a reply to another command and a failed packet are refused; a failed
-     * reply (status != 0) is framed when not streaming, for the caller to see */
+    /* while streaming, a reply to another command is refused; a failed packet (status != 0, outside
+     * the checksum) is framed by its length, for the caller to count, as 2.x's framer does (before, it
+     * was slid byte by byte: a resync and its bytes dropped, never counted as a rejection: review s10,
+     * finding 8); a failed reply (status != 0) is framed when not streaming, for the caller to see */
     {
         struct ht_yost3_framer f;
         ht_yost3_framer_init(&f, bits, 60);
@@ -501,8 +503,21 @@ static void test_framer_cases(void **st)
         memcpy(buf + n, pkt, np);
         n += np;
         int got = run_framer(&f, buf, n, 9, echo, first, 16);
-        assert_int_equal(got, 1);
+        assert_int_equal(got, 2);
         assert_int_equal(echo[0], 84);
+        assert_int_equal(echo[1], 84);
+        assert_int_equal(f.bytes_dropped, f.hdr + 8); /* the reply to 94 only */
+        ht_yost3_framer_init(&f, bits, 60);
+        n = make_frame(bits, -1, 84, data, 60, buf);
+        memcpy(buf + n, pkt, np);
+        n += np;
+        struct ht_yost3_frame fs;
+        ht_yost3_framer_feed(&f, buf, n);
+        assert_int_equal(ht_yost3_framer_next(&f, &fs), 1);
+        assert_true(fs.h.status == -1 && fs.len == 60);
+        assert_int_equal(ht_yost3_framer_next(&f, &fs), 1);
+        assert_true(fs.h.status == 0 && fs.len == 60);
+        assert_true(f.resyncs == 0 && f.bytes_dropped == 0 && f.frames == 2);
         ht_yost3_framer_init(&f, bits, -1);
         n = make_frame(bits, 1, 94, NULL, 0, buf);
         struct ht_yost3_frame fr;

@@ -755,6 +755,21 @@ static void test_unwrap_across_reinit(void **st)
     assert_true(ht_yost_unwrap_push(&fresh, ts) == dev - ((int64_t)1 << 32));
 }
 
+/* The reasons that make the framer rescan a checked frame (misframing) and those it consumes (a fault in
+ * the content of a packet framed right: no resync, no byte dropped; review s10, finding 9) */
+static void test_reject_misframed(void **st)
+{
+    (void)st;
+    const int rescan[] = {HT_YOST_REJ_DECODE, HT_YOST_REJ_NONFINITE, HT_YOST_REJ_RANGE, HT_YOST_REJ_TINY,
+                          HT_YOST_REJ_QUAT};
+    const int consume[] = {HT_YOST_REJ_NONE, HT_YOST_REJ_CONFIDENCE, HT_YOST_REJ_JUMP, HT_YOST_REJ_TIME_ORDER,
+                           HT_YOST_REJ_TIME_AHEAD, HT_YOST_REJ_STATUS, HT_YOST_HELD};
+    for (size_t i = 0; i < sizeof rescan / sizeof rescan[0]; i++)
+        assert_int_equal(ht_yost_reject_misframed(rescan[i]), 1);
+    for (size_t i = 0; i < sizeof consume / sizeof consume[0]; i++)
+        assert_int_equal(ht_yost_reject_misframed(consume[i]), 0);
+}
+
 /* Repeats: a stream faster than the sensor's filter carries the last sample again (same time stamp,
  * same values). Not a fault: counted apart, and only a bit-identical sample at the same time is one. */
 static void test_check_repeat(void **st)
@@ -1007,6 +1022,7 @@ int main(void)
         cmocka_unit_test(test_framer_reply_bound),
         cmocka_unit_test(test_check_low_rate_gap),
         cmocka_unit_test(test_unwrap_across_reinit),
+        cmocka_unit_test(test_reject_misframed),
         cmocka_unit_test(test_axes_all_48),
     };
     return cmocka_run_group_tests_name("yost_proto", tests, NULL, NULL);

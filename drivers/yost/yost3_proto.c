@@ -878,10 +878,6 @@ int ht_yost3_framer_next(struct ht_yost3_framer *f, struct ht_yost3_frame *out)
             slide(f);
             continue;
         }
-        if (stream_pkt && h.status != 0) {
-            slide(f);
-            continue;
-        }
         if (f->n < f->hdr + h.length)
             return 0;
         const uint8_t *data = f->buf + f->hdr;

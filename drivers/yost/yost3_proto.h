@@ -277,9 +277,10 @@ void ht_yost3_data_to_natural(const struct ht_yost3_axes *a, struct ht_yost3_dat
  * contain echo, checksum and length (HT_YOST3_HDR_REQUIRED). A candidate is refused, and
  * the framer slides one byte, when: its length exceeds HT_YOST3_FRAME_MAX; while
  * streaming (expect_stream_len >= 0) its echo is neither 84 with exactly that length nor
- * a bare (length 0) start/stop reply; a streamed packet has a non-zero status; the
- * checksum of its data does not match. Binary settings replies carry no header: they are
- * not framed here (ht_yost3_parse_read_reply). */
+ * a bare (length 0) start/stop reply; the checksum of its data does not match. A streamed
+ * packet with a non-zero status is framed by its length like any other (as 2.x's framer
+ * does): the caller counts it (the status byte is outside the checksum). Binary settings
+ * replies carry no header: they are not framed here (ht_yost3_parse_read_reply). */
 #define HT_YOST3_FRAME_MAX 2048 /* the API's largest live-log chunk; also the largest command */
 struct ht_yost3_frame {
     struct ht_yost3_header h;
@@ -301,8 +302,9 @@ size_t ht_yost3_framer_feed(struct ht_yost3_framer *f, const uint8_t *p, size_t 
 /* 1 and *out when a frame is available, 0 when more bytes are needed. */
 int ht_yost3_framer_next(struct ht_yost3_framer *f, struct ht_yost3_frame *out);
 void ht_yost3_framer_reset(struct ht_yost3_framer *f);
-/* The frame returned last passed the checksum but its content was rejected: it was no frame.
- * The next call resumes one byte after its start (counted as a resync), as ht_yost_framer_reject. */
+/* The frame returned last passed the checksum but its content was rejected for a reason that points to
+ * misframing (ht_yost_reject_misframed): it was no frame. The next call resumes one byte after its start
+ * (counted as a resync), as ht_yost_framer_reject. */
 void ht_yost3_framer_reject(struct ht_yost3_framer *f);
 
 /* ---- generation probe (ASCII) ---- */

@@ -536,8 +536,10 @@ static ht_yost_err configure(struct dng *d, int first)
     return HT_YOST_OK;
 }
 
-static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_data *y, int64_t dev, int64_t host_mono)
+static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_data *y, int64_t dev, int64_t host_mono,
+                          int *why_out)
 {
+    *why_out = HT_YOST_REJ_NONE;
     if (ht_yost_check_repeat(&w->check, y, dev)) {
         w->n_repeated++;
         if (!w->repeat_reported)
@@ -552,6 +554,7 @@ static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_dat
         return 2; /* time ahead: the next sample decides */
     if (why != HT_YOST_REJ_NONE) {
         HT_DEBUG("%s: sample rejected (%s)", w->cfg->name, ht_yost_reject_name(why));
+        *why_out = why;
         return -1;
     }
     return 0;
@@ -568,10 +571,11 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     for (int i = 0; i < d->n; i++)
         if (d->s[i].lid >= 0 && d->s[i].lid == fr->h.lid)
             w = &d->s[i];
-    /* the lid and the serial are outside the checksum: they must agree, or the frame is no one's */
+    /* the lid and the serial are outside the checksum: they must agree, or the frame is no one's. Consumed:
+     * the frame passed echo, length and checksum, and a shift inside a packet (a dropped byte) leaves its
+     * header's lid and serial intact: a damaged header byte of a packet framed right */
     if (!w || fr->h.serial != w->serial) {
         d->n_misaddressed++;
-        ht_yost_framer_reject(&d->framer);
         return;
     }
     struct ht_yost_data y;
@@ -581,7 +585,8 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     if (bad != HT_YOST_REJ_NONE) {
         w->check.rejected[bad]++;
         w->n_rejected++;
-        ht_yost_framer_reject(&d->framer);
+        if (ht_yost_reject_misframed(bad)) /* a status is the content of a packet framed right: consumed */
+            ht_yost_framer_reject(&d->framer);
         return;
     }
     ht_yost_axes_to_natural(w->axis, &y);
@@ -592,9 +597,11 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     }
     struct ht_yost_unwrap uw = w->unwrap;
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
-    int pr = publish_sample(d, w, &y, dev, host_mono);
+    int why;
+    int pr = publish_sample(d, w, &y, dev, host_mono, &why);
     if (pr < 0) {
-        ht_yost_framer_reject(&d->framer);
+        if (ht_yost_reject_misframed(why))
+            ht_yost_framer_reject(&d->framer); /* maybe no frame: look for the next packet inside it */
         return;
     }
     if (pr == 0) /* published; a held sample's (or its repeat's) time stamp is not trusted yet: no fake wrap */

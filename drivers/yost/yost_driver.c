@@ -601,9 +601,10 @@ static ht_yost_err configure(struct drv *d)
 
 /* A decoded sample (natural axes) at device time dev: checked, converted, published. 0 published, 1 a
  * repeat of the last sample (not published, no fault), 2 held (time ahead: the next sample decides),
- * -1 rejected (counted) */
-static int publish_sample(struct drv *d, const struct ht_yost_data *y, int64_t dev, int64_t host_mono)
+ * -1 rejected (counted; *why the reason) */
+static int publish_sample(struct drv *d, const struct ht_yost_data *y, int64_t dev, int64_t host_mono, int *why_out)
 {
+    *why_out = HT_YOST_REJ_NONE;
     if (ht_yost_check_repeat(&d->check, y, dev)) {
         /* the stream outran the sensor's filter: the same sample again, nothing new */
         d->st.n_repeated++;
@@ -622,6 +623,7 @@ static int publish_sample(struct drv *d, const struct ht_yost_data *y, int64_t d
     if (why != HT_YOST_REJ_NONE) {
         HT_DEBUG("sample rejected (%s): device time %lld us, %lld us after the last accepted one",
                  ht_yost_reject_name(why), (long long)dev, (long long)(dev - prev_dev));
+        *why_out = why;
         return -1;
     }
     return 0;
@@ -674,6 +676,11 @@ static void handle_frame3(struct drv *d, const struct ht_yost3_frame *fr, int64_
 {
     if (fr->h.echo != HT_YOST3_ECHO_STREAM)
         return; /* start reply */
+    if (fr->h.status != 0) { /* a failure (framed by its length: the status byte is outside the checksum), as 2.x */
+        d->check.rejected[HT_YOST_REJ_STATUS]++;
+        d->st.n_rejected++;
+        return; /* consumed: nothing was misframed (ht_yost_reject_misframed) */
+    }
     struct ht_yost3_data y3;
     if (ht_yost3_decode_slots(&d->slots3, fr->data, fr->len, &y3) != HT_YOST3_OK || !y3.has_timestamp) {
         d->check.rejected[HT_YOST_REJ_DECODE]++;
@@ -693,8 +700,14 @@ static void handle_frame3(struct drv *d, const struct ht_yost3_frame *fr, int64_
     y.has_quat = y3.has_quat;
     y.confidence = y3.confidence;
     y.has_confidence = y3.has_confidence;
-    if (y3.timestamp_us > (uint64_t)INT64_MAX || publish_sample(d, &y, (int64_t)y3.timestamp_us, host_mono) < 0)
-        ht_yost3_framer_reject(&d->framer3); /* no frame: look for the next packet inside it */
+    if (y3.timestamp_us > (uint64_t)INT64_MAX) { /* a time no sensor reaches (two cancelling flips in its top byte) */
+        d->check.rejected[HT_YOST_REJ_TIME_ORDER]++;
+        d->st.n_rejected++;
+        return; /* consumed: a fault in the content of a packet framed right */
+    }
+    int why;
+    if (publish_sample(d, &y, (int64_t)y3.timestamp_us, host_mono, &why) < 0 && ht_yost_reject_misframed(why))
+        ht_yost3_framer_reject(&d->framer3); /* maybe no frame: look for the next packet inside it */
 }
 
 /* host_mono: read after the frame's bytes arrived */
@@ -709,15 +722,18 @@ static void handle_frame(struct drv *d, const struct ht_yost_frame *fr, int64_t 
     if (bad != HT_YOST_REJ_NONE) {
         d->check.rejected[bad]++;
         d->st.n_rejected++;
-        ht_yost_framer_reject(&d->framer);
+        if (ht_yost_reject_misframed(bad)) /* a status is the content of a packet framed right: consumed */
+            ht_yost_framer_reject(&d->framer);
         return;
     }
     ht_yost_axes_to_natural(d->axis, &y); /* validated at configure */
     struct ht_yost_unwrap uw = d->unwrap; /* kept only if the sample is: a corrupted time stamp must not fake a wrap */
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
-    int pr = publish_sample(d, &y, dev, host_mono);
+    int why;
+    int pr = publish_sample(d, &y, dev, host_mono, &why);
     if (pr < 0) {
-        ht_yost_framer_reject(&d->framer); /* no frame: look for the next packet inside it */
+        if (ht_yost_reject_misframed(why))
+            ht_yost_framer_reject(&d->framer); /* maybe no frame: look for the next packet inside it */
         return;
     }
     if (pr == 0) /* published; a held sample's (or its repeat's) time stamp is not trusted yet: no fake wrap */

@@ -300,6 +300,18 @@ const char *ht_yost_reject_name(int r)
     return r >= 0 && r < HT_YOST_REJ_N ? names[r] : "?";
 }
 
+int ht_yost_reject_misframed(int r)
+{
+    switch (r) {
+    case HT_YOST_REJ_DECODE:
+    case HT_YOST_REJ_NONFINITE:
+    case HT_YOST_REJ_RANGE:
+    case HT_YOST_REJ_TINY:
+    case HT_YOST_REJ_QUAT: return 1;
+    default: return 0;
+    }
+}
+
 static int all_finite(const float *v, int n)
 {
     for (int i = 0; i < n; i++)

@@ -227,6 +227,17 @@ enum ht_yost_reject {
     HT_YOST_REJ_N
 };
 const char *ht_yost_reject_name(int reason);
+/* What the framer does with a frame (it passed echo, length and checksum) whose sample was rejected
+ * for this reason. 1: the reason is one a frame taken at the wrong offset makes (a byte dropped inside
+ * a packet shifts its data; the 8-bit sum cannot see a dropped 0x00): DECODE, NONFINITE, RANGE, TINY,
+ * QUAT (the quaternion is the last slot: a shift anywhere breaks its norm). The frame is rescanned from
+ * one byte after its start (ht_yost_framer_reject), so that the packet whose first bytes it took is
+ * still found. (Two cancelling bit flips in a correctly framed packet can make these too: rescanning
+ * it costs a resync count and its bytes as dropped, never a packet.) 0: a fault in the content of a
+ * packet a shift does not make: CONFIDENCE (the first slot), JUMP, TIME_ORDER, TIME_AHEAD (the header's
+ * time stamp, or a 3.x time stamp slot >= 2^63), STATUS (the header's status byte, outside the
+ * checksum): the frame is consumed as framed; no resync, no byte dropped. */
+int ht_yost_reject_misframed(int reason);
 
 #define HT_YOST_GYRO_MAX_RAD_S (2000.0 * 3.14159265358979323846 / 180.0 * 1.2)
 #define HT_YOST_ACCEL_MAX_G (8.0 * 1.2)
@@ -373,10 +384,10 @@ size_t ht_yost_framer_feed(struct ht_yost_framer *f, const uint8_t *p, size_t n)
 int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out);
 void ht_yost_framer_reset(struct ht_yost_framer *f);
 /* The frame returned last passed the checksum but its content was rejected
- * (ht_yost_check_sample): it was no frame. The next call resumes one byte
- * after its start instead of after its end (counted as a resync), so that a
- * packet whose first bytes it took (a byte dropped inside it, completed by
- * the next packet's) is still found. */
+ * for a reason that points to misframing (ht_yost_reject_misframed): it was
+ * no frame. The next call resumes one byte after its start instead of after
+ * its end (counted as a resync), so that a packet whose first bytes it took
+ * (a byte dropped inside it, completed by the next packet's) is still found. */
 void ht_yost_framer_reject(struct ht_yost_framer *f);
 
 #ifdef __cplusplus
