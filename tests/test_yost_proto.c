@@ -643,6 +643,133 @@ static void test_framer_failure_replies(void **st)
     assert_true(f.checksum_errors == 1);
 }
 
+/* A transaction (nothing streamed) knows the reply's length: a candidate header giving more is no frame
+ * (Yost's "header length <= expected size"). One stray byte before the GET_HEADER reply makes a header
+ * whose length is the reply's checksum byte (0x4F = 79): without the bound the framer waits for 87
+ * bytes that never come and the reply is lost (review s10, finding 3). */
+static void test_framer_reply_bound(void **st)
+{
+    (void)st;
+    uint8_t b[128];
+    size_t n;
+    /* 00, then status 0, time stamp 0x10, echo DE, checksum 4F, length 4, data 00 00 00 4F (header 0x4F) */
+    hex("00 | 00 00 00 00 10 DE 4F 04 00 00 00 4F", b, &n);
+    struct ht_yost_framer f;
+    struct ht_yost_frame fr;
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, -1); /* no bound (any frame): the reply waits behind */
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, -1);
+    f.max_len = 4; /* what the driver's transaction sets: the data it wants */
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.echo, HT_YOST_CMD_GET_HEADER);
+    assert_int_equal(fr.len, 4);
+    assert_int_equal(ht_yost_be_u32(fr.data), HT_YOST_DRIVER_HEADER);
+    assert_true(f.bytes_dropped == 1 && f.length_errors == 1 && f.resyncs == 1);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+    /* a reply of exactly the bound, and a failure reply (no data), still frame */
+    hex("00 00 00 00 11 DE 4F 04 00 00 00 4F | 01 00 00 00 12 DE 00 00", b, &n);
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.timestamp_us, 0x11);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_int_equal(fr.h.status, 1);
+    /* a dongle's transaction while packets stream: the packets (their length), then a reply behind a stray
+     * byte; a packet of another length is no frame */
+    struct ht_yost_slots s;
+    ht_yost_slots_driver(&s);
+    int sl = ht_yost_slots_data_len(&s);
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, sl);
+    f.max_len = 4;
+    size_t k = make_packet(&s, 1000, 0.0f, b);
+    b[k++] = 0x00;
+    size_t m;
+    hex("00 00 00 00 13 ED 0A 04 00 00 00 0A", b + k, &m);
+    k += m;
+    ht_yost_framer_feed(&f, b, k);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_true(fr.h.echo == 0xFF && (int)fr.len == sl);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 1);
+    assert_true(fr.h.echo == HT_YOST_CMD_SERIAL && ht_yost_be_u32(fr.data) == 10u);
+    assert_int_equal(f.bytes_dropped, 1);
+    /* streaming (no bound): a reply other than the bare start/stop is refused, as before */
+    ht_yost_framer_init(&f, HT_YOST_DRIVER_HEADER, sl);
+    hex("00 00 00 00 13 ED 0A 04 00 00 00 0A", b, &n);
+    ht_yost_framer_feed(&f, b, n);
+    assert_int_equal(ht_yost_framer_next(&f, &fr), 0);
+}
+
+/* At --rate 1 the interval is the old fixed 1 s time-order limit: jitter upwards made genuine samples
+ * time-order faults (review s10, finding 5). The largest gap is max(1 s, 2 intervals + 10 ms). */
+static void test_check_low_rate_gap(void **st)
+{
+    (void)st;
+    struct ht_yost_check c = {0};
+    struct ht_yost_data d = sample();
+    ht_yost_check_init(&c, 1.0);
+    const int64_t t[] = {0, 1000050, 2000020, 3000090, 5000100 /* one sample lost, +10 us */};
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+        d.gyro_rad_s[0] = 0.1f + 0.001f * (float)i;
+        assert_int_equal(ht_yost_check_sample(&c, &d, t[i], t[i] + 20000), HT_YOST_REJ_NONE);
+    }
+    assert_int_equal(c.rejected[HT_YOST_REJ_TIME_ORDER], 0);
+    assert_true(c.max_gap_us == 2010000);
+    /* beyond the gap it is still a time-order fault (until the next sample confirms the jump) */
+    assert_int_equal(ht_yost_check_sample(&c, &d, 7100000, 7120000), HT_YOST_REJ_TIME_ORDER);
+    /* at the usual rates the limit stays 1 s */
+    ht_yost_check_init(&c, 100.0);
+    assert_true(c.max_gap_us == HT_YOST_TIME_MAX_GAP_US);
+    ht_yost_check_init(&c, 2.0);
+    assert_true(c.max_gap_us == HT_YOST_TIME_MAX_GAP_US + 10000);
+}
+
+/* The driver keeps the time-stamp unwrap across a stall's re-initialisation (only the checks start
+ * afresh): past the sensor's 32-bit wrap, device time goes on increasing (review s10, finding 4; the
+ * driver's side is pty_framing_wrap) */
+static void test_unwrap_across_reinit(void **st)
+{
+    (void)st;
+    struct ht_yost_unwrap u = {0};
+    struct ht_yost_check c = {0};
+    struct ht_yost_data d = sample();
+    ht_yost_check_init(&c, 100.0);
+    int64_t last = -1;
+    uint32_t ts = 0xFFFFF000u;
+    for (int i = 0; i < 20; i++, ts += 10000u) { /* across the wrap */
+        int64_t dev = ht_yost_unwrap_push(&u, ts);
+        assert_true(dev > last);
+        assert_int_equal(ht_yost_check_sample(&c, &d, dev, dev + 5000), HT_YOST_REJ_NONE);
+        last = dev;
+    }
+    assert_true(last > (int64_t)1 << 32);
+    /* the stall: 2.5 s without data, the stream re-initialised (check_end + check_init, the unwrap kept) */
+    ht_yost_check_end(&c);
+    ht_yost_check_init(&c, 100.0);
+    ts += 2500000u;
+    int64_t dev = ht_yost_unwrap_push(&u, ts);
+    assert_true(dev > last && dev - last < 3000000);
+    assert_int_equal(ht_yost_check_sample(&c, &d, dev, dev + 5000), HT_YOST_REJ_NONE);
+    /* a fresh unwrap (what the driver did) would have given a time 2^32 us earlier */
+    struct ht_yost_unwrap fresh = {0};
+    assert_true(ht_yost_unwrap_push(&fresh, ts) == dev - ((int64_t)1 << 32));
+}
+
+/* The reasons that make the framer rescan a checked frame (misframing) and those it consumes (a fault in
+ * the content of a packet framed right: no resync, no byte dropped; review s10, finding 9) */
+static void test_reject_misframed(void **st)
+{
+    (void)st;
+    const int rescan[] = {HT_YOST_REJ_DECODE, HT_YOST_REJ_NONFINITE, HT_YOST_REJ_RANGE, HT_YOST_REJ_TINY,
+                          HT_YOST_REJ_QUAT};
+    const int consume[] = {HT_YOST_REJ_NONE, HT_YOST_REJ_CONFIDENCE, HT_YOST_REJ_JUMP, HT_YOST_REJ_TIME_ORDER,
+                           HT_YOST_REJ_TIME_AHEAD, HT_YOST_REJ_STATUS, HT_YOST_HELD};
+    for (size_t i = 0; i < sizeof rescan / sizeof rescan[0]; i++)
+        assert_int_equal(ht_yost_reject_misframed(rescan[i]), 1);
+    for (size_t i = 0; i < sizeof consume / sizeof consume[0]; i++)
+        assert_int_equal(ht_yost_reject_misframed(consume[i]), 0);
+}
+
 /* Repeats: a stream faster than the sensor's filter carries the last sample again (same time stamp,
  * same values). Not a fault: counted apart, and only a bit-identical sample at the same time is one. */
 static void test_check_repeat(void **st)
@@ -892,6 +1019,10 @@ int main(void)
         cmocka_unit_test(test_check_stream_reasons),
         cmocka_unit_test(test_framer_failure_replies),
         cmocka_unit_test(test_check_repeat),
+        cmocka_unit_test(test_framer_reply_bound),
+        cmocka_unit_test(test_check_low_rate_gap),
+        cmocka_unit_test(test_unwrap_across_reinit),
+        cmocka_unit_test(test_reject_misframed),
         cmocka_unit_test(test_axes_all_48),
     };
     return cmocka_run_group_tests_name("yost_proto", tests, NULL, NULL);

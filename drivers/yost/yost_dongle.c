@@ -274,8 +274,9 @@ static ht_yost_err txn(struct dng *d, int lid, uint8_t cmd, const uint8_t *param
     if (send_pkt(d, lid < 0 ? HT_YOST_START_WIRED_HDR : HT_YOST_START_WL_HDR, (uint8_t)(lid < 0 ? 0 : lid), cmd,
                  params, np) != 0)
         return HT_YOST_ERR_IO;
-    int keep = d->framer.expect_stream_len;
-    d->framer.expect_stream_len = -1; /* replies of any length between the packets */
+    /* replies of at most the length wanted (a stray byte before one is passed), between the streamed packets
+     * of the length kept (or, before anything streams, no packets) */
+    d->framer.max_len = (int)want;
     int64_t end = ht_mono_us() + (int64_t)timeout_ms * 1000;
     uint8_t buf[512];
     ht_yost_err e = HT_YOST_ERR_TIMEOUT;
@@ -320,7 +321,7 @@ static ht_yost_err txn(struct dng *d, int lid, uint8_t cmd, const uint8_t *param
             goto out;
     }
 out:
-    d->framer.expect_stream_len = keep;
+    d->framer.max_len = -1;
     return e;
 }
 
@@ -393,7 +394,8 @@ static ht_yost_err configure_sensor(struct dng *d, struct wls *w, int index, int
     ht_yost_put_u32(p + 8, (uint32_t)((uint64_t)interval * (uint64_t)index / (uint64_t)d->n));
     if ((e = txn_wl(d, lid, HT_YOST_CMD_SET_TIMING, p, 12, NULL, 0, tries)) != HT_YOST_OK)
         return e;
-    memset(&w->unwrap, 0, sizeof w->unwrap);
+    /* the unwrap is kept: re-configuring does not reset the sensor's clock (past its 2^32 us wrap a fresh
+     * unwrap would take device time back by 2^32 us); another sensor under this name gets a new one (configure) */
     w->n_rejected += ht_yost_check_end(&w->check); /* a sample held from the last stream */
     ht_yost_check_init(&w->check, d->cfg->rate_hz);
     w->repeat_reported = 0;
@@ -492,6 +494,8 @@ static ht_yost_err configure(struct dng *d, int first)
                     "table: %s)", d->port_path, (unsigned)d->serial, want, w->cfg->name, k ? paired : "empty");
             return HT_YOST_ERR_PROTO;
         }
+        if (w->serial != d->table[w->lid]) /* another sensor under this name (or the first): its own clock */
+            memset(&w->unwrap, 0, sizeof w->unwrap);
         w->serial = d->table[w->lid];
     }
     HT_INFO("%s: dongle %08X (firmware %s, %s): %d sensors", d->port_path, (unsigned)d->serial, d->firmware,
@@ -532,8 +536,10 @@ static ht_yost_err configure(struct dng *d, int first)
     return HT_YOST_OK;
 }
 
-static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_data *y, int64_t dev, int64_t host_mono)
+static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_data *y, int64_t dev, int64_t host_mono,
+                          int *why_out)
 {
+    *why_out = HT_YOST_REJ_NONE;
     if (ht_yost_check_repeat(&w->check, y, dev)) {
         w->n_repeated++;
         if (!w->repeat_reported)
@@ -548,6 +554,7 @@ static int publish_sample(struct dng *d, struct wls *w, const struct ht_yost_dat
         return 2; /* time ahead: the next sample decides */
     if (why != HT_YOST_REJ_NONE) {
         HT_DEBUG("%s: sample rejected (%s)", w->cfg->name, ht_yost_reject_name(why));
+        *why_out = why;
         return -1;
     }
     return 0;
@@ -564,10 +571,11 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     for (int i = 0; i < d->n; i++)
         if (d->s[i].lid >= 0 && d->s[i].lid == fr->h.lid)
             w = &d->s[i];
-    /* the lid and the serial are outside the checksum: they must agree, or the frame is no one's */
+    /* the lid and the serial are outside the checksum: they must agree, or the frame is no one's. Consumed:
+     * the frame passed echo, length and checksum, and a shift inside a packet (a dropped byte) leaves its
+     * header's lid and serial intact: a damaged header byte of a packet framed right */
     if (!w || fr->h.serial != w->serial) {
         d->n_misaddressed++;
-        ht_yost_framer_reject(&d->framer);
         return;
     }
     struct ht_yost_data y;
@@ -577,21 +585,23 @@ static void handle_frame(struct dng *d, const struct ht_yost_frame *fr, int64_t 
     if (bad != HT_YOST_REJ_NONE) {
         w->check.rejected[bad]++;
         w->n_rejected++;
-        ht_yost_framer_reject(&d->framer);
+        if (ht_yost_reject_misframed(bad)) /* a status is the content of a packet framed right: consumed */
+            ht_yost_framer_reject(&d->framer);
         return;
     }
     ht_yost_axes_to_natural(w->axis, &y);
     if (w->silent) { /* back after a silence (still streaming): a new stream, as after a re-configuration; the
                         time stamp gap of the silence is no fault */
         w->n_rejected += ht_yost_check_end(&w->check); /* a sample held from the last stream */
-        ht_yost_check_init(&w->check, d->cfg->rate_hz);
-        memset(&w->unwrap, 0, sizeof w->unwrap);
+        ht_yost_check_init(&w->check, d->cfg->rate_hz); /* the unwrap is kept: the sensor's clock ran on */
     }
     struct ht_yost_unwrap uw = w->unwrap;
     int64_t dev = ht_yost_unwrap_push(&uw, fr->h.timestamp_us);
-    int pr = publish_sample(d, w, &y, dev, host_mono);
+    int why;
+    int pr = publish_sample(d, w, &y, dev, host_mono, &why);
     if (pr < 0) {
-        ht_yost_framer_reject(&d->framer);
+        if (ht_yost_reject_misframed(why))
+            ht_yost_framer_reject(&d->framer); /* maybe no frame: look for the next packet inside it */
         return;
     }
     if (pr == 0) /* published; a held sample's (or its repeat's) time stamp is not trusted yet: no fake wrap */

@@ -300,6 +300,18 @@ const char *ht_yost_reject_name(int r)
     return r >= 0 && r < HT_YOST_REJ_N ? names[r] : "?";
 }
 
+int ht_yost_reject_misframed(int r)
+{
+    switch (r) {
+    case HT_YOST_REJ_DECODE:
+    case HT_YOST_REJ_NONFINITE:
+    case HT_YOST_REJ_RANGE:
+    case HT_YOST_REJ_TINY:
+    case HT_YOST_REJ_QUAT: return 1;
+    default: return 0;
+    }
+}
+
 static int all_finite(const float *v, int n)
 {
     for (int i = 0; i < n; i++)
@@ -357,6 +369,9 @@ int ht_yost_data_plausible(const struct ht_yost_data *d)
 void ht_yost_check_init(struct ht_yost_check *c, double rate_hz)
 {
     c->interval_us = rate_hz > 0 ? (int64_t)(1e6 / rate_hz) : 0;
+    /* at 1 Hz a fixed 1 s equals the interval: any jitter upwards was a time-order fault */
+    int64_t gap = 2 * c->interval_us + HT_YOST_TIME_AHEAD_SLACK_US;
+    c->max_gap_us = gap > HT_YOST_TIME_MAX_GAP_US ? gap : HT_YOST_TIME_MAX_GAP_US;
     if (c->have_acand) { /* a held sample of the old stream: never confirmed */
         c->rejected[HT_YOST_REJ_TIME_AHEAD]++;
         c->held_rejected++;
@@ -414,18 +429,19 @@ int ht_yost_check_sample(struct ht_yost_check *c, const struct ht_yost_data *d, 
     c->held_release = 0;
     int confirmed = 0;
     int r = ht_yost_data_check(d);
+    const int64_t max_gap = c->max_gap_us > 0 ? c->max_gap_us : HT_YOST_TIME_MAX_GAP_US; /* (never initialised: 1 s) */
     if (r == HT_YOST_REJ_NONE && c->have_prev) {
         int64_t dt = dev_us - c->prev_dev_us;
-        if (!(dt > 0 && dt <= HT_YOST_TIME_MAX_GAP_US)) {
-            /* a jump of more than 1 s either way (a clock reset, a glitch) is accepted when the next
-             * packet follows it; a smaller step back never is: the previous sample's time stamp was
-             * too late (a flip within the slack), and the stream is published again once it has
-             * passed it, so that published times always increase */
+        if (!(dt > 0 && dt <= max_gap)) {
+            /* a jump of more than the largest gap (1 s; more at low rates) either way (a clock reset, a
+             * glitch) is accepted when the next packet follows it; a smaller step back never is: the
+             * previous sample's time stamp was too late (a flip within the slack), and the stream is
+             * published again once it has passed it, so that published times always increase */
             int64_t dc = dev_us - c->cand_dev_us;
-            if (dt > -HT_YOST_TIME_MAX_GAP_US && dt <= 0) {
+            if (dt > -max_gap && dt <= 0) {
                 c->have_cand = 0;
                 r = HT_YOST_REJ_TIME_ORDER;
-            } else if (c->have_cand && dc > 0 && dc <= HT_YOST_TIME_MAX_GAP_US) {
+            } else if (c->have_cand && dc > 0 && dc <= max_gap) {
                 c->have_anchor = 0; /* the jump was real (the sensor clock was reset): start afresh */
                 dt = dc;
             } else {
@@ -634,6 +650,7 @@ ht_yost_err ht_yost_framer_init(struct ht_yost_framer *f, uint32_t bits, int exp
     f->bits = bits;
     f->hdr = ht_yost_header_size(bits);
     f->expect_stream_len = expect_stream_len;
+    f->max_len = -1;
     f->in_sync = 1;
     return HT_YOST_OK;
 }
@@ -696,14 +713,21 @@ int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out)
         ht_yost_header_decode(f->bits, f->buf, f->n, &h);
         /* cheap structural check first: the stream length. Any status byte and any length are
          * framed as Yost's API reads them (non-zero = failure, then the length given) */
-        if (h.echo == 0xFF && f->expect_stream_len >= 0 && h.length != f->expect_stream_len) {
+        int stream_pkt = h.echo == 0xFF && f->expect_stream_len >= 0;
+        if (stream_pkt && h.length != f->expect_stream_len) {
+            f->length_errors++;
+            slide(f);
+            continue;
+        }
+        /* a reply longer than the longest expected (ht_yost_framer_init: the modes) */
+        if (!stream_pkt && f->max_len >= 0 && h.length > f->max_len) {
             f->length_errors++;
             slide(f);
             continue;
         }
         /* while streaming, only streamed packets (echo 0xFF) and the bare
          * start/stop replies are expected: anything else is garbage */
-        if (f->expect_stream_len >= 0 && h.echo != 0xFF &&
+        if (!stream_pkt && f->expect_stream_len >= 0 && f->max_len < 0 &&
             !(h.length == 0 && (h.echo == HT_YOST_CMD_START_STREAM || h.echo == HT_YOST_CMD_STOP_STREAM))) {
             slide(f);
             continue;

@@ -197,9 +197,11 @@ size_t ht_yost_encode_slots(const struct ht_yost_slots *s, const struct ht_yost_
  *    no jump limit: a shock takes it from rest to full scale within a sample.
  *    A jump the next sample confirms was real: that one is accepted;
  *  - TIME_ORDER: the time stamp does not follow the previous one (backwards,
- *    equal, or more than 1 s later). A jump of more than 1 s either way that
- *    the next packet follows (within 1 s) was real (a clock reset): that one
- *    is accepted. A smaller step back never is: published time stamps always
+ *    equal, or more than the largest gap later: 1 s, or at rates below
+ *    about 2 Hz two sample intervals + 10 ms, so that jitter and one lost
+ *    sample pass at 1 Hz). A jump of more than that either way that the next
+ *    packet follows (within the gap) was real (a clock reset): that one is
+ *    accepted. A smaller step back never is: published time stamps always
  *    increase (the stream is published again once it has passed the last);
  *  - TIME_AHEAD: the time stamp is later than the host clock allows: the
  *    host-minus-device offset is below its running minimum (the fastest
@@ -225,6 +227,17 @@ enum ht_yost_reject {
     HT_YOST_REJ_N
 };
 const char *ht_yost_reject_name(int reason);
+/* What the framer does with a frame (it passed echo, length and checksum) whose sample was rejected
+ * for this reason. 1: the reason is one a frame taken at the wrong offset makes (a byte dropped inside
+ * a packet shifts its data; the 8-bit sum cannot see a dropped 0x00): DECODE, NONFINITE, RANGE, TINY,
+ * QUAT (the quaternion is the last slot: a shift anywhere breaks its norm). The frame is rescanned from
+ * one byte after its start (ht_yost_framer_reject), so that the packet whose first bytes it took is
+ * still found. (Two cancelling bit flips in a correctly framed packet can make these too: rescanning
+ * it costs a resync count and its bytes as dropped, never a packet.) 0: a fault in the content of a
+ * packet a shift does not make: CONFIDENCE (the first slot), JUMP, TIME_ORDER, TIME_AHEAD (the header's
+ * time stamp, or a 3.x time stamp slot >= 2^63), STATUS (the header's status byte, outside the
+ * checksum): the frame is consumed as framed; no resync, no byte dropped. */
+int ht_yost_reject_misframed(int reason);
 
 #define HT_YOST_GYRO_MAX_RAD_S (2000.0 * 3.14159265358979323846 / 180.0 * 1.2)
 #define HT_YOST_ACCEL_MAX_G (8.0 * 1.2)
@@ -233,7 +246,7 @@ const char *ht_yost_reject_name(int reason);
 #define HT_YOST_QUAT_NORM_TOL 1e-5
 #define HT_YOST_GYRO_MAX_RAD_S2 5000.0
 #define HT_YOST_MAG_MAX_STEP_UT 100.0
-#define HT_YOST_TIME_MAX_GAP_US 1000000
+#define HT_YOST_TIME_MAX_GAP_US 1000000 /* the largest gap between two samples; more at low rates (check_init) */
 #define HT_YOST_TIME_AHEAD_SLACK_US 10000
 
 /* The value checks alone (NONFINITE, RANGE, TINY, QUAT, CONFIDENCE); no state. */
@@ -243,6 +256,7 @@ int ht_yost_data_plausible(const struct ht_yost_data *d);
 
 struct ht_yost_check {
     int64_t interval_us;      /* the configured sample interval: the shortest time a jump is given */
+    int64_t max_gap_us;       /* TIME_ORDER's largest step: max(1 s, 2 intervals + 10 ms) (check_init) */
     int have_prev;
     struct ht_yost_data prev; /* the last accepted sample */
     int64_t prev_dev_us;
@@ -347,6 +361,7 @@ struct ht_yost_framer {
     uint32_t bits;
     size_t hdr;
     int expect_stream_len;    /* >= 0: streamed packets (echo 0xFF) must have this length */
+    int max_len;              /* >= 0: the longest reply expected (see below); -1 any (ht_yost_framer_init) */
     uint8_t buf[HT_YOST_FRAMER_BUF];
     size_t n;                 /* bytes in buf */
     size_t consumed;          /* bytes of the frame returned last, dropped on the next call */
@@ -354,6 +369,14 @@ struct ht_yost_framer {
     /* counters */
     uint64_t frames, bytes_dropped, checksum_errors, resyncs, length_errors;
 };
+/* The modes: expect_stream_len >= 0 and max_len < 0: streaming: streamed packets of that length and the bare
+ * (length 0) start/stop replies only. expect_stream_len >= 0 and max_len >= 0: a transaction while packets
+ * stream (a dongle's): those packets, and replies of at most max_len data bytes. expect_stream_len < 0 and
+ * max_len >= 0: a transaction, nothing streamed: every frame at most max_len bytes. Both < 0: any frame. A
+ * candidate header giving a longer length is no frame and the framer slides past it (counted as a length
+ * error), as Yost's API does ("header length <= expected size", v3 notes 2.4): one stray byte before a
+ * reply otherwise reads the reply's checksum byte as a length, and the reply waits behind that candidate
+ * until the transaction times out. A failure reply (status != 0) is bounded too (real ones carry no data). */
 ht_yost_err ht_yost_framer_init(struct ht_yost_framer *f, uint32_t header_bits, int expect_stream_len);
 /* Append bytes; returns the number accepted (less than n when the buffer is full: call next first). */
 size_t ht_yost_framer_feed(struct ht_yost_framer *f, const uint8_t *p, size_t n);
@@ -361,10 +384,10 @@ size_t ht_yost_framer_feed(struct ht_yost_framer *f, const uint8_t *p, size_t n)
 int ht_yost_framer_next(struct ht_yost_framer *f, struct ht_yost_frame *out);
 void ht_yost_framer_reset(struct ht_yost_framer *f);
 /* The frame returned last passed the checksum but its content was rejected
- * (ht_yost_check_sample): it was no frame. The next call resumes one byte
- * after its start instead of after its end (counted as a resync), so that a
- * packet whose first bytes it took (a byte dropped inside it, completed by
- * the next packet's) is still found. */
+ * for a reason that points to misframing (ht_yost_reject_misframed): it was
+ * no frame. The next call resumes one byte after its start instead of after
+ * its end (counted as a resync), so that a packet whose first bytes it took
+ * (a byte dropped inside it, completed by the next packet's) is still found. */
 void ht_yost_framer_reject(struct ht_yost_framer *f);
 
 #ifdef __cplusplus
