@@ -120,7 +120,7 @@ set_tests_properties(test_fiumargdb_convention PROPERTIES SKIP_RETURN_CODE 77)
 # within a margin of its published figures (docs/accuracy.md).
 add_test(NAME accuracy_robust_real_data COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python ${PROJECT_SOURCE_DIR}/bench/accuracy.py
          --data ${HT_SHARED_DATA_DIR} --out ${CMAKE_BINARY_DIR}/accuracy-test --modes robust --no-peers
-         --check broad:robust:2.4 --check fiumargdb:robust:6.6 --check inria:robust:29.5)
+         --check broad:robust:2.4 --check fiumargdb:robust:6.1 --check inria:robust:26.9)
 # "slow": 248 s in the ASan build (load 10), so the ASan pass leaves it out (scripts/test-inner.sh)
 set_tests_properties(accuracy_robust_real_data PROPERTIES LABELS "data;slow" TIMEOUT 600
                      ENVIRONMENT "HT_BUILD_DIR=${CMAKE_BINARY_DIR}" SKIP_RETURN_CODE 77)

@@ -627,6 +627,35 @@ static void test_robust_second_field_replaced(void **st)
     assert_true(two.max_in_deg < one.max_in_deg + 0.5);
 }
 
+/* ... and before any rest the second reference may turn the heading by any angle (the gyro bias is
+ * unknown, so the heading may have drifted any angle; the Inria phones): a bias of 2.9 deg/s about z hides
+ * every rest (robust detects rest on the bias-corrected rate), the field is unsteady (its norm
+ * alternating between 0.6 and 1.4 times the start's every 0.5 s: neither the start's reference nor a
+ * candidate takes it) for 30 s, so the heading drifts 44 deg, then steady at 87 % of the start's norm. Its
+ * norm and dip become the second reference after mag_new_s, which must bring the heading back from
+ * beyond the 34 deg a rested sensor's second reference fully trusts: with that cap (0.2 rad) the
+ * error over the last 20 s was 55.5 deg RMS (1.3 with pi). */
+static void test_robust_second_field_before_rest(void **st)
+{
+    (void)st;
+    struct ht_sim_params sp;
+    ht_sim_params_default(&sp);
+    sp.disturbance = 0;
+    const double b[3] = {0.0, 0.0, 0.05};
+    memcpy(sp.gyro_bias_rad_s, b, sizeof b);
+    memset(sp.gyro_bias_drift_rad_s2, 0, sizeof sp.gyro_bias_drift_rad_s2);
+    struct field_phase ph[61];
+    for (int k = 0; k < 60; k++)
+        ph[k] = (struct field_phase){0.3 + 0.5 * k, 0.8 + 0.5 * k, 0.0, k % 2 ? 1.4 : 0.6};
+    ph[60] = (struct field_phase){30.3, 1e9, 0.0, 1.0 / 1.15};
+    struct field_run r;
+    run_robust_phases(NULL, &sp, 120.0, ph, 61, 25.0, 30.3, -1.0, &r);
+    print_message("robust, no rest, field unsteady for 30 s then steady at 87 %%: max error in the unsteady field's "
+                  "last 5 s %.2f deg, rms over the last 20 s %.2f deg\n", r.max_in_deg, r.rms_late_deg);
+    assert_true(r.max_in_deg > 40.0); /* the premise: beyond the 34 deg of full trust under the rested cap */
+    assert_true(r.rms_late_deg < 5.0);
+}
+
 /* Golden outputs: each mode on the simulator's synthetic input reproduces the
  * committed tests/golden/filter_<mode>.csv (every 50th sample, 1e-9 tolerance;
  * the files hold %.17g, which reads back to the same double, so a
@@ -795,6 +824,7 @@ int main(void)
         cmocka_unit_test(test_robust_new_field_norm),
         cmocka_unit_test(test_robust_new_field_guard),
         cmocka_unit_test(test_robust_second_field_replaced),
+        cmocka_unit_test(test_robust_second_field_before_rest),
         cmocka_unit_test(test_golden_outputs),
     };
     return cmocka_run_group_tests_name("filter_api", tests, NULL, NULL);

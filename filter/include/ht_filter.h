@@ -134,10 +134,12 @@ typedef struct ht_filter_params {
                                        reference stays (whichever agrees better is used); the field's
                                        direction is still checked against the heading, and through the second
                                        reference with a drift bound of its own that starts at 0 when its
-                                       candidate begins and never exceeds mag_heading_tol_rad (full trust
-                                       within 3x, none beyond 4x mag_heading_tol_rad: 46 deg, so a steady
-                                       distorted field further away cannot pull the heading to itself); its
-                                       corrections do not shrink the start's bound; s; 0 = off;
+                                       candidate begins and, once a rest has given the gyro bias, never
+                                       exceeds mag_heading_tol_rad (full trust within 3x, none beyond 4x
+                                       mag_heading_tol_rad: 46 deg, so a steady distorted field further away
+                                       cannot pull the heading to itself; before any rest the bias is unknown
+                                       and the heading may have drifted any angle: capped by pi, as the
+                                       start's); its corrections do not shrink the start's bound; s; 0 = off;
                                        default 5 */
     double mag_reaccept_s;          /* a new, steady field is accepted as reference after this long
                                        disturbed, s; 0 = never; default 0 */
@@ -154,7 +156,9 @@ typedef struct ht_filter_params {
        it ignores gyro_avg_window, static_count and ref_init_samples and uses these. */
     double still_avg_tau_s;         /* time constant of the low-passed gyro rate that is compared with
                                        gyro_threshold_rad_s, s; default 0.05 */
-    double still_min_s;             /* static once below the threshold this long, s; default 0.25 */
+    double still_min_s;             /* static once below the threshold this long, s; default 0.5 (0.25 zeroed
+                                       the in-motion bias on brief pauses: FIUMARGDB 6.2 -> 5.8 deg, chosen by
+                                       cross-validation, docs/accuracy.md) */
     double ref_init_s;              /* A_int and M_int averaged over the first ref_init_s, s; default 0.25 */
 } ht_filter_params;
 

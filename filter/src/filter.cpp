@@ -474,8 +474,12 @@ static void filter_step(ht_filter *f, const ht_filter_sample &s, ht_filter_outpu
                 const double g_unc = max2(0.1, f->since_rest_s / (f->since_rest_s + p.bias_motion_rest_s));
                 f->heading_unc_rad = min2(M_PI, f->heading_unc_rad + g_unc * p.heading_drift_rad_s * dt);
                 const double d_unc = g_unc * p.heading_drift_rad_s * dt;
-                f->alt_unc_rad = min2(p.mag_heading_tol_rad, f->alt_unc_rad + d_unc);
-                f->cand_unc_rad = min2(p.mag_heading_tol_rad, f->cand_unc_rad + d_unc);
+                // the second reference's bound is capped at mag_heading_tol_rad once a rest has given the
+                // bias; before any rest the bias is unknown (a phone's 4-6 deg/s) and the heading may have
+                // drifted any angle, so like the start's its bound is capped only by pi
+                const double unc_cap = f->bias.n > 0 ? p.mag_heading_tol_rad : M_PI;
+                f->alt_unc_rad = min2(unc_cap, f->alt_unc_rad + d_unc);
+                f->cand_unc_rad = min2(unc_cap, f->cand_unc_rad + d_unc);
                 // the second reference may turn the heading only by what the gyro can have drifted since
                 // its candidate began (a steady distorted field must not pull the heading to itself)
                 const double psi_ok =

@@ -90,7 +90,7 @@ extern "C" void ht_filter_params_default(ht_filter_params *p, ht_filter_mode mod
     p->bias_motion_rest_s = 30.0;
     p->bias_tilt_tau_s = 0.0;
     p->still_avg_tau_s = 0.05;
-    p->still_min_s = 0.25;
+    p->still_min_s = 0.5;
     p->ref_init_s = 0.25;
     if (mode == HT_MODE_ROBUST) {
         // Robust mode: bias from recent rests only, held (not extrapolated) in motion.
