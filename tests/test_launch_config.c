@@ -31,6 +31,7 @@ static void test_full_config(void **st)
                                "filter_io = lcm\n"
                                "filter_batch_us = 2000\n"
                                "logger_io = lcm\n"
+                               "hand_io = batched\n"
                                "\n"
                                "[sensor hand]\n"
                                "port = auto\n"
@@ -56,6 +57,7 @@ static void test_full_config(void **st)
     assert_string_equal(c->filter_io, "lcm");
     assert_int_equal((int)c->filter_batch_us, 2000);
     assert_string_equal(c->logger_io, "lcm");
+    assert_string_equal(c->hand_io, "batched");
     assert_int_equal(c->n_sensors, 2);
     assert_string_equal(c->sensors[0].name, "HAND"); /* channel-safe upper case */
     assert_string_equal(c->sensors[0].port, "auto");
@@ -77,6 +79,7 @@ static void test_defaults(void **st)
     assert_string_equal(c->filter_io, "auto");
     assert_int_equal((int)c->filter_batch_us, 1000);
     assert_string_equal(c->logger_io, "auto");
+    assert_string_equal(c->hand_io, "auto");
     assert_int_equal(c->diag_every, 10);
     free(c);
 }
@@ -111,6 +114,7 @@ static void test_errors_name_file_line_and_key(void **st)
          "x.conf:2: [session] filter_io: invalid value 'threads'"},
         {"[session]\nlogger_io = kafka\n[sensor A]\nport = emulator\n",
          "x.conf:2: [session] logger_io: invalid value 'kafka'"},
+        {"[session]\nhand_io = zmq\n[sensor A]\nport = emulator\n", "x.conf:2: [session] hand_io: invalid value 'zmq'"},
         {"[session]\nfilter_batch_us = 0\n[sensor A]\nport = emulator\n",
          "x.conf:2: [session] filter_batch_us: invalid value '0'"},
         {"[sensor A]\nport = emulator\nrate_hz = fast\n", "x.conf:3: [sensor A] rate_hz: invalid value 'fast'"},
@@ -142,6 +146,8 @@ static void test_refuses_what_a_child_would(void **st)
         {"[session]\nlcm_url = memq://\n[sensor A]\nport = emulator\n", "x.conf:2: [session] lcm_url: 'memq://' reaches one process only"},
         {"[session]\nlcm_url = tcpq://localhost:7700\nlogger_io = batched\n[sensor A]\nport = emulator\n",
          "x.conf:2: [session] lcm_url: logger_io = batched needs a udpm:// URL"},
+        {"[session]\nlcm_url = tcpq://localhost:7700\nhand_io = batched\n[sensor A]\nport = emulator\n",
+         "x.conf:2: [session] lcm_url: hand_io = batched needs a udpm:// URL"},
         /* modes the filter refuses */
         {"[session]\nmodes = robust,robust\n[sensor A]\nport = emulator\n",
          "x.conf:2: [session] modes: filter mode 'robust' listed twice"},

@@ -60,6 +60,14 @@ if case == 'check':
     check(rc == 0 and 'good.conf: valid; 2 sensor(s)' in err, f'a good file: exit 0 and "valid" (got {rc}: {err[:300]})')
     check('--modes robust,gmv ' in err, 'the filter is planned with the modes as it parses them (no spaces)')
     check('--baud 9600 ' in err, 'the driver is planned at the configured baud')
+    # the hand model's process gets the session's hand_io as its --io (auto: none, ht-hand chooses)
+    paper = open(os.path.join(HERE, '..', '..', 'configs', 'paper-hand.conf')).read()
+    for io, want in (('lcm', ' --io lcm'), ('auto', None)):
+        rc, out, err = launch('check', write(f'hand-{io}.conf', paper.replace('[session]\n', f'[session]\nhand_io = {io}\n', 1)),
+                              env=env)
+        plan = [l for l in err.splitlines() if 'ht-hand' in l and '--config' in l]
+        check(rc == 0 and len(plan) == 1 and ((want in plan[0]) if want else '--io' not in plan[0]),
+              f'hand_io = {io}: ht-hand planned {"with" + want if want else "without --io"} (got {rc}: {plan or err[:300]})')
     data = write('data.csv', 'not looked at by check\n')
     rc, out, err = launch('check', write('emu.conf', f'[sensor A]\nport = emulator\nemulator_source = fiumargdb:{data}\n'),
                           env=env)

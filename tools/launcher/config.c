@@ -25,6 +25,7 @@ void ht_session_cfg_default(struct ht_session_cfg *c)
     snprintf(c->filter_io, sizeof c->filter_io, "auto");
     c->filter_batch_us = 1000;
     snprintf(c->logger_io, sizeof c->logger_io, "auto");
+    snprintf(c->hand_io, sizeof c->hand_io, "auto");
     snprintf(c->hand_model, sizeof c->hand_model, "custom");
     snprintf(c->hand_heading, sizeof c->hand_heading, "constraint");
 }
@@ -167,13 +168,14 @@ static int parse_modes(const char *v, char *out, size_t outlen, char *why, size_
 /* ---------------------------------------------------------------- keys */
 
 enum { S_LOG_DIR, S_MODES, S_LCM_URL, S_ROTATE_MB, S_ROTATE_S, S_DURATION_S, S_FLUSH_MS, S_DIAG_EVERY, S_VIEWER_PORT,
-       S_FILTER_IO, S_FILTER_BATCH_US, S_LOGGER_IO, S_N };
+       S_FILTER_IO, S_FILTER_BATCH_US, S_LOGGER_IO, S_HAND_IO, S_N };
 static const char *const session_keys[S_N] = {"log_dir",    "modes",       "lcm_url",   "rotate_mb",
                                               "rotate_s",   "duration_s",  "flush_ms",  "diag_every",
-                                              "viewer_port", "filter_io", "filter_batch_us", "logger_io"};
+                                              "viewer_port", "filter_io", "filter_batch_us", "logger_io",
+                                              "hand_io"};
 #define SESSION_KNOWN                                                                                                   \
     "log_dir modes lcm_url rotate_mb rotate_s duration_s flush_ms diag_every viewer_port filter_io filter_batch_us "     \
-    "logger_io"
+    "logger_io hand_io"
 enum { K_PORT, K_SERIAL, K_RATE_HZ, K_BAUD, K_EMU_SOURCE, K_EMU_SEED, K_EMU_PHASE, K_PROTOCOL, K_DONGLE, K_ID, K_N };
 static const char *const sensor_keys[K_N] = {"port", "serial", "rate_hz", "baud", "emulator_source", "emulator_seed",
                                              "emulator_phase_s", "protocol", "dongle", "id"};
@@ -291,9 +293,11 @@ static void session_key(struct ht_session_cfg *c, struct errs *e, int line, int 
         return;
     case S_FILTER_IO:
     case S_LOGGER_IO:
+    case S_HAND_IO:
         if (!io_mode(val))
             break;
-        snprintf(k == S_FILTER_IO ? c->filter_io : c->logger_io, sizeof c->filter_io, "%s", val);
+        snprintf(k == S_FILTER_IO ? c->filter_io : k == S_LOGGER_IO ? c->logger_io : c->hand_io, sizeof c->filter_io,
+                 "%s", val);
         return;
     case S_FILTER_BATCH_US:
         if (num(val, 1, 100000, &d))
@@ -521,6 +525,7 @@ int ht_session_cfg_check_bus(const struct ht_session_cfg *c, const char *url, ch
     }
     const char *which = strcmp(c->filter_io, "batched") == 0   ? "filter_io"
                         : strcmp(c->logger_io, "batched") == 0 ? "logger_io"
+                        : strcmp(c->hand_io, "batched") == 0   ? "hand_io"
                                                                : NULL;
     if (which && strncmp(u, "udpm://", 7) != 0) {
         snprintf(msg, msglen, "%s = batched needs a udpm:// URL (have '%s'): use auto or lcm", which, u);

@@ -14,6 +14,7 @@
  *   filter_io = auto            # ht-filter --io: auto (batched on udpm://), batched or lcm
  *   filter_batch_us = 1000      # ht-filter --batch-us: read period above 4 kHz of input
  *   logger_io = auto            # ht-logger --io: auto (batched on udpm://), batched or lcm
+ *   hand_io = auto              # ht-hand --io (with a hand model): auto (batched on udpm://), batched or lcm
  *
  *   [sensor HAND]
  *   port = /dev/ttyACM0         # a path, "auto" (USB vendor 0x2476) or "emulator"
@@ -93,6 +94,7 @@ struct ht_session_cfg {
     char filter_io[16]; /* "auto", "batched" or "lcm" */
     double filter_batch_us;
     char logger_io[16]; /* "auto", "batched" or "lcm" */
+    char hand_io[16];   /* "auto", "batched" or "lcm" */
     struct ht_sensor_cfg sensors[HT_CFG_MAX_SENSORS];
     int n_sensors;
     struct ht_sensor_cfg dongles[HT_CFG_MAX_DONGLES];
@@ -114,7 +116,7 @@ int ht_session_cfg_parse_n(struct ht_session_cfg *c, const char *path, const cha
 /* The same on a C string. */
 int ht_session_cfg_parse(struct ht_session_cfg *c, const char *path, const char *text, char *msg, size_t msglen);
 /* Can the session's processes talk over url (what lcm_url or $LCM_DEFAULT_URL gives them)? Checks it
- * (ht_lcm_url_check), refuses memq:// and file:// (one process only) and filter_io/logger_io =
+ * (ht_lcm_url_check), refuses memq:// and file:// (one process only) and filter_io/logger_io/hand_io =
  * batched on anything but udpm://. 0, or -1 with the reason in msg. Pure. */
 int ht_session_cfg_check_bus(const struct ht_session_cfg *c, const char *url, char *msg, size_t msglen);
 /* Reads the file (a regular file, at most sizeof c->text - 1 bytes), parses it, then checks what

@@ -316,6 +316,8 @@ static void build_plan(const struct ht_session_cfg *cfg, const char *session_dir
         char conf[600];
         snprintf(conf, sizeof conf, "%s/session.conf", session_dir);
         arg(h, "--config"), arg(h, conf);
+        if (strcmp(cfg->hand_io, "auto") != 0)
+            arg(h, "--io"), arg(h, cfg->hand_io);
         ready_file(h, session_dir);
     }
     if (cfg->viewer_port > 0) {
