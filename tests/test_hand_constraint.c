@@ -3,10 +3,10 @@
  * the hand library (bench/hand_run.c, the pipeline of ./ht bench hand), 150 s at 200 Hz.
  *
  * The bounds: with the constraint the hinge joints stay within 2.5 deg RMSE and the 2dof joints within
- * 5 deg, while without it (the baseline: the relative heading of the reference pose only) the hinge
- * error exceeds 5 deg - twice the bound - so a correction that does nothing, has its sign flipped, or
- * is applied to the wrong segment cannot pass; and the paper's two sensors (hand + index, one 2dof
- * joint) likewise. The run also checks the calibration on the way (axes, mounts) and that no call
+ * 5 deg, and within a third of the baseline's error (without the constraint: the relative heading of the
+ * reference pose only; 1.7 / 6.5 deg here since still_min_s is 0.5 s, 5+ / 10+ before, when brief pauses
+ * zeroed the in-motion bias), so a correction that does nothing, has its sign flipped, or is applied to
+ * the wrong segment cannot pass; and the paper's two sensors (hand + index, one 2dof joint) likewise. The run also checks the calibration on the way (axes, mounts) and that no call
  * failed. Not a speed test: the CPU time is the bench's business. */
 #include <math.h>
 #include <stdio.h>
@@ -48,8 +48,8 @@ static void test_glove16(void **st)
     run(16, &r);
     assert_true(r.rmse_deg[HT_HEADING_CONSTRAINT][HT_JOINT_HINGE] < 2.5);
     assert_true(r.rmse_deg[HT_HEADING_CONSTRAINT][HT_JOINT_2DOF] < 5.0);
-    assert_true(r.rmse_deg[HT_HEADING_OFF][HT_JOINT_HINGE] > 5.0);
-    assert_true(r.rmse_deg[HT_HEADING_OFF][HT_JOINT_2DOF] > 10.0);
+    assert_true(r.rmse_deg[HT_HEADING_CONSTRAINT][HT_JOINT_HINGE] < r.rmse_deg[HT_HEADING_OFF][HT_JOINT_HINGE] / 3.0);
+    assert_true(r.rmse_deg[HT_HEADING_CONSTRAINT][HT_JOINT_2DOF] < r.rmse_deg[HT_HEADING_OFF][HT_JOINT_2DOF] / 3.0);
     assert_true(isfinite(r.rmse_deg[HT_HEADING_MAG][HT_JOINT_HINGE]));
 }
 
@@ -59,7 +59,7 @@ static void test_paper_two_sensors(void **st)
     struct hand_run_result r;
     run(2, &r);
     assert_true(r.rmse_deg[HT_HEADING_CONSTRAINT][HT_JOINT_2DOF] < 5.0);
-    assert_true(r.rmse_deg[HT_HEADING_OFF][HT_JOINT_2DOF] > 10.0);
+    assert_true(r.rmse_deg[HT_HEADING_CONSTRAINT][HT_JOINT_2DOF] < r.rmse_deg[HT_HEADING_OFF][HT_JOINT_2DOF] / 3.0);
 }
 
 int main(void)
