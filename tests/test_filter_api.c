@@ -506,6 +506,15 @@ static void run_robust_field(const char *const *kv, const struct ht_sim_params *
     run_robust_phases(kv, sp, seconds, &ph, 1, t0_s, t1_s, t_probe_s, r);
 }
 
+/* The simulator without its disturbance phase, with a constant gyro bias b (rad/s, no drift). */
+static void sim_constant_bias(struct ht_sim_params *sp, const double b[3])
+{
+    ht_sim_params_default(sp);
+    sp->disturbance = 0;
+    memcpy(sp->gyro_bias_rad_s, b, sizeof sp->gyro_bias_rad_s);
+    memset(sp->gyro_bias_drift_rad_s2, 0, sizeof sp->gyro_bias_drift_rad_s2);
+}
+
 /* Heading that comes back, bounded while it cannot (issue 13, item 3): for 30 s the field keeps the
  * reference's norm and dip but points 60 deg away. robust's check of the field against the heading the
  * gyro allows rejects it (the error stays a few degrees: gyro drift only), and 10 s after the field
@@ -537,12 +546,9 @@ static void test_robust_heading_distortion(void **st)
 static void test_robust_motion_bias(void **st)
 {
     (void)st;
-    struct ht_sim_params sp;
-    ht_sim_params_default(&sp);
-    sp.disturbance = 0;
     const double b[3] = {0.03, -0.03, 0.105};
-    memcpy(sp.gyro_bias_rad_s, b, sizeof b);
-    memset(sp.gyro_bias_drift_rad_s2, 0, sizeof sp.gyro_bias_drift_rad_s2);
+    struct ht_sim_params sp;
+    sim_constant_bias(&sp, b);
     struct field_run on, off;
     const char *const tl[] = {"bias_tilt_tau_s", "100", NULL};
     run_robust_field(tl, &sp, 240.0, 0.0, 1.0, -1.0, -1.0, -1.0, &on);
@@ -565,12 +571,9 @@ static void test_robust_motion_bias(void **st)
 static void test_robust_new_field_norm(void **st)
 {
     (void)st;
-    struct ht_sim_params sp;
-    ht_sim_params_default(&sp);
-    sp.disturbance = 0;
     const double b[3] = {0.0, 0.0, 0.05};
-    memcpy(sp.gyro_bias_rad_s, b, sizeof b);
-    memset(sp.gyro_bias_drift_rad_s2, 0, sizeof sp.gyro_bias_drift_rad_s2);
+    struct ht_sim_params sp;
+    sim_constant_bias(&sp, b);
     struct field_run on, off;
     run_robust_field(NULL, &sp, 120.0, 0.0, 1.0 / 1.15, 0.3, 1e9, -1.0, &on);
     const char *const off_kv[] = {"mag_new_s", "0", NULL};
@@ -638,12 +641,9 @@ static void test_robust_second_field_replaced(void **st)
 static void test_robust_second_field_before_rest(void **st)
 {
     (void)st;
-    struct ht_sim_params sp;
-    ht_sim_params_default(&sp);
-    sp.disturbance = 0;
     const double b[3] = {0.0, 0.0, 0.05};
-    memcpy(sp.gyro_bias_rad_s, b, sizeof b);
-    memset(sp.gyro_bias_drift_rad_s2, 0, sizeof sp.gyro_bias_drift_rad_s2);
+    struct ht_sim_params sp;
+    sim_constant_bias(&sp, b);
     struct field_phase ph[61];
     for (int k = 0; k < 60; k++)
         ph[k] = (struct field_phase){0.3 + 0.5 * k, 0.8 + 0.5 * k, 0.0, k % 2 ? 1.4 : 0.6};
